@@ -1,0 +1,239 @@
+"""The ``uavdecomp`` command line (the top layer: it may import everything below it).
+
+Exit codes: 0 success (for ``check``: the plan is feasible), 1 the plan is infeasible,
+2 bad input (one line naming the field and the reason), 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from instances import InputError, Instance, bundled_names, load, save
+from instances.scenario import DEFAULT_SEED, SIZES, generate
+
+log = logging.getLogger("uavdecomp")
+
+#: Explicit-size options of ``generate --size custom`` and the scenario field they set.
+CUSTOM_SIZES = {
+    "cols": "cols",
+    "rows": "rows",
+    "zones": "n_zones",
+    "deliveries": "n_deliveries",
+    "epochs": "epochs",
+    "horizon": "horizon",
+    "uavs": "default_uavs",
+    "monitored": "monitored_zones",
+}
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="uavdecomp",
+        description="Plan post-disaster missions of multiservice UAVs (MODEL.md).",
+    )
+    p.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    g = sub.add_parser("generate", help="generate an SF-like flood instance")
+    g.add_argument("--size", choices=[*SIZES, "custom"], default="large")
+    g.add_argument("--seed", type=int, default=DEFAULT_SEED,
+                   help=f"seed of the draw (bundled instances: {DEFAULT_SEED})")
+    g.add_argument("--name", help="instance name (default sf-SIZE)")
+    for opt in CUSTOM_SIZES:
+        g.add_argument(f"--{opt}", type=int, help=f"(custom size) {CUSTOM_SIZES[opt]}")
+    g.add_argument("-o", "--output", required=True, help="instance file to write")
+
+    i = sub.add_parser("info", help="a readable summary of an instance")
+    i.add_argument("instance", help=f"a file or a bundled name ({', '.join(bundled_names())})")
+    i.add_argument("--json", action="store_true", help="print one JSON object")
+
+    c = sub.add_parser("check", help="judge a plan against MODEL.md (exit 0 feasible, 1 not)")
+    c.add_argument("instance")
+    c.add_argument("plan")
+    c.add_argument("--json", action="store_true", help="print one JSON object")
+
+    s = sub.add_parser("solve", help="plan a mission")
+    s.add_argument("instance")
+    s.add_argument("--method", choices=["greedy"], default="greedy",
+                   help="greedy: the simple constructive plan")
+    s.add_argument("--uavs", type=int, help="fleet size (default: the instance's)")
+    s.add_argument("-o", "--output", help="write the result JSON here")
+    s.add_argument("--plan", help="write the plan JSON here")
+    return p
+
+
+def _summary(inst: Instance) -> dict[str, Any]:
+    names = inst.location_names
+    down = [names[i] for i in np.flatnonzero(inst.ground_rate <= 0)]
+    monitored = int((inst.demand[:, 1, :].sum(axis=0) > 0).sum())
+    return {
+        "name": inst.name,
+        "hash": inst.content_hash,
+        "locations": inst.n_locations,
+        "depots": [names[d] for d in inst.depots],
+        "zones": inst.n_zones,
+        "zones_with_coverage_demand": int((inst.demand[:, 0, :].sum(axis=0) > 0).sum()),
+        "zones_with_monitoring_demand": monitored,
+        "deliveries": inst.n_deliveries,
+        "epochs": inst.n_epochs,
+        "epoch_minutes": inst.epoch_minutes,
+        "horizon": inst.horizon,
+        "tie_break": inst.tie_break,
+        "default_uavs": inst.default_uavs,
+        "uav": {"empty_weight_kg": inst.empty_weight, "capacity_kg": inst.capacity,
+                "battery_wh": inst.battery, "max_move_km": inst.max_move_km},
+        "equipment_kg": inst.equipment_weight,
+        "energy_model": inst.energy_model,
+        "network_down": down,
+        "total_demand": {"coverage": float(inst.demand[:, 0].sum()),
+                         "monitoring": float(inst.demand[:, 1].sum())},
+        "delivery_list": [
+            {"name": inst.delivery_names[p], "kind": inst.delivery_kinds[p],
+             "location": names[int(inst.delivery_target[p])],
+             "window": [int(inst.delivery_start[p]), int(inst.delivery_end[p])],
+             "weight": float(inst.delivery_weight[p])}
+            for p in range(inst.n_deliveries)
+        ],
+    }
+
+
+def _print_info(inst: Instance) -> None:
+    s = _summary(inst)
+    print(f"{s['name']}  (hash {s['hash']})")
+    if inst.description:
+        print(f"  {inst.description}")
+    print(f"  {s['locations']} locations, {len(s['depots'])} depots ({', '.join(s['depots'])}), "
+          f"{s['zones']} zones, {s['deliveries']} deliveries")
+    print(f"  {s['epochs']} epochs of {s['epoch_minutes']:g} min, horizon H = {s['horizon']}, "
+          f"tie-break {s['tie_break']:g}, default fleet {s['default_uavs']} UAVs")
+    u = s["uav"]
+    print(f"  UAV: W = {u['empty_weight_kg']:g} kg, C = {u['capacity_kg']:g} kg, "
+          f"E = {u['battery_wh']:g} Wh, V = {u['max_move_km']:g} km/epoch; radio "
+          f"{inst.radio_weight:g} kg, camera {inst.camera_weight:g} kg")
+    em = inst.energy_model
+    params = ", ".join(f"{k}={v:g}" for k, v in em.get("parameters", {}).items())
+    print(f"  energy model: {em.get('model')} ({params})")
+    print(f"  demand: coverage in {s['zones_with_coverage_demand']} zones "
+          f"(total {s['total_demand']['coverage']:.3f}), monitoring in "
+          f"{s['zones_with_monitoring_demand']} zones (total "
+          f"{s['total_demand']['monitoring']:.3f}); data per work: coverage "
+          f"{inst.data_per_work[0]:g}, monitoring {inst.data_per_work[1]:g}")
+    down = s["network_down"]
+    print(f"  ground network down at {len(down)} locations"
+          + (f" ({', '.join(down)})" if down else ""))
+    if s["delivery_list"]:
+        print("  deliveries:")
+        for d in s["delivery_list"]:
+            print(f"    {d['name']:<6} {d['kind']:<9} at {d['location']:<6} window "
+                  f"[{d['window'][0]:>2}, {d['window'][1]:>2}]  {d['weight']:g} kg")
+
+
+def _write_json(path: str, obj: Any) -> None:
+    from instances.jsonfmt import dumps
+
+    Path(path).write_text(dumps(obj), encoding="utf-8")
+
+
+def _cmd_generate(a: argparse.Namespace) -> int:
+    sizes = {CUSTOM_SIZES[k]: getattr(a, k) for k in CUSTOM_SIZES if getattr(a, k) is not None}
+    if sizes and a.size != "custom":
+        raise InputError("--size", "explicit sizes (--cols, --zones, ...) need --size custom")
+    inst = generate(a.size, a.seed, name=a.name, **sizes)
+    save(inst, a.output)
+    log.info("wrote %s (%s, hash %s)", a.output, inst, inst.content_hash)
+    return 0
+
+
+def _cmd_info(a: argparse.Namespace) -> int:
+    inst = load(a.instance)
+    if a.json:
+        print(json.dumps(_summary(inst)))
+    else:
+        _print_info(inst)
+    return 0
+
+
+def _cmd_check(a: argparse.Namespace) -> int:
+    from formulations.check import check
+    from formulations.plan import load_plan
+
+    inst = load(a.instance)
+    plan = load_plan(a.plan, inst)
+    report = check(inst, plan)
+    if a.json:
+        print(json.dumps(report.to_dict()))
+    else:
+        print(report.summary())
+    return 0 if report.feasible else 1
+
+
+def _cmd_solve(a: argparse.Namespace) -> int:
+    import time
+
+    from formulations.check import check
+    from formulations.greedy import greedy_plan
+
+    inst = load(a.instance)
+    n = inst.default_uavs if a.uavs is None else a.uavs
+    if n < 1:
+        raise InputError("--uavs", f"need at least one UAV, got {n}")
+    t0 = time.perf_counter()
+    plan = greedy_plan(inst, n)
+    wall = time.perf_counter() - t0
+    report = check(inst, plan)
+    result = {
+        "status": "feasible" if report.feasible else "infeasible",
+        "method": a.method,
+        "uavs": n,
+        "policy": plan.policy,
+        "instance": inst.name,
+        "instance_hash": inst.content_hash,
+        "objective": report.objective,
+        "theta": report.theta,
+        "sigma_bar": report.sigma_bar,
+        "phi": report.phi,
+        "bound": None,
+        "gap": None,
+        "wall_time_s": wall,
+        "check": report.to_dict(),
+    }
+    print(report.summary())
+    if a.output:
+        _write_json(a.output, result)
+    if a.plan:
+        plan.save(inst, a.plan)
+    return 0 if report.feasible else 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    parser = _parser()
+    a = parser.parse_args(argv)
+    if not log.handlers:
+        h = logging.StreamHandler(sys.stderr)
+        h.setFormatter(logging.Formatter("%(message)s"))
+        log.addHandler(h)
+    log.setLevel(logging.DEBUG if a.verbose > 1 else logging.INFO if a.verbose else
+                 logging.WARNING)
+    commands = {"generate": _cmd_generate, "info": _cmd_info, "check": _cmd_check,
+                "solve": _cmd_solve}
+    try:
+        return commands[a.command](a)
+    except InputError as exc:
+        print(f"uavdecomp: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("uavdecomp: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
