@@ -57,7 +57,7 @@ def _parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("check", help="judge a plan against MODEL.md (exit 0 feasible, 1 not)")
     c.add_argument("instance")
-    c.add_argument("plan")
+    c.add_argument("plan", help="a plan file, or a bundled example plan (sf-small.plan)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
 
     s = sub.add_parser("solve", help="plan a mission")
@@ -161,12 +161,22 @@ def _cmd_info(a: argparse.Namespace) -> int:
     return 0
 
 
+def _plan_path(name: str) -> Path:
+    """A plan file from a path or a bundled example plan name (e.g. ``sf-small.plan``)."""
+    from instances.io import DATA_DIR
+
+    p = Path(name)
+    if not p.exists() and (DATA_DIR / f"{name}.json").exists():
+        return DATA_DIR / f"{name}.json"
+    return p
+
+
 def _cmd_check(a: argparse.Namespace) -> int:
     from formulations.check import check
     from formulations.plan import load_plan
 
     inst = load(a.instance)
-    plan = load_plan(a.plan, inst)
+    plan = load_plan(_plan_path(a.plan), inst)
     report = check(inst, plan)
     if a.json:
         print(json.dumps(report.to_dict()))
