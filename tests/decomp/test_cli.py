@@ -1,0 +1,154 @@
+"""The command line: exit codes, one-line errors, JSON output."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import instances
+from decomp.cli import main
+from instances.io import DATA_DIR
+
+from ..tiny import instance_doc, plan_doc
+
+
+def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    code = main(args)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture
+def hover(tmp_path: Path) -> tuple[Path, Path]:
+    """The tiny-hover instance and its hand-optimal plan as files."""
+    doc = instance_doc("tiny-hover")
+    ipath = tmp_path / "hover.json"
+    ipath.write_text(json.dumps(doc))
+    inst = instances.parse(doc)
+    ppath = tmp_path / "hover.plan.json"
+    ppath.write_text(json.dumps(plan_doc("tiny-hover", 1, inst.content_hash)))
+    return ipath, ppath
+
+
+def test_console_script_runs() -> None:
+    exe = shutil.which("uavdecomp")
+    cmd = [exe] if exe else [sys.executable, "-m", "decomp"]
+    res = subprocess.run([*cmd, "info", "sf-micro"], capture_output=True, text=True, check=False)
+    assert res.returncode == 0, res.stderr
+    assert instances.load("sf-micro").content_hash in res.stdout
+
+
+def test_info_json(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = _run(["info", "sf-large", "--json"], capsys)
+    s = json.loads(out)
+    assert code == 0
+    assert (s["locations"], s["zones"], s["deliveries"], s["epochs"], s["default_uavs"]) == (
+        40, 50, 20, 20, 10)
+
+
+def test_generate_reproduces_bundled_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                          ) -> None:
+    out = tmp_path / "small.json"
+    code, _, _ = _run(["generate", "--size", "small", "-o", str(out)], capsys)
+    assert code == 0
+    assert out.read_bytes() == (DATA_DIR / "sf-small.json").read_bytes()
+
+
+def test_check_feasible_and_json(hover: tuple[Path, Path], capsys: pytest.CaptureFixture[str]
+                                 ) -> None:
+    ipath, ppath = hover
+    code, out, _ = _run(["check", str(ipath), str(ppath), "--json"], capsys)
+    r = json.loads(out)
+    assert code == 0
+    assert r["feasible"] is True and r["violations"] == []
+    assert r["objective"] == pytest.approx(0.5005)
+    assert r["theta"] == pytest.approx(0.5)
+    assert r["sigma_bar"]["coverage"] == pytest.approx(0.5)
+    assert r["phi"]["coverage"] == pytest.approx(0.5)
+
+
+def test_check_infeasible_exits_1(hover: tuple[Path, Path], capsys: pytest.CaptureFixture[str]
+                                  ) -> None:
+    ipath, ppath = hover
+    doc = json.loads(ppath.read_text())
+    doc["service"][0]["value"] = 1.5  # over the need and the radio's time
+    ppath.write_text(json.dumps(doc))
+    code, out, _ = _run(["check", str(ipath), str(ppath), "--json"], capsys)
+    r = json.loads(out)
+    assert code == 1 and r["feasible"] is False
+    assert {v["constraint"] for v in r["violations"]} >= {"9", "10"}
+
+
+def test_check_bundled_example_plan(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = _run(["check", "sf-small", "sf-small.plan", "--json"], capsys)
+    assert code == 0, out
+    assert json.loads(out)["feasible"] is True
+
+
+@pytest.mark.parametrize(
+    ("mutate", "words"),
+    [
+        (lambda d: d["fleet"].__setitem__("capacity", -1), "fleet.capacity"),
+        (lambda d: d["depots"].__setitem__(0, "nowhere"), "depots[0]: unknown location"),
+        (lambda d: d["links"].__setitem__("ground", [1.0]), "links.ground: expected 3 values"),
+    ],
+)
+def test_bad_instance_exits_2_with_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                            mutate: object, words: str) -> None:
+    doc = instance_doc("tiny-hover")
+    mutate(doc)  # type: ignore[operator]
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps(doc))
+    code, out, err = _run(["info", str(p)], capsys)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and words in err and "Traceback" not in err
+
+
+def test_bad_plan_exits_2(hover: tuple[Path, Path], tmp_path: Path,
+                          capsys: pytest.CaptureFixture[str]) -> None:
+    ipath, ppath = hover
+    doc = json.loads(ppath.read_text())
+    doc["instance"]["hash"] = "0" * 16
+    bad = tmp_path / "other.plan.json"
+    bad.write_text(json.dumps(doc))
+    code, _, err = _run(["check", str(ipath), str(bad)], capsys)
+    assert code == 2 and "instance.hash" in err and err.count("\n") == 1
+    doc = json.loads(ppath.read_text())
+    doc["uavs"][0]["sorties"][0]["path"] = ["A"]
+    bad.write_text(json.dumps(doc))
+    code, _, err = _run(["check", str(ipath), str(bad)], capsys)
+    assert code == 2 and "uavs[0].sorties[0].path" in err
+    code, _, err = _run(["check", str(ipath), str(tmp_path / "missing.json")], capsys)
+    assert code == 2 and "cannot read" in err
+
+
+def test_bad_options_exit_2(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert _run(["info", "sf-nowhere"], capsys)[0] == 2
+    code, _, err = _run(["generate", "--size", "small", "--zones", "5", "-o",
+                         str(tmp_path / "x.json")], capsys)
+    assert code == 2 and "--size custom" in err
+    with pytest.raises(SystemExit) as exc:
+        main(["generate", "--size", "huge", "-o", "x.json"])
+    assert exc.value.code == 2
+    code, _, err = _run(["solve", "sf-micro", "--uavs", "0"], capsys)
+    assert code == 2 and "--uavs" in err
+
+
+def test_solve_greedy_writes_result_and_plan(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                             ) -> None:
+    res, plan = tmp_path / "r.json", tmp_path / "p.json"
+    code, _, _ = _run(["solve", "sf-micro", "--method", "greedy", "-o", str(res), "--plan",
+                       str(plan)], capsys)
+    r = json.loads(res.read_text())
+    assert code == 0 and r["status"] == "feasible"
+    for key in ("status", "objective", "theta", "bound", "gap", "wall_time_s", "sigma_bar", "phi",
+                "method", "uavs", "instance_hash"):
+        assert key in r
+    assert r["uavs"] == 3 and r["instance_hash"] == instances.load("sf-micro").content_hash
+    code, out, _ = _run(["check", "sf-micro", str(plan), "--json"], capsys)
+    assert code == 0 and json.loads(out)["objective"] == pytest.approx(r["objective"], abs=1e-12)
