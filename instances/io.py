@@ -133,7 +133,7 @@ def _numbers(value: Any, field: str, depth: int, src: str | None) -> np.ndarray:
     else:
         width = {len(r) for r in rows}
         arr = np.array(value, dtype=float) if len(width) <= 1 else np.zeros((0, 0))
-    bad = np.argwhere(~np.isfinite(arr) | (arr < 0)) if arr.size else []
+    bad = np.argwhere(~np.isfinite(arr) | (arr < 0)) if arr.size else np.zeros((0, 2))
     if len(bad):
         idx = "".join(f"[{int(i)}]" for i in bad[0])
         v = float(arr[tuple(bad[0])])
@@ -316,7 +316,8 @@ def parse(doc: Any, source: str | None = None) -> Instance:
 
 # --------------------------------------------------------------------------- saving
 def _floats(a: np.ndarray) -> list[Any]:
-    return a.astype(float).tolist()  # type: ignore[no-any-return]
+    out: list[Any] = a.astype(float).tolist()
+    return out
 
 
 def to_dict(inst: Instance) -> dict[str, Any]:
