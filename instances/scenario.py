@@ -314,6 +314,30 @@ def _with_deliveries(inst: Instance, p: ScenarioParams, n: int, rng: random.Rand
     )
 
 
+def _fit_to_grid(p: ScenarioParams, given: set[str]) -> ScenarioParams:
+    """Check explicit sizes, and scale the reference depots and flood to another grid."""
+    ref = ScenarioParams()
+    for key, lo in (("cols", 2), ("rows", 2), ("n_zones", 1), ("n_deliveries", 0),
+                    ("epochs", 3), ("default_uavs", 1), ("monitored_zones", 0)):
+        v = getattr(p, key)
+        if not isinstance(v, int) or v < lo:
+            raise InstanceError(key, f"expected an integer >= {lo}, got {v!r}")
+    if not 0 <= p.horizon <= p.epochs - 1:
+        raise InstanceError("horizon", f"H = {p.horizon} leaves no full window in "
+                            f"T = {p.epochs}")
+    sx, sy = (p.cols - 1) / (ref.cols - 1), (p.rows - 1) / (ref.rows - 1)
+    if "depot_cells" not in given:
+        cells = sorted({(round(c * sx), round(r * sy)) for c, r in ref.depot_cells})
+        p = replace(p, depot_cells=tuple(cells))
+    for c, r in p.depot_cells:
+        if not (0 <= c < p.cols and 0 <= r < p.rows):
+            raise InstanceError("depot_cells", f"cell ({c}, {r}) is outside the "
+                                f"{p.cols} x {p.rows} grid")
+    if "flood_center" not in given:
+        p = replace(p, flood_center=(ref.flood_center[0] * sx, ref.flood_center[1] * sy))
+    return p
+
+
 def generate(
     size: str = "large",
     seed: int = DEFAULT_SEED,
@@ -355,6 +379,7 @@ def generate(
             if key not in fields:
                 raise InstanceError(key, "not a scenario parameter")
         p = replace(p, **sizes)
+        p = _fit_to_grid(p, set(sizes))
     if not isinstance(seed, int) or seed < 0:
         raise InstanceError("seed", f"expected a non-negative integer, got {seed!r}")
     rng = random.Random(seed)

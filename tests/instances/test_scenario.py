@@ -91,4 +91,14 @@ def test_custom_sizes_and_bad_options() -> None:
         generate("huge", 1)
     with pytest.raises(InstanceError, match="non-negative integer"):
         generate("small", -1)
+    with pytest.raises(InstanceError, match="cols: expected an integer >= 2"):
+        generate("custom", 1, cols=1)
+    with pytest.raises(InstanceError, match="leaves no full window"):
+        generate("custom", 1, epochs=8)
+    with pytest.raises(InstanceError, match="outside the 4 x 3 grid"):
+        generate("custom", 1, cols=4, rows=3, depot_cells=((5, 0),))
+    # Without explicit depots, the reference depots are scaled onto the grid's edge.
+    small_grid = generate("custom", 2, cols=5, rows=4, n_zones=20, n_deliveries=4, epochs=16,
+                          horizon=6, default_uavs=4)
+    assert len(small_grid.depots) >= 2
     assert isinstance(ScenarioParams().hover_km, float)
