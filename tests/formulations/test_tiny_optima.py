@@ -1,0 +1,48 @@
+"""The hand-optimal plans of the tiny instances: the checker accepts them with the derived values.
+
+The derivations are in :mod:`tests.tiny`; the solvers' tests assert that they reach these optima.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+import instances
+from formulations.check import check
+from formulations.plan import plan_from_dict
+from tests.tiny import TINY, instance_doc, plan_doc
+
+CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n, v in by_n.items()
+         if v[3] is not None]
+
+
+@pytest.mark.parametrize(("name", "uavs"), CASES)
+def test_hand_optimal_plan_has_the_derived_value(name: str, uavs: int) -> None:
+    inst = instances.parse(instance_doc(name))
+    theta, phi, J, _ = TINY[name][1][uavs]
+    plan = plan_from_dict(plan_doc(name, uavs, inst.content_hash), inst)
+    report = check(inst, plan)
+    assert report.feasible, report.summary()
+    assert report.theta == pytest.approx(theta, abs=1e-9)
+    assert report.objective == pytest.approx(J, abs=1e-9)
+    for m, v in phi.items():
+        if v is None:
+            assert report.phi[m] is None
+        else:
+            assert report.phi[m] == pytest.approx(v, abs=1e-9)
+    assert report.deliveries_served == inst.n_deliveries
+
+
+def test_delivery_energy_is_what_the_derivation_says() -> None:
+    # Pack alone over four 1-km legs: 4 · 3.125 · 4.5 = 56.25 Wh of the 60 Wh battery; with the
+    # radio too (5.5 kg) it would be 68.75 Wh, which is why one UAV cannot cover and deliver.
+    inst = instances.parse(instance_doc("tiny-delivery"))
+    plan = plan_from_dict(plan_doc("tiny-delivery", 1, inst.content_hash), inst)
+    report = check(inst, plan)
+    assert report.energy_used == pytest.approx(56.25)
+    assert report.battery[0, 3] == pytest.approx(60 - 3 * 14.0625)
+    sortie = plan.uavs[0].sorties[0]
+    assert sortie.energy(inst) == pytest.approx(56.25)
+    heavier = type(sortie)(sortie.start_depot, sortie.start_epoch, sortie.end_depot,
+                           sortie.end_epoch, sortie.path, ("radio",), sortie.items, sortie.serves)
+    assert heavier.energy(inst) == pytest.approx(68.75) and heavier.energy(inst) > inst.battery
