@@ -23,6 +23,7 @@ import numpy as np
 from .energy import PaperEnergy
 from .errors import InstanceError
 from .instance import Instance
+from .io import parse, to_dict
 from .routes import build_routes
 
 DIGITS = 6
@@ -106,12 +107,13 @@ class Cut:
 
 
 #: The bundled cuts of the reference draw: ``small`` is the middle third (15 cells of 40),
-#: ``micro`` an 8-cell corner of it around one depot with 12 epochs.
+#: ``micro`` a 6-cell corner of it around one depot with 9 epochs, sized so that the compact
+#: MILP proves optimality for 2 and 3 UAVs in about a minute (docs/scenario.md).
 CUTS: dict[str, Cut | None] = {
     "large": None,
     "small": Cut(cols=(2, 4), rows=(0, 4), epochs=(0, 20), horizon=10, n_deliveries=8,
                  default_uavs=6),
-    "micro": Cut(cols=(2, 3), rows=(0, 3), epochs=(4, 16), horizon=5, n_deliveries=3,
+    "micro": Cut(cols=(2, 3), rows=(0, 2), epochs=(5, 14), horizon=4, n_deliveries=3,
                  default_uavs=3, depot_cells=((2, 0),)),
 }
 SIZES = tuple(CUTS)
@@ -303,7 +305,8 @@ def _with_deliveries(inst: Instance, p: ScenarioParams, n: int, rng: random.Rand
             k = int(at[i])  # type: ignore[arg-type]
             a = k - int(rng.random() * width)
             a = max(1, min(a, T - 1 - width))
-            start[i], end[i] = a, a + width - 1
+            # A horizon shorter than the window clips it (the last airborne epoch is T - 2).
+            start[i], end[i] = a, min(a + width - 1, T - 2)
         final = replace(draft, delivery_start=start, delivery_end=end)
         served = {r.delivery for r in build_routes(final, inst.default_uavs)}
         if len(served - {None}) == n:
@@ -395,4 +398,6 @@ def generate(
     desc = (f"Synthetic SF-like flood scenario, size {size}, seed {seed} "
             f"(uavdecomp generator; see docs/scenario.md)")
     inst = _instance(label, area, p, T, H, uavs, desc)
-    return _with_deliveries(inst, p, n_del, random.Random(seed * 7919 + len(area.cells)))
+    inst = _with_deliveries(inst, p, n_del, random.Random(seed * 7919 + len(area.cells)))
+    # Through the loader once, so that a generated instance obeys every rule a file must.
+    return parse(to_dict(inst))

@@ -26,7 +26,7 @@ def test_seed_changes_the_draw_and_same_seed_repeats() -> None:
 @pytest.mark.parametrize(
     ("name", "L", "Z", "P", "T", "H", "depots"),
     [("sf-large", 40, 50, 20, 20, 10, 5), ("sf-small", 15, 21, 8, 20, 10, 2),
-     ("sf-micro", 8, 10, 3, 12, 5, 1)],
+     ("sf-micro", 6, 7, 3, 9, 4, 1)],
 )
 def test_sizes(name: str, L: int, Z: int, P: int, T: int, H: int, depots: int) -> None:
     inst = instances.load(name)
