@@ -1,0 +1,936 @@
+# ruff: noqa: E741  (``l`` is the location index of MODEL.md throughout)
+"""The compact MILP of MODEL.md sections 3 and 4, solved by SCIP (pyscipopt).
+
+One model for an instance, a fleet size ``N`` and an equipment policy. Every constraint is named
+after its MODEL.md section 3 number (``c06_energy[d,k]``, ...) so that a model dump
+(:func:`build_compact` then ``model.writeProblem("x.lp")``) reads against the page; rows that are
+not in MODEL.md but are valid for it (tightenings, symmetry breaking) start with ``v`` (valid
+inequality), ``sym`` or ``pol`` (equipment policy).
+
+Variables (UAV ``d``, epoch ``k``; only where the node (k, l) is *useful*, see below)
+
+* ``lam[d,k,l]`` binary: L(d,k) = l [MODEL 3.1];
+* ``x[d,k,l1,l2]`` in [0,1]: the move (k-1, l1) -> (k, l2); integral once ``lam`` is (a
+  transportation problem with one unit of supply and one of demand);
+* ``om[d,k,p]`` binary: ω(d,k,p) for ``p`` in radio, camera and every delivery pack;
+* ``ld[d,k,l1,l2]`` >= 0: the load on the move (k-1, l1) -> (k, l2), ``Σ ld = load(k-1)`` and
+  ``ld <= C x`` (the product e1(L(k-1), L(k)) · load, linearised exactly);
+* ``beta[d,k]`` in [0, E]: battery on arrival [MODEL 3.6];
+* ``mu[d,k,l,m,z]`` in [0, 1]: μ(d,k,m,z) while at l, only for q(l,m,z) > 0 and n(k,m,z) > 0
+  (the product μ · q(L(d,k)) is then linear); ``rho[d,k,l]``: relay fraction at l;
+* ``tau[d,d2,k,l1,l2]`` >= 0: τ(d,d2,k) with d at l1 and d2 at l2 (only t(l1,l2) > 0);
+  ``tauO[d,k,l]``: τ(d,Ω,k) from l (only t(l,Ω) > 0); all gated by the locations;
+* ``srv[d,k,p]`` in [0,1]: UAV d serves delivery p in epoch k (<= ω, <= λ(f(p)));
+* ``y[k,m,z]`` in [0, n(k,m,z)]: served work; ``theta``: θ.
+
+Pruning (exact): a non-depot node (k, l) is kept only if it can be reached from a depot and a
+depot can be reached from it in time, and the cheapest sortie through it (energy with the least
+load the UAV's equipment rule allows) fits in E; an arc only if the cheapest sortie using it fits.
+Depot epochs are grounded (MODEL 3.3): no μ, ρ or τ variable exists at a depot.
+
+Interpretations (see the report of :func:`solve_compact`)
+
+* Time sharing [MODEL 3.9] and equipment [3.8] are one row per item: ``Σ_{l,z} μ_cov + Σ_l ρ <=
+  ω(radio)`` and ``Σ_{l,z} μ_mon <= ω(camera)`` (which implies μ <= ω and Σ <= 1, and is implied
+  by them since ω is binary).
+* The flow [3.11] and relay capacity [3.12] are written per location of the UAV (all terms at
+  another location are 0), which is equivalent and tighter.
+* Battery [3.6]: ``β(k) <= E - leg(k)`` always (β⁺ <= E) and ``β(k) <= β(k-1) - leg(k) +
+  E·[L(k-1) depot]``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from instances import MISSIONS, Instance
+
+from .plan import OMEGA, RELAY, Plan, Service, Sortie, Transfer, UavClass, UavSchedule
+
+EQUIP = ("radio", "camera")
+RADIO, CAMERA = 0, 1
+#: Values below this are written as 0 in the extracted plan.
+ZERO = 1e-9
+#: SCIP parameters used unless overridden: fewer cutting-plane rounds. Measured on sf-micro with
+#: 2 UAVs: 134 s instead of 267 s to proven optimality (the root LP is degenerate and the cuts
+#: barely move the max-min bound).
+DEFAULT_PARAMS: dict[str, Any] = {"separating/maxrounds": 0, "separating/maxroundsroot": 5}
+
+
+# --------------------------------------------------------------------------- equipment rules
+@dataclass(frozen=True)
+class EquipmentRule:
+    """What one UAV may carry and do: the per-UAV hook of the equipment policies.
+
+    Attributes
+    ----------
+    forced
+        Equipment items (``"radio"``, ``"camera"``) the UAV must carry whenever airborne.
+    forbidden
+        Equipment items it never carries.
+    missions
+        The missions it may perform (``coverage``, ``monitoring``, ``relay``); without ``relay``
+        it may still send its own data but receives none from other UAVs (MODEL 1).
+    group
+        UAVs with the same group are interchangeable (symmetry breaking works within a group).
+    uav_class
+        The class name written into the plan (policy ``fixed``), else None.
+    """
+
+    forced: tuple[str, ...] = ()
+    forbidden: tuple[str, ...] = ()
+    missions: tuple[str, ...] = ("coverage", "monitoring", RELAY)
+    group: str = "all"
+    uav_class: str | None = None
+
+
+def equipment_rules(
+    policy: str, n_uavs: int, classes: Sequence[tuple[UavClass, int]] | None = None
+) -> list[EquipmentRule]:
+    """One :class:`EquipmentRule` per UAV for ``policy``.
+
+    ``flexible``: no restriction; ``full``: radio and camera forced whenever airborne;
+    ``fixed``: ``classes`` lists (class, count) with counts summing to ``n_uavs``; the class's
+    equipment is forced and every other item forbidden.
+    """
+    if policy == "flexible":
+        return [EquipmentRule() for _ in range(n_uavs)]
+    if policy == "full":
+        return [EquipmentRule(forced=EQUIP) for _ in range(n_uavs)]
+    if policy == "fixed":
+        if not classes:
+            raise ValueError("policy 'fixed' needs classes=[(UavClass, count), ...]")
+        if sum(c for _, c in classes) != n_uavs:
+            raise ValueError(f"class counts sum to {sum(c for _, c in classes)}, not {n_uavs}")
+        out = []
+        for cls, cnt in classes:
+            rule = EquipmentRule(
+                forced=tuple(cls.equipment),
+                forbidden=tuple(e for e in EQUIP if e not in cls.equipment),
+                missions=tuple(cls.missions), group=cls.name, uav_class=cls.name)
+            out += [rule] * cnt
+        return out
+    raise ValueError(f"unknown policy {policy!r} (flexible, fixed, full)")
+
+
+# --------------------------------------------------------------------------- results
+@dataclass
+class CompactResult:
+    """The outcome of :func:`solve_compact`.
+
+    Attributes
+    ----------
+    status
+        ``optimal`` (proven, SCIP gap limit 0 or the given ``gap`` reached), ``feasible`` (a
+        solution, stopped by a node limit), ``infeasible``, ``time_limit`` (stopped by the time
+        limit, with or without a solution) or ``error``.
+    objective
+        J of the returned plan (SCIP's value, after re-solving the LP with the integer decisions
+        fixed, which makes θ tight and the continuous values clean); None without a solution.
+    bound
+        SCIP's dual bound on J.
+    gap
+        ``(bound - objective) / max(|objective|, 1e-9)``; None without a solution.
+    wall_time_s, build_time_s
+        Solve time (including the polishing LP) and model-building time, in seconds.
+    nodes
+        Branch-and-bound nodes.
+    plan
+        The extracted plan, or None.
+    root_bound
+        The dual bound at the root node.
+    n_rows, n_cols, n_nonzeros, n_binaries
+        The size of the model as built (before SCIP's presolve).
+    message
+        Why the model is infeasible when the pruning can tell (which delivery and why), or the
+        error; empty otherwise.
+    scip_status
+        SCIP's own status string.
+    """
+
+    status: str
+    objective: float | None
+    bound: float | None
+    gap: float | None
+    wall_time_s: float
+    nodes: int
+    plan: Plan | None
+    root_bound: float | None = None
+    n_rows: int = 0
+    n_cols: int = 0
+    n_nonzeros: int = 0
+    n_binaries: int = 0
+    build_time_s: float = 0.0
+    message: str = ""
+    scip_status: str = ""
+    meta: dict[str, Any] = field(default_factory=dict)
+
+
+# --------------------------------------------------------------------------- pruning
+@dataclass
+class _Graph:
+    """Useful nodes and arcs of the time-expanded graph for one equipment rule."""
+
+    nodes: list[list[int]]  # nodes[k] = sorted useful locations at epoch k
+    arcs: list[list[tuple[int, int]]]  # arcs[k] = moves (k-1, l1) -> (k, l2), k >= 1
+    f: dict[tuple[int, int], float]  # least energy used since the last depot, arriving at (k,l)
+    g: dict[tuple[int, int], float]  # least energy to reach a depot from (k, l)
+
+
+def _graph(inst: Instance, min_load: float) -> _Graph:
+    T, L = inst.n_epochs, inst.n_locations
+    dep = inst.is_depot
+    E = inst.battery
+    e = inst.e0 + inst.e1 * min_load
+    mv = inst.can_move
+    INF = math.inf
+    # forward: least energy of a sortie prefix ending at (k, l); depots reset to 0
+    f = np.full((T, L), INF)
+    f[0, dep] = 0.0
+    for k in range(1, T):
+        for l2 in range(L):
+            best = INF
+            for l1 in np.flatnonzero(mv[:, l2]).tolist():
+                if not math.isfinite(f[k - 1, l1]):
+                    continue
+                base = 0.0 if dep[l1] else f[k - 1, l1]
+                best = min(best, base + e[l1, l2])
+            if dep[l2]:
+                f[k, l2] = 0.0 if best <= E + 1e-9 else INF
+            else:
+                f[k, l2] = best if best <= E + 1e-9 else INF
+    g = np.full((T, L), INF)
+    g[T - 1, dep] = 0.0
+    for k in range(T - 2, -1, -1):
+        for l1 in range(L):
+            best = INF
+            for l2 in np.flatnonzero(mv[l1, :]).tolist():
+                if not math.isfinite(g[k + 1, l2]):
+                    continue
+                best = min(best, e[l1, l2] + (0.0 if dep[l2] else g[k + 1, l2]))
+            if dep[l1]:
+                g[k, l1] = 0.0 if best <= E + 1e-9 else INF
+            else:
+                g[k, l1] = best if best <= E + 1e-9 else INF
+    ok = np.zeros((T, L), dtype=bool)
+    for k in range(T):
+        for l in range(L):
+            if not (math.isfinite(f[k, l]) and math.isfinite(g[k, l])):
+                continue
+            ok[k, l] = True if dep[l] else f[k, l] + g[k, l] <= E + 1e-9
+    nodes = [[int(l) for l in np.flatnonzero(ok[k])] for k in range(T)]
+    arcs: list[list[tuple[int, int]]] = [[]]
+    for k in range(1, T):
+        ak = []
+        for l1 in nodes[k - 1]:
+            for l2 in nodes[k]:
+                if not mv[l1, l2]:
+                    continue
+                pre = 0.0 if dep[l1] else f[k - 1, l1]
+                post = 0.0 if dep[l2] else g[k, l2]
+                if pre + e[l1, l2] + post <= E + 1e-9:
+                    ak.append((l1, l2))
+        arcs.append(ak)
+    fd = {(k, l): float(f[k, l]) for k in range(T) for l in nodes[k]}
+    gd = {(k, l): float(g[k, l]) for k in range(T) for l in nodes[k]}
+    return _Graph(nodes, arcs, fd, gd)
+
+
+def _hop_reason(inst: Instance, p: int) -> str:
+    """A short reason why delivery ``p`` cannot be reached (for the infeasibility message)."""
+    L = inst.n_locations
+    mv = inst.can_move
+    hop = np.full(L, 10**9)
+    hop[inst.depots] = 0
+    frontier = list(inst.depots)
+    while frontier:
+        nxt = []
+        for a in frontier:
+            for b in np.flatnonzero(mv[a]).tolist():
+                if hop[b] > hop[a] + 1:
+                    hop[b] = hop[a] + 1
+                    nxt.append(int(b))
+        frontier = nxt
+    t = int(inst.delivery_target[p])
+    a, b = int(inst.delivery_start[p]), int(inst.delivery_end[p])
+    if hop[t] >= 10**9:
+        return f"its target {inst.location_names[t]} cannot be reached from any depot"
+    if b < hop[t]:
+        return (f"its window {a}..{b} ends before epoch {hop[t]}, the earliest a UAV can reach "
+                f"{inst.location_names[t]}")
+    if a > inst.n_epochs - 1 - hop[t]:
+        return (f"its window {a}..{b} starts after the last epoch from which a UAV can still "
+                f"return to a depot")
+    return (f"no sortie through {inst.location_names[t]} within epochs {a}..{b} fits in the "
+            f"battery E = {inst.battery:g} Wh with the payload")
+
+
+# --------------------------------------------------------------------------- the model
+class CompactModel:
+    """The pyscipopt model and its variable maps (see the module docstring)."""
+
+    def __init__(self, inst: Instance, n_uavs: int, rules: list[EquipmentRule],
+                 symmetry: bool | str = True, energy: str = "bigm") -> None:
+        from pyscipopt import Model, quicksum
+
+        self.inst, self.N, self.rules = inst, n_uavs, rules
+        self.symmetry = symmetry
+        self.model = m = Model(f"compact-{inst.name}-{n_uavs}")
+        self.n_rows = self.n_nonzeros = 0
+        self.infeasible_reason = ""
+        self._qs = quicksum
+        T, Z, P = inst.n_epochs, inst.n_zones, inst.n_deliveries
+        E, C = inst.battery, inst.capacity
+        dep = inst.is_depot
+        q, n, s = inst.quality, inst.demand, inst.data_per_work
+        w_item = [inst.radio_weight, inst.camera_weight] + list(inst.delivery_weight)
+        self.items = list(EQUIP) + [f"pack{p}" for p in range(P)]
+        n_items = len(self.items)
+        qs = quicksum
+
+        # ---- graphs per distinct least load
+        graphs: dict[float, _Graph] = {}
+        self.graph: list[_Graph] = []
+        for r in rules:
+            ml = sum(w_item[EQUIP.index(e)] for e in r.forced)
+            if ml not in graphs:
+                graphs[ml] = _graph(inst, ml)
+            self.graph.append(graphs[ml])
+        if n_uavs == 0 and P:
+            self.infeasible_reason = "no UAV, but there are deliveries"
+
+        # ---- variables
+        self.lam: dict[tuple[int, int, int], Any] = {}
+        self.x: dict[tuple[int, int, int, int], Any] = {}
+        self.ld: dict[tuple[int, int, int, int], Any] = {}
+        self.om: dict[tuple[int, int, int], Any] = {}
+        self.beta: dict[tuple[int, int], Any] = {}
+        self.bb: dict[tuple[int, int, int, int], Any] = {}
+        self.mu: dict[tuple[int, int, int, int, int], Any] = {}
+        self.rho: dict[tuple[int, int, int], Any] = {}
+        self.tau: dict[tuple[int, int, int, int, int], Any] = {}
+        self.tauO: dict[tuple[int, int, int], Any] = {}
+        self.srv: dict[tuple[int, int, int], Any] = {}
+        self.y: dict[tuple[int, int, int], Any] = {}
+        self.n_cols = self.n_bin = 0
+
+        def var(name: str, vtype: str = "C", lb: float = 0.0, ub: float | None = 1.0) -> Any:
+            self.n_cols += 1
+            if vtype == "B":
+                self.n_bin += 1
+            return m.addVar(name=name, vtype=vtype, lb=lb, ub=ub)
+
+        cmax = min(C, float(sum(w_item)))
+        for d in range(n_uavs):
+            G, rule = self.graph[d], rules[d]
+            for k in range(T):
+                for l in G.nodes[k]:
+                    self.lam[d, k, l] = var(f"lam[{d},{k},{l}]", "B")
+                self.beta[d, k] = var(f"beta[{d},{k}]", ub=E)
+                for i in range(n_items):
+                    lb, ub = 0.0, 1.0
+                    if i < 2 and EQUIP[i] in rule.forbidden:
+                        ub = 0.0
+                    if i < 2 and EQUIP[i] in rule.forced and rule.uav_class is not None:
+                        lb = 1.0  # fixed equipment: carried in every epoch, grounded or not
+                    self.om[d, k, i] = var(f"om[{d},{k},{self.items[i]}]", "B", lb=lb, ub=ub)
+                if k >= 1:
+                    for l1, l2 in G.arcs[k]:
+                        self.x[d, k, l1, l2] = var(f"x[{d},{k},{l1},{l2}]")
+                        self.ld[d, k, l1, l2] = var(f"ld[{d},{k},{l1},{l2}]", ub=cmax)
+                        if energy == "flow":
+                            self.bb[d, k, l1, l2] = var(f"bb[{d},{k},{l1},{l2}]", ub=E)
+                for l in G.nodes[k]:
+                    if dep[l]:
+                        continue
+                    self.rho[d, k, l] = var(f"rho[{d},{k},{l}]")
+                    if inst.ground_rate[l] > 0:
+                        self.tauO[d, k, l] = var(f"tauO[{d},{k},{l}]", ub=None)
+                    for mi, mname in enumerate(MISSIONS):
+                        if mname not in rule.missions:
+                            continue
+                        for z in range(Z):
+                            if q[l, mi, z] > 0 and n[k, mi, z] > 0:
+                                self.mu[d, k, l, mi, z] = var(
+                                    f"mu[{d},{k},{l},{mname},{z}]",
+                                    ub=min(1.0, n[k, mi, z] / q[l, mi, z]))
+            for p in range(P):
+                t = int(inst.delivery_target[p])
+                for k in range(int(inst.delivery_start[p]), int(inst.delivery_end[p]) + 1):
+                    if t in G.nodes[k]:
+                        self.srv[d, k, p] = var(f"srv[{d},{k},{p}]")
+        for d in range(n_uavs):
+            for d2 in range(n_uavs):
+                if d2 == d or RELAY not in rules[d2].missions:
+                    continue
+                for k in range(T):
+                    for l1 in self.graph[d].nodes[k]:
+                        if dep[l1]:
+                            continue
+                        for l2 in self.graph[d2].nodes[k]:
+                            if dep[l2] or inst.link_rate[l1, l2] <= 0:
+                                continue
+                            self.tau[d, d2, k, l1, l2] = var(f"tau[{d},{d2},{k},{l1},{l2}]",
+                                                             ub=None)
+        for k in range(T):
+            for mi in range(2):
+                for z in range(Z):
+                    if n[k, mi, z] > 0:
+                        self.y[k, mi, z] = var(f"y[{k},{MISSIONS[mi]},{z}]", ub=n[k, mi, z])
+        self.theta = var("theta", ub=1.0)
+
+        for p in range(P):
+            if not any(key[2] == p for key in self.srv):
+                self.infeasible_reason = (
+                    f"delivery {inst.delivery_names[p]} cannot be served: "
+                    + _hop_reason(inst, p))
+                break
+
+        # ---- constraints
+        add = self._add
+        for d in range(n_uavs):
+            G, rule = self.graph[d], rules[d]
+            lam = lambda k, l, d=d: self.lam[d, k, l]  # noqa: E731
+            delta = {k: qs(self.lam[d, k, l] for l in G.nodes[k] if dep[l]) for k in range(T)}
+            for k in range(T):
+                # 1: one location per epoch
+                add(qs(lam(k, l) for l in G.nodes[k]) == 1, f"c01_one_location[{d},{k}]")
+                if k >= 1:
+                    # 1: moves within V, as flow between consecutive epochs
+                    for l1 in G.nodes[k - 1]:
+                        add(qs(self.x[d, k, a, b] for a, b in G.arcs[k] if a == l1)
+                            == lam(k - 1, l1), f"c01_move_out[{d},{k},{l1}]")
+                    for l2 in G.nodes[k]:
+                        add(qs(self.x[d, k, a, b] for a, b in G.arcs[k] if b == l2)
+                            == lam(k, l2), f"c01_move_in[{d},{k},{l2}]")
+            # 2: start and end at a depot (also implied by the pruning)
+            add(qs(lam(0, l) for l in G.nodes[0] if dep[l]) == 1, f"c02_start[{d}]")
+            add(qs(lam(T - 1, l) for l in G.nodes[T - 1] if dep[l]) == 1, f"c02_end[{d}]")
+            for k in range(T):
+                load = qs(w_item[i] * self.om[d, k, i] for i in range(n_items))
+                # 4: capacity
+                add(load <= C, f"c04_capacity[{d},{k}]")
+                # 5: payload changes only at depots
+                if k >= 1:
+                    for i in range(n_items):
+                        add(self.om[d, k, i] - self.om[d, k - 1, i] <= delta[k],
+                            f"c05_payload_up[{d},{k},{self.items[i]}]")
+                        add(self.om[d, k - 1, i] - self.om[d, k, i] <= delta[k],
+                            f"c05_payload_down[{d},{k},{self.items[i]}]")
+                # policy: forced items whenever airborne
+                for e_ in rule.forced:
+                    add(self.om[d, k, EQUIP.index(e_)] + delta[k] >= 1,
+                        f"pol_forced[{d},{k},{e_}]")
+                # 6: energy
+                if k >= 1:
+                    arcs = G.arcs[k]
+                    prev_load = qs(w_item[i] * self.om[d, k - 1, i] for i in range(n_items))
+                    add(qs(self.ld[d, k, a, b] for a, b in arcs) == prev_load,
+                        f"c06_load[{d},{k}]")
+                    for a, b in arcs:
+                        add(self.ld[d, k, a, b] <= cmax * self.x[d, k, a, b],
+                            f"c06_load_gate[{d},{k},{a},{b}]")
+                    if energy == "bigm":
+                        leg = qs(inst.e0[a, b] * self.x[d, k, a, b] + inst.e1[a, b]
+                                 * self.ld[d, k, a, b] for a, b in arcs
+                                 if inst.e0[a, b] > 0 or inst.e1[a, b] > 0)
+                        add(self.beta[d, k] + leg <= E, f"c06_energy_full[{d},{k}]")
+                        add(self.beta[d, k] - self.beta[d, k - 1] + leg - E * delta[k - 1]
+                            <= 0, f"c06_energy[{d},{k}]")
+                        # valid: energy already used since the depot
+                        fl = [(l, G.f[k, l]) for l in G.nodes[k]
+                              if not dep[l] and G.f[k, l] > 0]
+                        if fl:
+                            add(self.beta[d, k] + qs(v * lam(k, l) for l, v in fl) <= E,
+                                f"v06_used[{d},{k}]")
+                    else:
+                        # battery flow: bb[arc] = battery on arrival along the move; the
+                        # battery at a node is split among the moves out of it, each paying
+                        # its leg; a depot node gives E per unit of UAV (β⁺ = E)
+                        add(self.beta[d, k] - qs(self.bb[d, k, a, b] for a, b in arcs) == 0,
+                            f"c06_beta[{d},{k}]")
+                        for a, b in arcs:
+                            xv = self.x[d, k, a, b]
+                            lo = 0.0 if dep[b] else G.g[k, b]
+                            hi = E - (0.0 if dep[b] else G.f[k, b])
+                            add(self.bb[d, k, a, b] - hi * xv <= 0, f"c06_gate[{d},{k},{a},{b}]")
+                            if lo > 0:
+                                add(self.bb[d, k, a, b] - lo * xv >= 0,
+                                    f"v06_return[{d},{k},{a},{b}]")
+                        for l1 in G.nodes[k - 1]:
+                            outs = [(a, b) for a, b in arcs if a == l1]
+                            spend = qs(self.bb[d, k, a, b] + inst.e0[a, b] * self.x[d, k, a, b]
+                                       + inst.e1[a, b] * self.ld[d, k, a, b] for a, b in outs)
+                            if dep[l1]:
+                                have = E * lam(k - 1, l1)
+                            else:
+                                have = qs(self.bb[d, k - 1, a, b] for a, b in G.arcs[k - 1]
+                                          if b == l1)
+                            add(spend - have <= 0, f"c06_energy[{d},{k},{l1}]")
+                if energy == "bigm":
+                    gl = [(l, G.g[k, l]) for l in G.nodes[k] if not dep[l] and G.g[k, l] > 0]
+                    if gl:
+                        add(self.beta[d, k] - qs(v * lam(k, l) for l, v in gl) >= 0,
+                            f"v06_return[{d},{k}]")
+                # 8 + 9: equipment and time sharing, per item
+                air = [l for l in G.nodes[k] if not dep[l]]
+                mu_r = [self.mu[key] for key in self._mu_at(d, k, 0)]
+                rho_k = [self.rho[d, k, l] for l in air]
+                if mu_r or rho_k:
+                    add(qs(mu_r) + qs(rho_k) <= self.om[d, k, RADIO], f"c08_09_radio[{d},{k}]")
+                mu_c = [self.mu[key] for key in self._mu_at(d, k, 1)]
+                if mu_c:
+                    add(qs(mu_c) <= self.om[d, k, CAMERA], f"c08_09_camera[{d},{k}]")
+                for l in air:
+                    # gating by the location (the linearisation of μ · q(L(d,k)))
+                    ml = [self.mu[key] for key in self._mu_at(d, k, 0, l)]
+                    add(qs(ml) + self.rho[d, k, l] <= lam(k, l), f"c09_radio_at[{d},{k},{l}]")
+                    ml = [self.mu[key] for key in self._mu_at(d, k, 1, l)]
+                    if ml:
+                        add(qs(ml) <= lam(k, l), f"c09_camera_at[{d},{k},{l}]")
+                    for key in self._mu_at(d, k, None, l):
+                        cap = n[k, key[3], key[4]] / q[l, key[3], key[4]]
+                        if cap < 1.0 - 1e-12:
+                            add(self.mu[key] <= cap * lam(k, l), f"v10_mu_cap{list(key)}")
+                    # 11: data flow at l
+                    gen = qs(s[key[3]] * q[l, key[3], key[4]] * self.mu[key]
+                             for key in self._mu_at(d, k, None, l) if s[key[3]] > 0)
+                    inflow = qs(v for (a, b, kk, l1, l2), v in self._tau_to(d, k, l))
+                    out = qs(v for (a, b, kk, l1, l2), v in self._tau_from(d, k, l))
+                    o = self.tauO.get((d, k, l))
+                    add(inflow + gen - out - (o if o is not None else 0.0) == 0,
+                        f"c11_flow[{d},{k},{l}]")
+                    # 12: relay capacity at l
+                    use = qs(v / inst.link_rate[l1, l2]
+                             for (a, b, kk, l1, l2), v in self._tau_from(d, k, l))
+                    if o is not None:
+                        use = use + o / inst.ground_rate[l]
+                    add(use - self.rho[d, k, l] <= 0, f"c12_relay[{d},{k},{l}]")
+                    # 12: a receiver must be where the link assumes
+                    for d1 in range(n_uavs):
+                        terms = [(key, v) for key, v in self._tau_to(d, k, l) if key[0] == d1]
+                        if terms:
+                            add(qs(v / inst.link_rate[key[3], key[4]] for key, v in terms)
+                                <= lam(k, l), f"c12_receiver[{d1},{d},{k},{l}]")
+            # valid: a pack loaded at a depot at or after the end of its window serves nothing
+            for p in range(P):
+                for k in range(int(inst.delivery_end[p]), T):
+                    if any(dep[l] for l in G.nodes[k]):
+                        add(self.om[d, k, 2 + p] + delta[k] <= 1, f"v07_pack_late[{d},{k},{p}]")
+            # 7: serving a delivery needs the pack and the location
+            for (dd, k, p), v in self.srv.items():
+                if dd != d:
+                    continue
+                add(v <= self.om[d, k, 2 + p], f"c07_item[{d},{k},{p}]")
+                add(v <= self.lam[d, k, int(inst.delivery_target[p])], f"c07_at[{d},{k},{p}]")
+        for p in range(P):
+            terms = [v for (d, k, pp), v in self.srv.items() if pp == p]
+            add(qs(terms) >= 1, f"c07_delivery[{p}]")
+        # 10: needs (y <= n is y's upper bound)
+        by_kmz: dict[tuple[int, int, int], list[Any]] = {}
+        for key, v in self.mu.items():
+            by_kmz.setdefault((key[1], key[3], key[4]), []).append((q[key[2], key[3], key[4]], v))
+        for (k, mi, z), yv in self.y.items():
+            terms = by_kmz.get((k, mi, z), [])
+            add(yv - qs(c * v for c, v in terms) == 0, f"c10_needs[{k},{MISSIONS[mi]},{z}]")
+        # objective (MODEL 4)
+        H = inst.horizon
+        Nw = inst.window_demand
+        obj = self.theta
+        phis = []
+        any_pair = False
+        for mi in range(2):
+            tot = float(n[:, mi, :].sum())
+            if tot > 0:
+                phis.append(qs(v for (k, mm, z), v in self.y.items() if mm == mi) / tot)
+            for j, k in enumerate(inst.eval_epochs):
+                for z in range(Z):
+                    if Nw[j, mi, z] > 0:
+                        any_pair = True
+                        ys = [self.y[h, mi, z] for h in range(k - H, k + 1) if (h, mi, z) in self.y]
+                        add(Nw[j, mi, z] * self.theta - qs(ys) <= 0,
+                            f"obj_theta[{k},{MISSIONS[mi]},{z}]")
+        if not any_pair:
+            m.chgVarLb(self.theta, 1.0)
+        if phis:
+            obj = obj + inst.tie_break / len(phis) * qs(phis)
+        # SCIP's dual tolerances are absolute: with the tie-break's tiny coefficients
+        # (ε_tb / (|M| Σ n)) they let it prune the optimum by ~1e-5 in J. The objective is
+        # therefore J · scale (scale = 1/ε_tb, at most 1e4); J is reported unscaled.
+        self.scale = min(1e4, 1.0 / inst.tie_break) if inst.tie_break > 0 else 1.0
+        m.setObjective(self.scale * obj, "maximize")
+
+        # ---- symmetry breaking: order interchangeable UAVs by the epoch of first take-off
+        if symmetry is True or symmetry == "takeoff":
+            groups: dict[str, list[int]] = {}
+            for d, r in enumerate(rules):
+                groups.setdefault(r.group, []).append(d)
+            started: dict[tuple[int, int], Any] = {}
+            for ds in groups.values():
+                if len(ds) < 2:
+                    continue
+                for d in ds:
+                    G = self.graph[d]
+                    for k in range(T):
+                        started[d, k] = var(f"started[{d},{k}]")
+                        airborne = qs(self.lam[d, k, l] for l in G.nodes[k] if not dep[l])
+                        add(started[d, k] - airborne >= 0, f"sym_started_lb[{d},{k}]")
+                        if k >= 1:
+                            add(started[d, k] - started[d, k - 1] >= 0,
+                                f"sym_started_mono[{d},{k}]")
+                        sofar = qs(self.lam[d, kk, l] for kk in range(k + 1)
+                                   for l in G.nodes[kk] if not dep[l])
+                        add(started[d, k] - sofar <= 0, f"sym_started_ub[{d},{k}]")
+                for a, b in zip(ds[:-1], ds[1:]):
+                    for k in range(T):
+                        add(started[a, k] - started[b, k] >= 0, f"sym_order[{a},{b},{k}]")
+        if symmetry is False or symmetry in (True, "takeoff"):
+            m.setParam("misc/usesymmetry", 0)
+        # symmetry == "scip": SCIP's own symmetry detection (its default)
+
+    # ------------------------------------------------------------------ helpers
+    def _add(self, cons: Any, name: str) -> None:
+        from pyscipopt.scip import ExprCons
+
+        if isinstance(cons, ExprCons):
+            expr = cons.expr
+            terms = getattr(expr, "terms", {})
+            nvars = sum(1 for t in terms if len(t) > 0)
+            if nvars == 0:
+                return
+            self.n_nonzeros += nvars
+        self.n_rows += 1
+        self.model.addCons(cons, name=name)
+
+    def _index(self) -> None:
+        if hasattr(self, "_mu_idx"):
+            return
+        self._mu_idx: dict[tuple[int, int], list[tuple[int, int, int, int, int]]] = {}
+        for key in self.mu:
+            self._mu_idx.setdefault((key[0], key[1]), []).append(key)
+        self._tau_out: dict[tuple[int, int, int], list[Any]] = {}
+        self._tau_in: dict[tuple[int, int, int], list[Any]] = {}
+        for key, v in self.tau.items():
+            d, d2, k, l1, l2 = key
+            self._tau_out.setdefault((d, k, l1), []).append((key, v))
+            self._tau_in.setdefault((d2, k, l2), []).append((key, v))
+
+    def _mu_at(self, d: int, k: int, mi: int | None, l: int | None = None) -> list[Any]:
+        self._index()
+        return [key for key in self._mu_idx.get((d, k), [])
+                if (mi is None or key[3] == mi) and (l is None or key[2] == l)]
+
+    def _tau_from(self, d: int, k: int, l: int) -> list[Any]:
+        self._index()
+        return self._tau_out.get((d, k, l), [])
+
+    def _tau_to(self, d: int, k: int, l: int) -> list[Any]:
+        self._index()
+        return self._tau_in.get((d, k, l), [])
+
+    # ------------------------------------------------------------------ warm start
+    def warm_start(self, plan: Plan) -> bool:
+        """Give SCIP the integer decisions of ``plan`` as a partial solution (UAVs reordered
+        to satisfy the symmetry breaking). Returns False if the plan does not fit the model."""
+        inst, m, T = self.inst, self.model, self.inst.n_epochs
+        if plan.n_uavs != self.N:
+            return False
+        views = [_plan_view(inst, u) for u in plan.uavs]
+        order = list(range(self.N))
+        if self.symmetry is True or self.symmetry == "takeoff":
+            def first(dd: int) -> int:
+                loc = views[dd][0]
+                ks = [k for k in range(T) if not inst.is_depot[loc[k]]]
+                return ks[0] if ks else T
+            order.sort(key=lambda dd: (self.rules[dd].group, first(dd)))
+            # keep groups in their rule positions
+            by_group: dict[str, list[int]] = {}
+            for dd in order:
+                by_group.setdefault(self.rules[dd].group, []).append(dd)
+            order = [by_group[self.rules[d].group].pop(0) for d in range(self.N)]
+        sol = m.createPartialSol()
+        for d, src in enumerate(order):
+            loc, pay = views[src]
+            for k in range(T):
+                for l in self.graph[d].nodes[k]:
+                    m.setSolVal(sol, self.lam[d, k, l], 1.0 if loc[k] == l else 0.0)
+                if loc[k] not in self.graph[d].nodes[k]:
+                    return False
+                for i in range(len(self.items)):
+                    m.setSolVal(sol, self.om[d, k, i], 1.0 if i in pay[k] else 0.0)
+        m.addSol(sol)
+        return True
+
+
+def _plan_view(inst: Instance, u: UavSchedule) -> tuple[list[int], list[set[int]]]:
+    """Per-epoch location and payload item indices (0 radio, 1 camera, 2+p packs) of a
+    schedule; the departing sortie's payload applies from its departure epoch."""
+    T = inst.n_epochs
+    loc = [u.start] * T
+    pay: list[set[int]] = [set() for _ in range(T)]
+
+    def items(s: Sortie) -> set[int]:
+        return {EQUIP.index(e) for e in s.equipment} | {2 + p for p in s.items}
+
+    if u.sorties:
+        first = items(u.sorties[0])
+        for k in range(T):
+            pay[k] = set(first)
+    for s in u.sorties:
+        it = items(s)
+        for k in range(s.start_epoch, T):
+            loc[k] = s.location(k) if k <= s.end_epoch else s.end_depot
+            pay[k] = set(it)
+    return loc, pay
+
+
+# --------------------------------------------------------------------------- extraction
+def _extract(cm: CompactModel, vals: dict[Any, float], policy: str) -> Plan:
+    inst, N, T = cm.inst, cm.N, cm.inst.n_epochs
+    dep = inst.is_depot
+    P = inst.n_deliveries
+
+    def val(v: Any) -> float:
+        return vals[v.name]
+
+    loc = np.zeros((N, T), dtype=np.int64)
+    pay: list[list[set[int]]] = []
+    for d in range(N):
+        pay.append([])
+        for k in range(T):
+            cand = [(val(cm.lam[d, k, l]), l) for l in cm.graph[d].nodes[k]]
+            loc[d, k] = max(cand)[1]
+            pay[d].append({i for i in range(len(cm.items)) if val(cm.om[d, k, i]) > 0.5})
+    # claim, per delivery, the (UAV, epoch) with the largest serving value among those where
+    # the UAV is at the target carrying the pack (the checker verifies every claim)
+    best: dict[int, tuple[float, int, int]] = {}
+    for (d, k, p), v in cm.srv.items():
+        if loc[d, k] == inst.delivery_target[p] and (2 + p) in pay[d][k]:
+            key = (val(v), -d, -k)
+            if p not in best or key > best[p]:
+                best[p] = key
+    served = {(-d, -k, p) for p, (_, d, k) in best.items()}
+    schedules = []
+    for d in range(N):
+        sorties = []
+        k = 0
+        while k < T - 1:
+            a, b = int(loc[d, k]), int(loc[d, k + 1])
+            if dep[a] and (not dep[b] or a != b):
+                k1 = k + 1
+                while not dep[loc[d, k1]]:
+                    k1 += 1
+                it = pay[d][k]
+                eq = tuple(EQUIP[i] for i in (0, 1) if i in it)
+                packs = tuple(i - 2 for i in sorted(it) if i >= 2)
+                serves = tuple((p, kk) for (dd, kk, p) in sorted(served)
+                               if dd == d and k < kk < k1)
+                sorties.append(Sortie(a, k, int(loc[d, k1]), k1,
+                                      tuple(int(v) for v in loc[d, k + 1:k1]), eq, packs, serves))
+                k = k1
+            else:
+                k += 1
+        schedules.append(UavSchedule(int(loc[d, 0]), tuple(sorties), cm.rules[d].uav_class))
+    service = []
+    for (d, k, l, mi, z), v in cm.mu.items():
+        x = min(1.0, val(v))
+        if l == loc[d, k] and x > ZERO:
+            service.append(Service(d, k, MISSIONS[mi], z, x))
+    for (d, k, l), v in cm.rho.items():
+        x = min(1.0, val(v))
+        if l == loc[d, k] and x > ZERO:
+            service.append(Service(d, k, RELAY, -1, x))
+    transfers = []
+    for (d, d2, k, l1, l2), v in cm.tau.items():
+        x = val(v)
+        if l1 == loc[d, k] and l2 == loc[d2, k] and x > ZERO:
+            transfers.append(Transfer(k, d, d2, x))
+    for (d, k, l), v in cm.tauO.items():
+        x = val(v)
+        if l == loc[d, k] and x > ZERO:
+            transfers.append(Transfer(k, d, OMEGA, x))
+    service.sort(key=lambda e: (e.uav, e.epoch, e.mission, e.zone))
+    transfers.sort(key=lambda t: (t.epoch, t.sender, t.receiver))
+    classes: tuple[UavClass, ...] = ()
+    if policy == "fixed":
+        seen: dict[str, UavClass] = {}
+        for r in cm.rules:
+            if r.uav_class and r.uav_class not in seen:
+                seen[r.uav_class] = UavClass(r.uav_class, r.forced, r.missions)
+        classes = tuple(seen.values())
+    del P
+    return Plan(instance_name=inst.name, instance_hash=inst.content_hash,
+                uavs=tuple(schedules), service=tuple(service), transfers=tuple(transfers),
+                policy=policy, classes=classes, method="compact")
+
+
+# --------------------------------------------------------------------------- solving
+def build_compact(inst: Instance, n_uavs: int, *, policy: str = "flexible",
+                  classes: Sequence[tuple[UavClass, int]] | None = None,
+                  symmetry: bool | str = True, energy: str = "bigm") -> CompactModel:
+    """Build the model without solving it (``.model`` is the pyscipopt Model)."""
+    return CompactModel(inst, n_uavs, equipment_rules(policy, n_uavs, classes), symmetry,
+                        energy)
+
+
+def _values(cm: CompactModel, sol: Any = None) -> dict[str, float]:
+    m = cm.model
+    out = {}
+    for v in m.getVars():
+        out[v.name] = m.getSolVal(sol, v) if sol is not None else m.getVal(v)
+    return out
+
+
+def solve_compact(
+    inst: Instance,
+    n_uavs: int,
+    *,
+    policy: str = "flexible",
+    time_limit: float | None = None,
+    gap: float | None = None,
+    node_limit: int | None = None,
+    threads: int = 1,
+    verbose: bool = False,
+    symmetry: bool | str = True,
+    warm_start: Plan | None = None,
+    classes: Sequence[tuple[UavClass, int]] | None = None,
+    polish: bool = True,
+    energy: str = "bigm",
+    params: dict[str, Any] | None = None,
+) -> CompactResult:
+    """Solve the compact MILP of MODEL.md sections 3-4 for ``n_uavs`` UAVs.
+
+    Parameters
+    ----------
+    inst, n_uavs
+        The instance and the fleet size.
+    policy
+        ``flexible``, ``full`` or ``fixed`` (the latter with ``classes``).
+    time_limit, gap, node_limit
+        SCIP limits (seconds, relative gap, nodes); None for SCIP's defaults (no limit, gap 0).
+    threads
+        LP threads (SCIP's branch and bound itself runs single-threaded).
+    verbose
+        Show SCIP's log.
+    symmetry
+        True: order interchangeable UAVs by their first take-off epoch (SCIP's own symmetry
+        handling off); False: no symmetry handling at all; ``"scip"``: SCIP's automatic
+        symmetry detection only.
+    warm_start
+        A plan for the same instance and fleet size whose routes and payloads are passed to
+        SCIP as a partial solution (SCIP completes the continuous values).
+    polish
+        Re-solve the LP with the integer decisions of the best solution fixed, so that θ is
+        tight and μ and τ are clean (the returned ``objective`` is that LP's J).
+    params
+        SCIP parameters, on top of :data:`DEFAULT_PARAMS`.
+    """
+    t0 = time.perf_counter()
+    cm = build_compact(inst, n_uavs, policy=policy, classes=classes, symmetry=symmetry,
+                       energy=energy)
+    build = time.perf_counter() - t0
+    m = cm.model
+    sizes: dict[str, Any] = dict(n_rows=cm.n_rows, n_cols=cm.n_cols, n_nonzeros=cm.n_nonzeros,
+                 n_binaries=cm.n_bin, build_time_s=build)
+    if cm.infeasible_reason:
+        return CompactResult("infeasible", None, None, None, 0.0, 0, None,
+                             message=cm.infeasible_reason, **sizes)
+    if not verbose:
+        m.hideOutput()
+    m.setParam("numerics/feastol", 1e-7)
+    if time_limit is not None:
+        m.setParam("limits/time", float(time_limit))
+    if gap is not None:
+        m.setParam("limits/gap", float(gap))
+    if node_limit is not None:
+        m.setParam("limits/nodes", int(node_limit))
+    if threads > 1:
+        m.setParam("lp/threads", int(threads))
+    for k, v in {**DEFAULT_PARAMS, **(params or {})}.items():
+        m.setParam(k, v)
+    if warm_start is not None:
+        cm.warm_start(warm_start)
+    t1 = time.perf_counter()
+    try:
+        m.optimize()
+    except Exception as exc:  # pragma: no cover - SCIP errors
+        return CompactResult("error", None, None, None, time.perf_counter() - t1, 0, None,
+                             message=str(exc), **sizes)
+    st = m.getStatus()
+    nsols = m.getNSols()
+    nodes = int(m.getNNodes())
+    sc = cm.scale
+    bound = float(m.getDualbound()) / sc if st != "infeasible" else None
+    try:
+        root = float(m.getDualboundRoot()) / sc
+    except Exception:  # pragma: no cover
+        root = None
+    status = {"optimal": "optimal", "gaplimit": "optimal", "infeasible": "infeasible",
+              "timelimit": "time_limit", "nodelimit": "feasible", "totalnodelimit": "feasible",
+              "stallnodelimit": "feasible", "sollimit": "feasible",
+              "bestsollimit": "feasible", "userinterrupt": "feasible"}.get(st, "error")
+    if status == "feasible" and nsols == 0:
+        status = "error"
+    plan = None
+    obj = None
+    meta: dict[str, Any] = {}
+    if nsols > 0 and status != "infeasible":
+        best = m.getBestSol()
+        obj = float(m.getSolObjVal(best)) / sc
+        vals = _values(cm, best)
+        meta["scip_objective"] = obj
+        if polish:
+            pol = _polish(cm, vals)
+            if pol is not None:
+                vals, pobj = pol
+                meta["polished_objective"] = pobj
+                obj = max(obj, pobj) if pobj is not None else obj
+        plan = _extract(cm, vals, policy)
+        if obj is not None and bound is not None and obj > bound:
+            bound = max(bound, obj)
+    if status == "infeasible":
+        msg = "SCIP proved the model infeasible (deliveries cannot all be served with " \
+              f"{n_uavs} UAV(s))"
+    else:
+        msg = ""
+    g = None
+    if obj is not None and bound is not None:
+        g = max(0.0, (bound - obj) / max(abs(obj), 1e-9))
+    wall = time.perf_counter() - t1
+    meta.update(policy=policy, symmetry=symmetry)
+    plan = None if plan is None else Plan(**{**plan.__dict__, "meta": {
+        "solver": "scip", "objective": obj, "bound": bound, "status": status, "n_uavs": n_uavs,
+        "wall_time_s": wall}})
+    return CompactResult(status, obj, bound, g, wall, nodes, plan, root_bound=root,
+                         message=msg, scip_status=st, meta=meta, **sizes)
+
+
+def _polish(cm: CompactModel, vals: dict[str, float]) -> tuple[dict[str, float], float] | None:
+    """Fix the binaries at their values in ``vals`` and re-solve the LP; None on failure."""
+    m = cm.model
+    try:
+        m.freeTransform()
+        for v in m.getVars():
+            if v.vtype() == "BINARY":
+                x = float(round(vals[v.name]))
+                m.chgVarLb(v, x)
+                m.chgVarUb(v, x)
+        m.setParam("limits/time", 1e20)
+        m.setParam("limits/nodes", -1)
+        m.optimize()
+        if m.getNSols() == 0 or m.getStatus() != "optimal":
+            return None
+        best = m.getBestSol()
+        return _values(cm, best), float(m.getSolObjVal(best)) / cm.scale
+    except Exception:  # pragma: no cover
+        return None
+
+
+__all__ = ["CompactModel", "CompactResult", "EquipmentRule", "build_compact",
+           "equipment_rules", "solve_compact"]
