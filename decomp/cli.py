@@ -60,11 +60,24 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("plan", help="a plan file, or a bundled example plan (sf-small.plan)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
 
-    s = sub.add_parser("solve", help="plan a mission")
+    s = sub.add_parser(
+        "solve", help="plan a mission (exit 0: a plan the checker accepts; 1: none)",
+        description="Plan a mission with one method; every plan goes through the checker.")
     s.add_argument("instance")
-    s.add_argument("--method", choices=["greedy"], default="greedy",
-                   help="greedy: the simple constructive plan")
+    s.add_argument("--method", choices=["greedy", "compact"], default="greedy",
+                   help="greedy: the simple constructive plan; compact: the paper's MILP (SCIP)")
     s.add_argument("--uavs", type=int, help="fleet size (default: the instance's)")
+    s.add_argument("--policy", choices=["flexible", "fixed", "full"], default="flexible",
+                   help="equipment policy (greedy always flies full)")
+    s.add_argument("--classes", help="fixed policy: EQUIPMENT[:MISSIONS]=COUNT,... e.g. "
+                   "radio=2,camera=2,radio+camera=2 (default: thirds, extras to radio+camera "
+                   "then radio)")
+    s.add_argument("--time-limit", type=float, help="seconds")
+    s.add_argument("--gap", type=float, help="relative gap limit on J")
+    s.add_argument("--node-limit", type=int, help="deterministic work limit: B&B nodes")
+    s.add_argument("--threads", type=int, default=1, help="LP threads")
+    s.add_argument("--warm-start", help="a plan file to start from (same fleet size)")
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     s.add_argument("-o", "--output", help="write the result JSON here")
     s.add_argument("--plan", help="write the plan JSON here")
     return p
@@ -185,42 +198,106 @@ def _cmd_check(a: argparse.Namespace) -> int:
     return 0 if report.feasible else 1
 
 
+def _progress_line(info: dict[str, Any]) -> None:
+    def f(x: float | None) -> str:
+        return "-" if x is None else f"{x:.6f}"
+
+    gap = "-" if info["gap"] is None else f"{100 * info['gap']:.2f}%"
+    print(f"  {info['time_s']:8.1f} s  nodes {info['nodes']:>7}  J {f(info['objective'])}  "
+          f"bound {f(info['bound'])}  gap {gap}", file=sys.stderr, flush=True)
+
+
+def _classes(a: argparse.Namespace, n: int) -> Any:
+    from formulations.policy import default_classes, parse_classes
+
+    if a.classes is not None and a.policy != "fixed":
+        raise InputError("--classes", "only the fixed policy takes classes")
+    if a.policy != "fixed":
+        return None
+    return parse_classes(a.classes, n) if a.classes is not None else default_classes(n)
+
+
 def _cmd_solve(a: argparse.Namespace) -> int:
     import time
 
     from formulations.check import check
-    from formulations.greedy import greedy_plan
+    from formulations.plan import Plan, load_plan
 
     inst = load(a.instance)
     n = inst.default_uavs if a.uavs is None else a.uavs
     if n < 1:
         raise InputError("--uavs", f"need at least one UAV, got {n}")
+    for opt, v in (("--time-limit", a.time_limit), ("--gap", a.gap)):
+        if v is not None and v < 0:
+            raise InputError(opt, f"must be >= 0, got {v}")
+    classes = _classes(a, n)
+    warm = None
+    if a.warm_start:
+        warm = load_plan(_plan_path(a.warm_start), inst)
+        if warm.n_uavs != n:
+            raise InputError("--warm-start", f"the plan has {warm.n_uavs} UAVs, the solve {n}")
     t0 = time.perf_counter()
-    plan = greedy_plan(inst, n)
+    bound = gap = None
+    nodes = 0
+    message = ""
+    if a.method == "greedy":
+        from formulations.greedy import greedy_plan
+
+        plan: Plan | None = greedy_plan(inst, n)
+        status, own = "feasible", None
+    else:
+        from formulations.compact import solve_compact
+
+        if not a.quiet:
+            print(f"compact MILP on {inst.name}, {n} UAVs, policy {a.policy}",
+                  file=sys.stderr, flush=True)
+        res = solve_compact(inst, n, policy=a.policy, classes=classes, time_limit=a.time_limit,
+                            gap=a.gap, node_limit=a.node_limit, threads=a.threads,
+                            warm_start=warm, progress=None if a.quiet else _progress_line)
+        plan, status, own, bound, gap, nodes = (res.plan, res.status, res.objective, res.bound,
+                                                 res.gap, res.nodes)
+        message = res.message
     wall = time.perf_counter() - t0
-    report = check(inst, plan)
+    report = check(inst, plan) if plan is not None else None
+    if report is not None and own is not None and abs(report.objective - own) > 1e-6:
+        message = (f"the method's J {own:.9f} differs from the checker's "
+                   f"{report.objective:.9f}: reported as an error")
+        status = "error"
+    if report is not None and not report.feasible and status in ("optimal", "feasible"):
+        status = "infeasible" if a.method == "greedy" else "error"
     result = {
-        "status": "feasible" if report.feasible else "infeasible",
+        "status": status,
         "method": a.method,
         "uavs": n,
-        "policy": plan.policy,
+        "policy": plan.policy if plan is not None else a.policy,
         "instance": inst.name,
         "instance_hash": inst.content_hash,
-        "objective": report.objective,
-        "theta": report.theta,
-        "sigma_bar": report.sigma_bar,
-        "phi": report.phi,
-        "bound": None,
-        "gap": None,
+        "objective": None if report is None else report.objective,
+        "theta": None if report is None else report.theta,
+        "sigma_bar": None if report is None else report.sigma_bar,
+        "phi": None if report is None else report.phi,
+        "bound": bound,
+        "gap": gap,
         "wall_time_s": wall,
-        "check": report.to_dict(),
+        "nodes": nodes,
+        "message": message,
+        "check": None if report is None else report.to_dict(),
     }
-    print(report.summary())
+    print(f"{a.method} on {inst.name} with {n} UAVs ({result['policy']}): {status}")
+    if message:
+        print(f"  {message}")
+    if bound is not None:
+        gtxt = "-" if gap is None else f"{100 * gap:.4f}%"
+        print(f"  bound on J {bound:.6f}, gap {gtxt}, {nodes} nodes, {wall:.1f} s")
+    else:
+        print(f"  {wall:.1f} s")
+    if report is not None:
+        print(report.summary())
     if a.output:
         _write_json(a.output, result)
-    if a.plan:
+    if a.plan and plan is not None:
         plan.save(inst, a.plan)
-    return 0 if report.feasible else 1
+    return 0 if report is not None and report.feasible and status != "error" else 1
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -43,11 +43,12 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
 
 from instances import MISSIONS, Instance
 
@@ -136,7 +137,7 @@ class CompactResult:
     bound
         SCIP's dual bound on J.
     gap
-        ``(bound - objective) / max(|objective|, 1e-9)``; None without a solution.
+        ``(bound - objective) / |bound|``; None without a solution.
     wall_time_s, build_time_s
         Solve time (including the polishing LP) and model-building time, in seconds.
     nodes
@@ -803,6 +804,8 @@ def solve_compact(
     polish: bool = True,
     energy: str = "bigm",
     params: dict[str, Any] | None = None,
+    progress: Callable[[dict[str, Any]], None] | None = None,
+    progress_every_s: float = 2.0,
 ) -> CompactResult:
     """Solve the compact MILP of MODEL.md sections 3-4 for ``n_uavs`` UAVs.
 
@@ -830,6 +833,10 @@ def solve_compact(
         tight and μ and τ are clean (the returned ``objective`` is that LP's J).
     params
         SCIP parameters, on top of :data:`DEFAULT_PARAMS`.
+    progress
+        Called at most every ``progress_every_s`` seconds while SCIP runs (and on every new best
+        solution) with ``{"time_s", "nodes", "objective", "bound", "gap"}`` (J units; None
+        before the first solution).
     """
     t0 = time.perf_counter()
     cm = build_compact(inst, n_uavs, policy=policy, classes=classes, symmetry=symmetry,
@@ -856,6 +863,9 @@ def solve_compact(
         m.setParam(k, v)
     if warm_start is not None:
         cm.warm_start(warm_start)
+    if progress is not None:
+        m.includeEventhdlr(_Progress(progress, cm.scale, progress_every_s), "uavdecomp_progress",
+                           "reports the solve's progress")
     t1 = time.perf_counter()
     try:
         m.optimize()
@@ -890,7 +900,7 @@ def solve_compact(
             if pol is not None:
                 vals, pobj = pol
                 meta["polished_objective"] = pobj
-                obj = max(obj, pobj) if pobj is not None else obj
+                obj = pobj  # the plan is extracted from the polished values
         plan = _extract(cm, vals, policy)
         if obj is not None and bound is not None and obj > bound:
             bound = max(bound, obj)
@@ -901,7 +911,7 @@ def solve_compact(
         msg = ""
     g = None
     if obj is not None and bound is not None:
-        g = max(0.0, (bound - obj) / max(abs(obj), 1e-9))
+        g = _gap(obj, bound)
     wall = time.perf_counter() - t1
     meta.update(policy=policy, symmetry=symmetry)
     plan = None if plan is None else Plan(**{**plan.__dict__, "meta": {
@@ -909,6 +919,43 @@ def solve_compact(
         "wall_time_s": wall}})
     return CompactResult(status, obj, bound, g, wall, nodes, plan, root_bound=root,
                          message=msg, scip_status=st, meta=meta, **sizes)
+
+
+def _gap(objective: float, bound: float) -> float:
+    """The relative gap ``(bound - J) / bound`` (0 when both are 0)."""
+    return max(0.0, (bound - objective) / max(abs(bound), 1e-9))
+
+
+class _Progress(Eventhdlr):
+    """A SCIP event handler that reports nodes, best J and bound at a throttled rate."""
+
+    EVENTS = SCIP_EVENTTYPE.NODESOLVED | SCIP_EVENTTYPE.BESTSOLFOUND
+
+    def __init__(self, report: Callable[[dict[str, Any]], None], scale: float,
+                 every_s: float) -> None:
+        self.report, self.scale, self.every_s = report, scale, every_s
+        self.last = -math.inf
+
+    def eventinit(self) -> None:
+        self.model.catchEvent(self.EVENTS, self)
+
+    def eventexit(self) -> None:
+        self.model.dropEvent(self.EVENTS, self)
+
+    def eventexec(self, event: Any) -> None:
+        m = self.model
+        now = time.perf_counter()
+        new_best = event.getType() == SCIP_EVENTTYPE.BESTSOLFOUND
+        if not new_best and now - self.last < self.every_s:
+            return
+        self.last = now
+        primal = float(m.getPrimalbound())
+        obj = primal / self.scale if abs(primal) < 1e19 else None
+        bound = float(m.getDualbound()) / self.scale
+        gap = None if obj is None else _gap(obj, bound)
+        self.report({"time_s": float(m.getSolvingTime()), "nodes": int(m.getNNodes()),
+                     "objective": obj, "bound": bound if abs(bound) < 1e19 else None,
+                     "gap": gap})
 
 
 def _polish(cm: CompactModel, vals: dict[str, float]) -> tuple[dict[str, float], float] | None:

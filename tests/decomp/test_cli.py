@@ -152,3 +152,30 @@ def test_solve_greedy_writes_result_and_plan(tmp_path: Path, capsys: pytest.Capt
     assert r["uavs"] == 3 and r["instance_hash"] == instances.load("sf-micro").content_hash
     code, out, _ = _run(["check", "sf-micro", str(plan), "--json"], capsys)
     assert code == 0 and json.loads(out)["objective"] == pytest.approx(r["objective"], abs=1e-12)
+
+
+def test_solve_compact_tiny(hover: tuple[Path, Path], tmp_path: Path,
+                            capsys: pytest.CaptureFixture[str]) -> None:
+    ipath, _ = hover
+    res, plan = tmp_path / "r.json", tmp_path / "p.json"
+    code, out, err = _run(["solve", str(ipath), "--method", "compact", "--uavs", "1", "-o",
+                           str(res), "--plan", str(plan)], capsys)
+    r = json.loads(res.read_text())
+    assert code == 0 and r["status"] == "optimal" and r["method"] == "compact"
+    assert r["objective"] == pytest.approx(0.5005, abs=1e-6)
+    assert r["bound"] == pytest.approx(0.5005, abs=1e-6) and r["gap"] == pytest.approx(0, abs=1e-6)
+    assert "compact MILP on tiny-hover" in err
+    code, out, _ = _run(["check", str(ipath), str(plan), "--json"], capsys)
+    assert code == 0 and json.loads(out)["objective"] == pytest.approx(0.5005, abs=1e-6)
+
+
+def test_solve_compact_fixed_and_bad_flags(capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = _run(["solve", "sf-micro", "--method", "compact", "--classes", "radio=3"],
+                        capsys)
+    assert code == 2 and "only the fixed policy" in err
+    code, _, err = _run(["solve", "sf-micro", "--method", "compact", "--policy", "fixed",
+                         "--classes", "radio=2"], capsys)
+    assert code == 2 and "sum to 2, but the fleet has 3" in err
+    code, _, err = _run(["solve", "sf-micro", "--method", "compact", "--time-limit", "-1"],
+                        capsys)
+    assert code == 2 and "--time-limit" in err
