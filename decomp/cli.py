@@ -78,6 +78,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--threads", type=int, default=1, help="LP threads")
     s.add_argument("--warm-start", help="a plan file to start from (same fleet size)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    s.add_argument("-v", "--verbose", action="count", default=0,
+                   help="show the solver's own log instead of the progress lines")
     s.add_argument("-o", "--output", help="write the result JSON here")
     s.add_argument("--plan", help="write the plan JSON here")
     return p
@@ -253,7 +255,8 @@ def _cmd_solve(a: argparse.Namespace) -> int:
                   file=sys.stderr, flush=True)
         res = solve_compact(inst, n, policy=a.policy, classes=classes, time_limit=a.time_limit,
                             gap=a.gap, node_limit=a.node_limit, threads=a.threads,
-                            warm_start=warm, progress=None if a.quiet else _progress_line)
+                            warm_start=warm, verbose=a.verbose > 0,
+                            progress=None if a.quiet or a.verbose > 0 else _progress_line)
         plan, status, own, bound, gap, nodes = (res.plan, res.status, res.objective, res.bound,
                                                  res.gap, res.nodes)
         message = res.message
