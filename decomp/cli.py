@@ -60,6 +60,14 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("plan", help="a plan file, or a bundled example plan (sf-small.plan)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
 
+    mo = sub.add_parser("model", help="write the compact MILP (.lp, .mps, .cip) and its .dec")
+    mo.add_argument("instance")
+    mo.add_argument("--uavs", type=int, help="fleet size (default: the instance's)")
+    mo.add_argument("--policy", choices=["flexible", "fixed", "full"], default="flexible")
+    mo.add_argument("--classes", help="fixed policy: EQUIPMENT[:MISSIONS]=COUNT,...")
+    mo.add_argument("-o", "--output", required=True, help="model file: .lp, .mps or .cip")
+    mo.add_argument("--dec", help="also write GCG's .dec block structure (one block per UAV)")
+
     s = sub.add_parser(
         "solve", help="plan a mission (exit 0: a plan the checker accepts; 1: none)",
         description="Plan a mission with one method; every plan goes through the checker.")
@@ -219,6 +227,22 @@ def _classes(a: argparse.Namespace, n: int) -> Any:
     return parse_classes(a.classes, n) if a.classes is not None else default_classes(n)
 
 
+def _cmd_model(a: argparse.Namespace) -> int:
+    from formulations.export import write_dec, write_model
+
+    inst = load(a.instance)
+    n = inst.default_uavs if a.uavs is None else a.uavs
+    if n < 1:
+        raise InputError("--uavs", f"need at least one UAV, got {n}")
+    cm = write_model(inst, n, a.output, policy=a.policy, classes=_classes(a, n))
+    print(f"wrote {a.output}: {cm.n_rows} rows, {cm.n_cols} columns, {cm.n_nonzeros} nonzeros")
+    if a.dec:
+        d = write_dec(cm, a.dec)
+        print(f"wrote {a.dec}: {d.n_blocks} blocks of {', '.join(map(str, d.block_sizes))} rows, "
+              f"{d.n_master} master rows")
+    return 0
+
+
 def _cmd_solve(a: argparse.Namespace) -> int:
     import time
 
@@ -314,7 +338,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     log.setLevel(logging.DEBUG if a.verbose > 1 else logging.INFO if a.verbose else
                  logging.WARNING)
     commands = {"generate": _cmd_generate, "info": _cmd_info, "check": _cmd_check,
-                "solve": _cmd_solve}
+                "model": _cmd_model, "solve": _cmd_solve}
     try:
         return commands[a.command](a)
     except InputError as exc:

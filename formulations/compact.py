@@ -3,8 +3,8 @@
 
 One model for an instance, a fleet size ``N`` and an equipment policy. Every constraint is named
 after its MODEL.md section 3 number (``c06_energy[d,k]``, ...) so that a model dump
-(:func:`build_compact` then ``model.writeProblem("x.lp")``) reads against the page; rows that are
-not in MODEL.md but are valid for it (tightenings, symmetry breaking) start with ``v`` (valid
+(``uavdecomp model``, :func:`formulations.export.write_model`) reads against the page; rows that
+are not in MODEL.md but are valid for it (tightenings, symmetry breaking) start with ``v`` (valid
 inequality), ``sym`` or ``pol`` (equipment policy).
 
 Variables (UAV ``d``, epoch ``k``; only where the node (k, l) is *useful*, see below)
@@ -498,7 +498,9 @@ class CompactModel:
                     for key in self._mu_at(d, k, None, l):
                         cap = n[k, key[3], key[4]] / q[l, key[3], key[4]]
                         if cap < 1.0 - 1e-12:
-                            add(self.mu[key] <= cap * lam(k, l), f"v10_mu_cap{list(key)}")
+                            dd, kk, ll, mi, z = key
+                            add(self.mu[key] <= cap * lam(k, l),
+                                f"v10_mu_cap[{dd},{kk},{ll},{MISSIONS[mi]},{z}]")
                     # 11: data flow at l
                     gen = qs(s[key[3]] * q[l, key[3], key[4]] * self.mu[key]
                              for key in self._mu_at(d, k, None, l) if s[key[3]] > 0)

@@ -158,6 +158,9 @@ def _draw_area(p: ScenarioParams, rng: random.Random) -> _Area:
     air = [i for i in range(len(cells)) if i not in depots]
     # Zones: uniform in the area; served from their nearest non-depot locations.
     down = [_dist(xy, fc) <= p.network_down_km for xy in coords]
+    if all(down[i] for i in air):
+        raise InstanceError("network_down_km", f"{p.network_down_km} km takes the ground "
+                            "network down at every non-depot location; make it smaller")
     zone_coords: list[tuple[float, float]] = []
     zone_locs: list[list[int]] = []
     for _ in range(p.n_zones):

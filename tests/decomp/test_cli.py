@@ -179,3 +179,13 @@ def test_solve_compact_fixed_and_bad_flags(capsys: pytest.CaptureFixture[str]) -
     code, _, err = _run(["solve", "sf-micro", "--method", "compact", "--time-limit", "-1"],
                         capsys)
     assert code == 2 and "--time-limit" in err
+
+
+def test_model_export(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    lp, dec = tmp_path / "m.lp", tmp_path / "m.dec"
+    code, out, _ = _run(["model", "sf-micro", "--uavs", "2", "-o", str(lp), "--dec", str(dec)],
+                        capsys)
+    assert code == 0 and "2 blocks" in out
+    assert "c06_load(0," in lp.read_text() and "NBLOCKS 2" in dec.read_text()
+    code, _, err = _run(["model", "sf-micro", "-o", str(tmp_path / "m.txt")], capsys)
+    assert code == 2 and "suffix must be one of" in err
