@@ -186,6 +186,6 @@ def test_model_export(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     code, out, _ = _run(["model", "sf-micro", "--uavs", "2", "-o", str(lp), "--dec", str(dec)],
                         capsys)
     assert code == 0 and "2 blocks" in out
-    assert "c06_load(0," in lp.read_text() and "NBLOCKS 2" in dec.read_text()
+    assert "c06_load(0," in lp.read_text() and "NBLOCKS\n2\n" in dec.read_text()
     code, _, err = _run(["model", "sf-micro", "-o", str(tmp_path / "m.txt")], capsys)
     assert code == 2 and "suffix must be one of" in err
