@@ -1,0 +1,39 @@
+"""Stored optima of the compact MILP on the bundled instances, for other solvers' tests.
+
+A plain module (no tests): column generation and the heuristics compare against these values;
+``tests/formulations/test_compact_slow.py`` (``python -m pytest -m slow``) recomputes them.
+All values are J (MODEL.md 4), proven optimal by SCIP (gap 0), on the bundled ``sf-micro``
+(content hash :data:`SF_MICRO_HASH`), with the default settings of ``solve_compact``
+(symmetry breaking by take-off epoch, ``DEFAULT_PARAMS``, polishing LP).
+"""
+
+from __future__ import annotations
+
+from formulations.plan import UavClass
+
+#: Content hash of the bundled sf-micro these values belong to.
+SF_MICRO_HASH = "da08b26663f28fe9"
+
+#: Flexible policy, by fleet size. Produced by
+#: ``solve_compact(instances.load("sf-micro"), n)`` (default settings):
+#: n = 2 in 21 s, n = 3 in 52 s wall on the project's 2-core machine.
+SF_MICRO_OPTIMUM: dict[int, float] = {
+    2: 0.3467952576843096,
+    3: 0.5662157496078986,
+}
+
+#: The paper's ``fixed`` thirds for 3 UAVs: one radio-only, one camera-only, one radio+camera
+#: UAV (every class may do every mission). NB: sf-micro has s(monitoring) = 2 > 0, so the
+#: camera-only UAV, which has no radio, cannot offload its video (MODEL 3.12) and cannot monitor.
+SF_MICRO_FIXED_CLASSES: list[tuple[UavClass, int]] = [
+    (UavClass("radio", ("radio",)), 1),
+    (UavClass("camera", ("camera",)), 1),
+    (UavClass("both", ("radio", "camera")), 1),
+]
+
+#: Fixed policy with :data:`SF_MICRO_FIXED_CLASSES`, by fleet size. Produced by
+#: ``solve_compact(instances.load("sf-micro"), 3, policy="fixed",
+#: classes=SF_MICRO_FIXED_CLASSES)`` (default settings): proven optimal in 11 s wall, 9 nodes.
+SF_MICRO_FIXED_OPTIMUM: dict[int, float] = {
+    3: 0.3078086416522931,
+}
