@@ -86,7 +86,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--threads", type=int, default=1, help="LP threads")
     s.add_argument("--warm-start", help="a plan file to start from (same fleet size)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
-    s.add_argument("-v", "--verbose", action="count", default=0,
+    s.add_argument("-v", "--verbose", dest="solver_log", action="count", default=0,
                    help="show the solver's own log instead of the progress lines")
     s.add_argument("-o", "--output", help="write the result JSON here")
     s.add_argument("--plan", help="write the plan JSON here")
@@ -235,7 +235,8 @@ def _cmd_model(a: argparse.Namespace) -> int:
     if n < 1:
         raise InputError("--uavs", f"need at least one UAV, got {n}")
     cm = write_model(inst, n, a.output, policy=a.policy, classes=_classes(a, n))
-    print(f"wrote {a.output}: {cm.n_rows} rows, {cm.n_cols} columns, {cm.n_nonzeros} nonzeros")
+    print(f"wrote {a.output}: {cm.n_rows} rows, {cm.n_cols} columns, {cm.n_nonzeros} nonzeros; "
+          f"it maximises {cm.scale:g} x J")
     if a.dec:
         d = write_dec(cm, a.dec)
         print(f"wrote {a.dec}: {d.n_blocks} blocks of {', '.join(map(str, d.block_sizes))} rows, "
@@ -253,7 +254,8 @@ def _cmd_solve(a: argparse.Namespace) -> int:
     n = inst.default_uavs if a.uavs is None else a.uavs
     if n < 1:
         raise InputError("--uavs", f"need at least one UAV, got {n}")
-    for opt, v in (("--time-limit", a.time_limit), ("--gap", a.gap)):
+    for opt, v in (("--time-limit", a.time_limit), ("--gap", a.gap),
+                   ("--node-limit", a.node_limit)):
         if v is not None and v < 0:
             raise InputError(opt, f"must be >= 0, got {v}")
     classes = _classes(a, n)
@@ -279,8 +281,9 @@ def _cmd_solve(a: argparse.Namespace) -> int:
                   file=sys.stderr, flush=True)
         res = solve_compact(inst, n, policy=a.policy, classes=classes, time_limit=a.time_limit,
                             gap=a.gap, node_limit=a.node_limit, threads=a.threads,
-                            warm_start=warm, verbose=a.verbose > 0,
-                            progress=None if a.quiet or a.verbose > 0 else _progress_line)
+                            warm_start=warm, verbose=a.verbose + a.solver_log > 0,
+                            progress=None if a.quiet or a.verbose + a.solver_log > 0
+                            else _progress_line)
         plan, status, own, bound, gap, nodes = (res.plan, res.status, res.objective, res.bound,
                                                  res.gap, res.nodes)
         message = res.message
@@ -343,6 +346,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return commands[a.command](a)
     except InputError as exc:
         print(f"uavdecomp: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # an output file that cannot be written
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"uavdecomp: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("uavdecomp: interrupted", file=sys.stderr)

@@ -557,10 +557,15 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
         plus = np.where(dep[:, k - 1], E, beta[:, k - 1])
         beta[:, k] = plus - leg[:, k - 1]
     energy_used = float(leg.sum())
+    # β(k) <= β⁺(k-1) - leg with β⁺ = E at a depot: the tolerance is relative to that
+    # right-hand side. One violation per battery (the first epoch it is short), since a battery
+    # that is short stays short until the next depot.
+    short = beta < -TOL * max(1.0, E)
     for d in range(D):
-        neg = np.flatnonzero(beta[d] < -TOL)
-        if neg.size:
-            k = int(neg[0])
+        for k in np.flatnonzero(short[d]):
+            k = int(k)
+            if short[d, k - 1] and not dep[d, k - 1]:
+                continue
             out.append(Violation(
                 "6", d, k,
                 f"UAV {d} runs out of battery arriving at {ln[loc[d, k]]} in epoch {k} (from "

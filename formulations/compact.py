@@ -128,8 +128,8 @@ class CompactResult:
     Attributes
     ----------
     status
-        ``optimal`` (proven, SCIP gap limit 0 or the given ``gap`` reached), ``feasible`` (a
-        solution, stopped by a node limit), ``infeasible``, ``time_limit`` (stopped by the time
+        ``optimal`` (proven: gap 0), ``feasible`` (a solution, stopped by a node limit or by
+        reaching the requested ``gap``), ``infeasible``, ``time_limit`` (stopped by the time
         limit, with or without a solution) or ``error``.
     objective
         J of the returned plan (SCIP's value, after re-solving the LP with the integer decisions
@@ -638,12 +638,12 @@ class CompactModel:
         return self._tau_in.get((d, k, l), [])
 
     # ------------------------------------------------------------------ warm start
-    def warm_start(self, plan: Plan) -> bool:
-        """Give SCIP the integer decisions of ``plan`` as a partial solution (UAVs reordered
-        to satisfy the symmetry breaking). Returns False if the plan does not fit the model."""
-        inst, m, T = self.inst, self.model, self.inst.n_epochs
+    def _assignment(self, plan: Plan) -> list[tuple[Any, float]] | None:
+        """The location and payload binaries of ``plan`` (UAVs reordered to satisfy the
+        symmetry breaking), or None if the plan does not fit the model."""
+        inst, T = self.inst, self.inst.n_epochs
         if plan.n_uavs != self.N:
-            return False
+            return None
         views = [_plan_view(inst, u) for u in plan.uavs]
         order = list(range(self.N))
         if self.symmetry is True or self.symmetry == "takeoff":
@@ -657,23 +657,60 @@ class CompactModel:
             for dd in order:
                 by_group.setdefault(self.rules[dd].group, []).append(dd)
             order = [by_group[self.rules[d].group].pop(0) for d in range(self.N)]
-        sol = m.createPartialSol()
+        out: list[tuple[Any, float]] = []
         for d, src in enumerate(order):
             loc, pay = views[src]
             for k in range(T):
-                for l in self.graph[d].nodes[k]:
-                    m.setSolVal(sol, self.lam[d, k, l], 1.0 if loc[k] == l else 0.0)
                 if loc[k] not in self.graph[d].nodes[k]:
-                    return False
+                    return None
+                for l in self.graph[d].nodes[k]:
+                    out.append((self.lam[d, k, l], 1.0 if loc[k] == l else 0.0))
                 for i in range(len(self.items)):
-                    m.setSolVal(sol, self.om[d, k, i], 1.0 if i in pay[k] else 0.0)
+                    out.append((self.om[d, k, i], 1.0 if i in pay[k] else 0.0))
+        return out
+
+    def warm_start(self, plan: Plan, values: dict[str, float] | None = None) -> bool:
+        """Give SCIP ``plan`` as a start: a complete solution when ``values`` (every variable's
+        value by name, see :func:`_complete`) is given, else the plan's binaries as a partial
+        solution. Returns False if the plan does not fit the model or SCIP rejects it."""
+        m = self.model
+        if values is not None:
+            sol = m.createSol()
+            for v in m.getVars():
+                m.setSolVal(sol, v, values.get(v.name, 0.0))
+            return bool(m.addSol(sol))
+        assignment = self._assignment(plan)
+        if assignment is None:
+            return False
+        sol = m.createPartialSol()
+        for var, x in assignment:
+            m.setSolVal(sol, var, x)
         m.addSol(sol)
         return True
 
 
+def _complete(inst: Instance, n_uavs: int, plan: Plan, **build: Any) -> dict[str, float] | None:
+    """Every variable's value for ``plan``: its binaries fixed, the rest from the LP that is
+    left (so μ, ρ and τ are the best for those routes). None if that LP is infeasible."""
+    cm = build_compact(inst, n_uavs, **build)
+    assignment = cm._assignment(plan)
+    if assignment is None or cm.infeasible_reason:
+        return None
+    m = cm.model
+    m.hideOutput()
+    for var, x in assignment:
+        m.chgVarLb(var, x)
+        m.chgVarUb(var, x)
+    m.optimize()
+    if m.getNSols() == 0:
+        return None
+    best = m.getBestSol()
+    return {v.name: float(m.getSolVal(best, v)) for v in m.getVars()}
+
+
 def _plan_view(inst: Instance, u: UavSchedule) -> tuple[list[int], list[set[int]]]:
     """Per-epoch location and payload item indices (0 radio, 1 camera, 2+p packs) of a
-    schedule; the departing sortie's payload applies from its departure epoch."""
+    schedule, as the warm start gives them to SCIP."""
     T = inst.n_epochs
     loc = [u.start] * T
     pay: list[set[int]] = [set() for _ in range(T)]
@@ -681,15 +718,19 @@ def _plan_view(inst: Instance, u: UavSchedule) -> tuple[list[int], list[set[int]
     def items(s: Sortie) -> set[int]:
         return {EQUIP.index(e) for e in s.equipment} | {2 + p for p in s.items}
 
+    def equipment(s: Sortie) -> set[int]:
+        return {EQUIP.index(e) for e in s.equipment}
+
+    # Packs are on board from the departure epoch to the last airborne one; a grounded UAV
+    # keeps only its equipment (the model forbids a pack on the ground once it is useless).
     if u.sorties:
-        first = items(u.sorties[0])
         for k in range(T):
-            pay[k] = set(first)
+            pay[k] = equipment(u.sorties[0])
     for s in u.sorties:
-        it = items(s)
+        it, eq = items(s), equipment(s)
         for k in range(s.start_epoch, T):
             loc[k] = s.location(k) if k <= s.end_epoch else s.end_depot
-            pay[k] = set(it)
+            pay[k] = set(it) if k < s.end_epoch else set(eq)
     return loc, pay
 
 
@@ -864,7 +905,10 @@ def solve_compact(
     for k, v in {**DEFAULT_PARAMS, **(params or {})}.items():
         m.setParam(k, v)
     if warm_start is not None:
-        cm.warm_start(warm_start)
+        values = _complete(inst, n_uavs, warm_start, policy=policy, classes=classes,
+                           symmetry=symmetry, energy=energy)
+        if not cm.warm_start(warm_start, values):
+            cm.warm_start(warm_start)
     if progress is not None:
         m.includeEventhdlr(_Progress(progress, cm.scale, progress_every_s), "uavdecomp_progress",
                            "reports the solve's progress")
@@ -883,7 +927,7 @@ def solve_compact(
         root = float(m.getDualboundRoot()) / sc
     except Exception:  # pragma: no cover
         root = None
-    status = {"optimal": "optimal", "gaplimit": "optimal", "infeasible": "infeasible",
+    status = {"optimal": "optimal", "gaplimit": "feasible", "infeasible": "infeasible",
               "timelimit": "time_limit", "nodelimit": "feasible", "totalnodelimit": "feasible",
               "stallnodelimit": "feasible", "sollimit": "feasible",
               "bestsollimit": "feasible", "userinterrupt": "feasible"}.get(st, "error")
@@ -906,6 +950,17 @@ def solve_compact(
         plan = _extract(cm, vals, policy)
         if obj is not None and bound is not None and obj > bound:
             bound = max(bound, obj)
+    if warm_start is not None and status not in ("infeasible", "error"):
+        # The warm start is a plan the caller trusts; SCIP may not have used it (a partial
+        # solution it could not complete). Never return less than it.
+        from .check import check
+
+        rep = check(inst, warm_start)
+        if rep.feasible and (obj is None or rep.objective > obj + 1e-9):
+            plan, obj = warm_start, rep.objective
+            meta["from_warm_start"] = True
+            if bound is not None:
+                bound = max(bound, obj)
     if status == "infeasible":
         msg = "SCIP proved the model infeasible (deliveries cannot all be served with " \
               f"{n_uavs} UAV(s))"
@@ -931,7 +986,7 @@ def _gap(objective: float, bound: float) -> float:
 class _Progress(Eventhdlr):
     """A SCIP event handler that reports nodes, best J and bound at a throttled rate."""
 
-    EVENTS = SCIP_EVENTTYPE.NODESOLVED | SCIP_EVENTTYPE.BESTSOLFOUND
+    EVENTS = SCIP_EVENTTYPE.NODESOLVED | SCIP_EVENTTYPE.BESTSOLFOUND | SCIP_EVENTTYPE.LPSOLVED
 
     def __init__(self, report: Callable[[dict[str, Any]], None], scale: float,
                  every_s: float) -> None:

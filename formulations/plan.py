@@ -9,13 +9,12 @@ the checker derives them. The format is documented in ``docs/plan-format.md``.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from instances import EQUIPMENT, InputError, Instance
-from instances.jsonfmt import dumps
+from instances.jsonfmt import dumps, read_json
 
 FORMAT = "uavdecomp-plan/1"
 OMEGA = -1
@@ -255,6 +254,13 @@ class _Reader:
             raise self.fail(f"{field}.{key}" if field else key, f"expected {names}, got {v!r}")
         return v
 
+    def opt_list(self, d: dict[str, Any], key: str, field: str) -> list[Any]:
+        """An optional list field (absent: empty)."""
+        v = d.get(key, [])
+        if not isinstance(v, list):
+            raise self.fail(f"{field}.{key}" if field else key, f"expected a list, got {v!r}")
+        return v
+
     def name(self, value: Any, index: dict[str, int], what: str, field: str) -> int:
         if not isinstance(value, str) or value not in index:
             raise self.fail(field, f"unknown {what} {value!r}")
@@ -274,6 +280,12 @@ class _Reader:
             raise self.fail(field, f"expected a number, got {value!r}")
         return float(value)
 
+    def _meta(self, doc: dict[str, Any]) -> dict[str, Any]:
+        meta = doc.get("meta", {})
+        if not isinstance(meta, dict):
+            raise self.fail("meta", f"expected an object, got {meta!r}")
+        return dict(meta)
+
     def plan(self, doc: Any) -> Plan:
         inst = self.inst
         if not isinstance(doc, dict):
@@ -291,13 +303,15 @@ class _Reader:
         if policy not in POLICIES:
             raise self.fail("policy", f"unknown policy {policy!r} (one of {', '.join(POLICIES)})")
         classes = []
-        for i, c in enumerate(doc.get("classes", [])):
+        for i, c in enumerate(self.opt_list(doc, "classes", "")):
             f = f"classes[{i}]"
             eq = self.get(c, "equipment", f, list)
             for j, e in enumerate(eq):
                 if e not in EQUIPMENT:
                     raise self.fail(f"{f}.equipment[{j}]", f"unknown equipment {e!r}")
             ms = c.get("missions", list(SERVICE_MISSIONS))
+            if not isinstance(ms, list):
+                raise self.fail(f"{f}.missions", f"expected a list, got {ms!r}")
             for j, m in enumerate(ms):
                 if m not in SERVICE_MISSIONS:
                     raise self.fail(f"{f}.missions[{j}]", f"unknown mission {m!r}")
@@ -310,7 +324,7 @@ class _Reader:
             f = f"uavs[{d}]"
             start = self.name(self.get(u, "start", f, str), loc, "location", f"{f}.start")
             ucls = u.get("class")
-            if ucls is not None and ucls not in class_names:
+            if ucls is not None and (not isinstance(ucls, str) or ucls not in class_names):
                 raise self.fail(f"{f}.class", f"unknown class {ucls!r}")
             sorties = []
             for j, s in enumerate(self.get(u, "sorties", f, list)):
@@ -325,12 +339,12 @@ class _Reader:
                         f"{fs}.path", f"has {len(path)} locations, but depart {k0} and land "
                         f"{k1} need {k1 - k0 - 1} (one per airborne epoch)"
                     )
-                eq = s.get("equipment", [])
+                eq = self.opt_list(s, "equipment", fs)
                 for i, e in enumerate(eq):
                     if e not in EQUIPMENT:
                         raise self.fail(f"{fs}.equipment[{i}]", f"unknown equipment {e!r}")
                 serves = []
-                for i, sv in enumerate(s.get("serves", [])):
+                for i, sv in enumerate(self.opt_list(s, "serves", fs)):
                     p = self.name(self.get(sv, "delivery", f"{fs}.serves[{i}]", str), dl,
                                   "delivery", f"{fs}.serves[{i}].delivery")
                     serves.append((p, self.epoch(self.get(sv, "epoch", f"{fs}.serves[{i}]", int),
@@ -345,14 +359,14 @@ class _Reader:
                                for i, v in enumerate(path)),
                     equipment=tuple(eq),
                     items=tuple(self.name(v, dl, "delivery", f"{fs}.items[{i}]")
-                                for i, v in enumerate(s.get("items", []))),
+                                for i, v in enumerate(self.opt_list(s, "items", fs))),
                     serves=tuple(serves),
                 ))
             uavs.append(UavSchedule(start, tuple(sorties), ucls))
         n_uavs = len(uavs)
         zones = {n: i for i, n in enumerate(inst.zone_names)}
         service = []
-        for i, e in enumerate(doc.get("service", [])):
+        for i, e in enumerate(self.opt_list(doc, "service", "")):
             f = f"service[{i}]"
             d = self.get(e, "uav", f, int)
             if not 0 <= d < n_uavs:
@@ -365,15 +379,15 @@ class _Reader:
             service.append(Service(d, self.epoch(self.get(e, "epoch", f, int), f"{f}.epoch"), m, z,
                                    self.number(self.get(e, "value", f, float), f"{f}.value")))
         transfers = []
-        for i, t in enumerate(doc.get("transfers", [])):
+        for i, t in enumerate(self.opt_list(doc, "transfers", "")):
             f = f"transfers[{i}]"
             a = self.get(t, "from", f, int)
-            b = self.get(t, "to", f, (int, str))
+            b = t.get("to") if isinstance(t, dict) and "to" in t else self.get(t, "to", f, str)
             if not 0 <= a < n_uavs:
                 raise self.fail(f"{f}.from", f"UAV {a} outside 0..{n_uavs - 1}")
             if b == "omega":
                 b = OMEGA
-            elif isinstance(b, str) or not 0 <= b < n_uavs:
+            elif not isinstance(b, int) or isinstance(b, bool) or not 0 <= b < n_uavs:
                 raise self.fail(f"{f}.to", f"expected a UAV in 0..{n_uavs - 1} or 'omega', got "
                                 f"{b!r}")
             if a == b:
@@ -390,7 +404,7 @@ class _Reader:
             policy=policy,
             classes=tuple(classes),
             method=str(doc.get("method", "")),
-            meta=dict(doc.get("meta", {})),
+            meta=self._meta(doc),
         )
 
 
@@ -408,15 +422,4 @@ def plan_from_dict(doc: Any, inst: Instance, source: str | None = None) -> Plan:
 
 def load_plan(path: str | Path, inst: Instance) -> Plan:
     """Read a plan file for ``inst``."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise PlanError("file", f"cannot read ({exc.strerror or exc})", str(p)) from None
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise PlanError(
-            "file", f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})", str(p)
-        ) from None
-    return plan_from_dict(doc, inst, str(p))
+    return plan_from_dict(read_json(path, PlanError), inst, str(path))

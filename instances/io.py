@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -19,7 +20,7 @@ import numpy as np
 from .energy import PaperEnergy
 from .errors import InstanceError
 from .instance import MISSIONS, Instance
-from .jsonfmt import canonical, dumps
+from .jsonfmt import canonical, dumps, read_json
 
 FORMAT = "uavdecomp-instance/1"
 DATA_DIR = Path(__file__).parent / "data"
@@ -51,18 +52,7 @@ def resolve(name_or_path: str | Path) -> Path:
 def load(name_or_path: str | Path) -> Instance:
     """Load and validate an instance from a JSON file or a bundled name."""
     path = resolve(name_or_path)
-    src = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InstanceError("file", f"cannot read ({exc.strerror or exc})", src) from None
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InstanceError(
-            "file", f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})", src
-        ) from None
-    return parse(doc, source=src)
+    return parse(read_json(path, InstanceError), source=str(path))
 
 
 @lru_cache(maxsize=1)
@@ -78,6 +68,23 @@ def _path_str(path: Any) -> str:
     for part in path:
         out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
     return out or "(top level)"
+
+
+def _finite_scalars(doc: Any, path: str, source: str | None) -> None:
+    """Every number outside the tables must be finite (the schema lets NaN through)."""
+    if isinstance(doc, dict):
+        for k, v in doc.items():
+            _finite_scalars(v, f"{path}.{k}" if path else str(k), source)
+    elif isinstance(doc, list):
+        for i, v in enumerate(doc):
+            _finite_scalars(v, f"{path}[{i}]", source)
+    elif isinstance(doc, (int, float)) and not isinstance(doc, bool):
+        try:
+            ok = math.isfinite(float(doc))
+        except OverflowError:
+            ok = False
+        if not ok:
+            raise InstanceError(path, f"{doc!r} is not a finite number", source)
 
 
 def _schema_check(doc: Any, source: str | None) -> None:
@@ -125,9 +132,11 @@ def _numbers(value: Any, field: str, depth: int, src: str | None) -> np.ndarray:
         raise InstanceError(field, f"expected {shape}", src)
     for i, r in enumerate(rows):
         for j, v in enumerate(r):
+            where = f"{field}[{j}]" if depth == 1 else f"{field}[{i}][{j}]"
             if not isinstance(v, (int, float)) or isinstance(v, bool):
-                where = f"{field}[{j}]" if depth == 1 else f"{field}[{i}][{j}]"
                 raise InstanceError(where, f"{v!r} is not a number", src)
+            if isinstance(v, int) and abs(v) > 2**53:
+                raise InstanceError(where, f"{v!r} is too large", src)
     if depth == 1:
         arr = np.array(value, dtype=float)
     else:
@@ -174,7 +183,9 @@ def parse(doc: Any, source: str | None = None) -> Instance:
         On the first problem found, naming the field and the reason.
     """
     src = source
-    _schema_check(_skeleton(doc), src)
+    skeleton = _skeleton(doc)
+    _schema_check(skeleton, src)
+    _finite_scalars(skeleton, "", src)
     T = doc["epochs"]["count"]
     H = doc["objective"]["horizon"]
     if H > T - 1:
@@ -258,6 +269,11 @@ def parse(doc: Any, source: str | None = None) -> Instance:
             model = PaperEnergy(**params)
         except TypeError as exc:
             raise InstanceError("energy.parameters", str(exc), src) from None
+        for key in ("epsilon", "hover_km"):
+            v = getattr(model, key)
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not v >= 0:
+                raise InstanceError(f"energy.parameters.{key}", f"{v!r} is not a non-negative "
+                                    "number", src)
         dist = np.sqrt(((coords[:, None, :] - coords[None, :, :]) ** 2).sum(axis=2))
         mask = np.zeros(L, dtype=bool)
         mask[depots] = True

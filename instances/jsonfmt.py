@@ -64,3 +64,49 @@ def dumps(obj: Any) -> str:
 def canonical(obj: Any) -> str:
     """Compact canonical form with sorted keys, for hashing."""
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+class _BadNumber(ValueError):
+    pass
+
+
+def _no_constant(name: str) -> Any:
+    raise _BadNumber(f"{name} is not a number JSON allows")
+
+
+def _finite_float(text: str) -> float:
+    v = float(text)
+    if not math.isfinite(v):
+        raise _BadNumber(f"{text} is too large")
+    return v
+
+
+def _safe_int(text: str) -> int:
+    if len(text.lstrip("-")) > 15:
+        raise _BadNumber(f"{text[:20]}... has too many digits")
+    return int(text)
+
+
+def read_json(path: Any, error: type[Exception], what: str = "file") -> Any:
+    """Read a JSON file strictly: UTF-8, no NaN or Infinity, finite numbers only.
+
+    Every problem raises ``error(what, reason, str(path))`` (an :class:`InputError` type).
+    """
+    from pathlib import Path
+
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(what, f"not UTF-8 text (byte {exc.start})", str(p)) from None
+    except OSError as exc:
+        raise error(what, f"cannot read ({exc.strerror or exc})", str(p)) from None
+    try:
+        return json.loads(text, parse_constant=_no_constant, parse_float=_finite_float,
+                          parse_int=_safe_int)
+    except _BadNumber as exc:
+        raise error(what, f"not valid JSON for uavdecomp: {exc}", str(p)) from None
+    except json.JSONDecodeError as exc:
+        raise error(
+            what, f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})", str(p)
+        ) from None

@@ -189,3 +189,19 @@ def test_model_export(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     assert "c06_load(0," in lp.read_text() and "NBLOCKS\n2\n" in dec.read_text()
     code, _, err = _run(["model", "sf-micro", "-o", str(tmp_path / "m.txt")], capsys)
     assert code == 2 and "suffix must be one of" in err
+
+
+def test_unwritable_output_and_bad_plan_types(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = _run(["generate", "--size", "micro", "-o", str(tmp_path / "no" / "x.json")],
+                        capsys)
+    assert code == 2 and "cannot write" in err and err.count("\n") == 1
+    doc = json.loads((DATA_DIR / "sf-small.plan.json").read_text())
+    doc["uavs"][0]["sorties"][0]["equipment"] = 3
+    bad = tmp_path / "p.json"
+    bad.write_text(json.dumps(doc))
+    code, _, err = _run(["check", "sf-small", str(bad)], capsys)
+    assert code == 2 and "uavs[0].sorties[0].equipment: expected a list" in err
+    code, _, err = _run(["solve", "sf-micro", "--method", "compact", "--node-limit", "-5"],
+                        capsys)
+    assert code == 2 and "--node-limit" in err

@@ -46,3 +46,21 @@ def test_delivery_energy_is_what_the_derivation_says() -> None:
     heavier = type(sortie)(sortie.start_depot, sortie.start_epoch, sortie.end_depot,
                            sortie.end_epoch, sortie.path, ("radio",), sortie.items, sortie.serves)
     assert heavier.energy(inst) == pytest.approx(68.75) and heavier.energy(inst) > inst.battery
+
+
+def test_every_empty_battery_is_reported() -> None:
+    # Two D-A-D sorties on tiny-delivery with radio and pack but E = 20 Wh: each 2-leg sortie
+    # needs 2 · 17.1875 = 34.375 Wh, so both batteries run out, on their second leg.
+    doc = instance_doc("tiny-delivery")
+    doc["fleet"]["battery"] = 20.0
+    inst = instances.parse(doc)
+    pd = plan_doc("tiny-delivery", 1, inst.content_hash)
+    s = pd["uavs"][0]["sorties"][0]
+    pd["uavs"][0]["sorties"] = [
+        dict(s, path=["A"], depart=0, land=2, equipment=["radio"], serves=[]),
+        dict(s, path=["A"], depart=2, land=4, equipment=["radio"], serves=[]),
+    ]
+    report = check(inst, plan_from_dict(pd, inst))
+    assert [(v.uav, v.epoch) for v in report.violations if v.constraint == "6"] == [(0, 2),
+                                                                                   (0, 4)]
+    assert report.battery[0, 2] == pytest.approx(20 - 2 * 17.1875)

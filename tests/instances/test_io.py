@@ -158,3 +158,40 @@ def test_latlon_inside_san_francisco() -> None:
     for arr in (inst.latlon, inst.zone_latlon):
         assert np.all((arr[:, 0] > 37.70) & (arr[:, 0] < 37.82))
         assert np.all((arr[:, 1] > -122.52) & (arr[:, 1] < -122.35))
+
+
+@pytest.mark.parametrize(
+    ("text_change", "words"),
+    [(('"capacity": 2.5', '"capacity": NaN'), "NaN is not a number JSON allows"),
+     (('"battery": 200.0', '"battery": 1e999'), "1e999 is too large"),
+     (('"battery": 200.0', '"battery": ' + "9" * 40), "has too many digits")],
+)
+def test_non_finite_numbers_in_files(tmp_path: Path, text_change: tuple[str, str],
+                                     words: str) -> None:
+    text = json.dumps(instance_doc("tiny-hover"))
+    assert text_change[0] in text
+    p = tmp_path / "x.json"
+    p.write_text(text.replace(*text_change), encoding="utf-8")
+    with pytest.raises(InstanceError, match=words):
+        instances.load(p)
+    p.write_bytes(b"\xff\xfe" + text.encode())
+    with pytest.raises(InstanceError, match="not UTF-8"):
+        instances.load(p)
+
+
+@pytest.mark.parametrize(("key", "value"),
+                         [("epsilon", -3.125), ("hover_km", -5), ("epsilon", "x")])
+def test_paper_parameters_must_be_non_negative_numbers(key: str, value: Any) -> None:
+    doc = instance_doc("tiny-hover")
+    doc["energy"]["parameters"][key] = value
+    with pytest.raises(InstanceError) as err:
+        instances.parse(doc)
+    assert err.value.field == f"energy.parameters.{key}"
+
+
+def test_nan_scalar_in_memory() -> None:
+    doc = instance_doc("tiny-hover")
+    doc["fleet"]["capacity"] = float("nan")
+    with pytest.raises(InstanceError, match="not a finite number") as err:
+        instances.parse(doc)
+    assert err.value.field == "fleet.capacity"
