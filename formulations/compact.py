@@ -297,12 +297,17 @@ class CompactModel:
 
         # ---- graphs per distinct least load
         graphs: dict[float, _Graph] = {}
+
+        def graph_at(load: float) -> _Graph:
+            if load not in graphs:
+                graphs[load] = _graph(inst, load)
+            return graphs[load]
+
         self.graph: list[_Graph] = []
+        min_load: list[float] = []
         for r in rules:
-            ml = sum(w_item[EQUIP.index(e)] for e in r.forced)
-            if ml not in graphs:
-                graphs[ml] = _graph(inst, ml)
-            self.graph.append(graphs[ml])
+            min_load.append(sum(w_item[EQUIP.index(e)] for e in r.forced))
+            self.graph.append(graph_at(min_load[-1]))
         if n_uavs == 0 and P:
             self.infeasible_reason = "no UAV, but there are deliveries"
 
@@ -363,8 +368,11 @@ class CompactModel:
                                     ub=min(1.0, n[k, mi, z] / q[l, mi, z]))
             for p in range(P):
                 t = int(inst.delivery_target[p])
+                # A sortie that serves p carries it from take-off to landing: it must fit in the
+                # battery with the pack on board (exact; it also names the culprit below).
+                Gp = graph_at(min_load[d] + float(inst.delivery_weight[p]))
                 for k in range(int(inst.delivery_start[p]), int(inst.delivery_end[p]) + 1):
-                    if t in G.nodes[k]:
+                    if t in G.nodes[k] and t in Gp.nodes[k]:
                         self.srv[d, k, p] = var(f"srv[{d},{k},{p}]")
         for d in range(n_uavs):
             for d2 in range(n_uavs):

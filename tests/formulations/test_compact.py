@@ -106,13 +106,13 @@ def test_line_energy_binds() -> None:
 
 
 def test_line_infeasible() -> None:
-    # E = 50 < 56.25: the delivery cannot be made (SCIP proves it; the pruning, which ignores
-    # the pack's weight, cannot). E = 45 < 50: even the empty route does not fit, the pruning
-    # names the delivery.
-    res = solve_compact(line(50.0), 1)
-    assert res.status == "infeasible" and res.plan is None
-    res = solve_compact(line(45.0), 1)
-    assert res.status == "infeasible" and "blood-B" in res.message
+    # E = 50 < 56.25: the delivery cannot be made with the pack on board; E = 45 < 50: even the
+    # empty route does not fit. Both times the pruning names the delivery and the battery
+    # before SCIP starts.
+    for battery in (50.0, 45.0):
+        res = solve_compact(line(battery), 1)
+        assert res.status == "infeasible" and res.plan is None
+        assert "blood-B" in res.message and "battery" in res.message
 
 
 def test_line_full_policy() -> None:
