@@ -971,6 +971,81 @@ def test_prop_full_policy_is_enforced(plan: Plan) -> None:
 
 
 # =========================================================================== speed
+@PROPS
+@given(plan=PLANS, pick=st.integers(0, 1000))
+def test_prop_start_away_from_a_depot_is_caught(plan: Plan, pick: int) -> None:
+    # Caught as 2 (not at a depot in epoch 0), or as 1 when a sortie departs from a depot in
+    # epoch 0 (the UAV would be at A and at the depot at once).
+    d = pick % plan.n_uavs
+    rep = check(grid(), set_uav(plan, d, start=G_A))
+    assert (d, 0) in at(rep.violations, "2") | at(rep.violations, "1")
+
+
+@PROPS
+@given(plan=PLANS, pick=st.integers(0, 1000), v=st.floats(1e-3, 0.5))
+def test_prop_service_on_the_ground_is_caught(plan: Plan, pick: int, v: float) -> None:
+    inst = grid()
+    view = check(inst, plan).location
+    grounded = [(d, k) for d in range(plan.n_uavs) for k in range(G_T)
+                if inst.is_depot[view[d, k]]]
+    d, k = grounded[pick % len(grounded)]
+    rep = check(inst, add_service(plan, Service(d, k, "relay", -1, v)))
+    # 8 as well when the grounded UAV has no radio on board: a second, separate fault.
+    assert rep.kinds <= {"3", "8"} and (d, k) in at(rep.violations, "3")
+
+
+@PROPS
+@given(plan=PLANS, pick=st.integers(0, 1000))
+def test_prop_payload_change_in_the_air_is_caught(plan: Plan, pick: int) -> None:
+    # Split a sortie at an airborne epoch into two, the second with other equipment: the UAV
+    # "lands" at a non-depot location and changes its payload there.
+    long = [(d, j) for d, u in enumerate(plan.uavs) for j, s in enumerate(u.sorties)
+            if len(s.path) >= 2]
+    assume(long)
+    d, j = long[pick % len(long)]
+    s = plan.uavs[d].sorties[j]
+    i = 1 + pick % (len(s.path) - 1)  # split after path[i - 1], at epoch k
+    k = s.start_epoch + i
+    other = ("camera",) if "camera" not in s.equipment else ("radio",)
+    first = dataclasses.replace(s, end_depot=s.path[i - 1], end_epoch=k, path=s.path[:i - 1],
+                                serves=tuple((p, e) for p, e in s.serves if e < k))
+    second = dataclasses.replace(s, start_depot=s.path[i - 1], start_epoch=k,
+                                 path=s.path[i:], equipment=other,
+                                 serves=tuple((p, e) for p, e in s.serves if e > k))
+    sorties = list(plan.uavs[d].sorties)
+    sorties[j:j + 1] = [first, second]
+    rep = check(grid(), set_uav(plan, d, sorties=tuple(sorties)))
+    assert (d, k) in at(rep.violations, "5")
+
+
+@PROPS
+@given(plan=PLANS, pick=st.integers(0, 1000))
+def test_prop_fixed_classes_are_enforced(plan: Plan, pick: int) -> None:
+    # Give every UAV the class of its first sortie's equipment; UAVs whose sorties all carry it
+    # are then valid under `fixed`, and changing one sortie's equipment breaks the policy.
+    inst = grid()
+    same = [d for d, u in enumerate(plan.uavs)
+            if u.sorties and len({s.equipment for s in u.sorties}) == 1]
+    assume(same)
+    classes = {}
+    uavs = []
+    for u in plan.uavs:
+        eq = u.sorties[0].equipment if u.sorties else ()
+        name = "+".join(eq) or "none"
+        classes[name] = UavClass(name, eq)
+        uavs.append(dataclasses.replace(u, uav_class=name))
+    fixed_plan = dataclasses.replace(plan, policy="fixed", uavs=tuple(uavs),
+                                     classes=tuple(classes.values()))
+    if all(d in same for d in range(plan.n_uavs) if plan.uavs[d].sorties):
+        assert check(inst, fixed_plan).feasible
+    d = same[pick % len(same)]
+    s = fixed_plan.uavs[d].sorties[0]
+    other = ("radio",) if s.equipment != ("radio",) else ("radio", "camera")
+    rep = check(inst, set_sortie(fixed_plan, d, 0, equipment=other))
+    assert "policy" in rep.kinds and any(v.uav == d for v in rep.violations
+                                         if v.constraint == "policy")
+
+
 def big_instance(rng: np.random.Generator, L: int = 40, Z: int = 50, T: int = 20) -> Instance:
     xy = rng.uniform(0, 8, size=(L, 2))
     xy[:4] = [[0, 0], [8, 0], [0, 8], [8, 8]]
