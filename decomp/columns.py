@@ -1,0 +1,52 @@
+"""Columns of the master: sorties with what they can serve (DECOMPOSITION.md, "Sorties")."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from formulations.plan import Sortie
+from instances import Instance
+
+from .duals import Duals
+
+
+@dataclass(frozen=True)
+class Column:
+    """One sortie as a master column.
+
+    Attributes
+    ----------
+    sortie
+        Depots, epochs, path, equipment and delivery items (the plan's :class:`Sortie`).
+    covers
+        δ_s: the deliveries the sortie serves (at the target, carrying the pack, in the window).
+    capacity
+        a_s(k, m, z) = q(l(k), m, z)·μ_s(k, m, z) as sparse ``(k, m, z, a)`` entries: the work the
+        sortie offers the service rows.
+    energy
+        Σ legs e0 + e1·load (Wh), the leg into the end depot included.
+    uav_class
+        Index of the equipment class whose fleet flies it (0 unless the policy is ``fixed``).
+    """
+
+    sortie: Sortie
+    covers: tuple[int, ...]
+    capacity: tuple[tuple[int, int, int, float], ...]
+    energy: float
+    uav_class: int = 0
+
+    def key(self) -> tuple[object, ...]:
+        """Identity for deduplication: the route, payload and class (capacity aside)."""
+        s = self.sortie
+        return (self.uav_class, s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path,
+                s.equipment, s.items, self.covers, self.capacity)
+
+    def reduced_cost(self, inst: Instance, duals: Duals) -> float:
+        """c̄_s = Σ γ·a_s + Σ_p α_p·δ_s(p) + ψ(b0, k0) − ψ(b1, k1) (improving when > 0)."""
+        s = self.sortie
+        dep = {int(b): i for i, b in enumerate(inst.depots)}
+        value = sum(duals.service[k, m, z] * a for k, m, z, a in self.capacity)
+        value += sum(duals.delivery[p] for p in self.covers)
+        flow = duals.flow[self.uav_class]
+        return float(value + flow[dep[s.start_depot], s.start_epoch]
+                     - flow[dep[s.end_depot], s.end_epoch])

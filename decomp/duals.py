@@ -1,0 +1,55 @@
+"""The dual vector of the master LP, as pricing reads it (DECOMPOSITION.md, "Master LP")."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from instances import Instance
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Duals:
+    """Duals of the master's rows, with the signs of a maximisation.
+
+    Attributes
+    ----------
+    service
+        γ(k, m, z) >= 0 of the service rows ``y − Σ_s a_s x_s <= 0``, shape ``(T, 2, Z)``.
+    window
+        π(k, m, z) >= 0 of the window rows ``N·θ − Σ_{h∈W(k)} y <= 0``, shape
+        ``(len(K_eval), 2, Z)`` (row ``i`` is epoch ``H + i``).
+    delivery
+        α_p >= 0 of the covering rows ``Σ_s δ_s(p) x_s >= 1``, shape ``(P,)``.
+    flow
+        ψ(c, b, k), free, of the fleet-flow rows of class ``c`` at depot ``b`` (the position of
+        the depot in ``Instance.depots``) in epoch ``k``, shape ``(n_classes, n_depots, T)``.
+    fleet
+        κ_c >= 0 of the fleet-size rows, shape ``(n_classes,)``.
+    """
+
+    service: FloatArray
+    window: FloatArray
+    delivery: FloatArray
+    flow: FloatArray
+    fleet: FloatArray
+
+    @classmethod
+    def zeros(cls, inst: Instance, n_classes: int = 1) -> Duals:
+        """All duals 0 (pricing then only looks for served work)."""
+        T, Z, P = inst.n_epochs, inst.n_zones, inst.n_deliveries
+        return cls(np.zeros((T, 2, Z)), np.zeros((len(inst.eval_epochs), 2, Z)), np.zeros(P),
+                   np.zeros((n_classes, len(inst.depots), T)), np.zeros(n_classes))
+
+    def smoothed(self, center: Duals, beta: float) -> Duals:
+        """Wentges smoothing ``β·center + (1 − β)·self``."""
+        def mix(a: FloatArray, b: FloatArray) -> FloatArray:
+            return beta * b + (1.0 - beta) * a
+
+        return Duals(mix(self.service, center.service), mix(self.window, center.window),
+                     mix(self.delivery, center.delivery), mix(self.flow, center.flow),
+                     mix(self.fleet, center.fleet))

@@ -1,0 +1,372 @@
+"""The restricted master LP of the column generation (DECOMPOSITION.md, "Master LP").
+
+One :class:`MasterLP` is built once on highspy and grown in place by :meth:`MasterLP.add_columns`;
+highspy keeps the basis when columns are added (new columns enter non-basic at 0), so every
+re-solve is warm started and uses the primal simplex (``simplex_strategy=4``).
+
+Rows (a maximisation; a ``≤`` row has a dual >= 0):
+
+- service ``(k, m, z)`` with ``n > 0``: ``y − Σ_s a_s x_s ≤ 0`` (γ >= 0);
+- window ``(k ∈ K_eval, m, z)`` with ``N > 0``: ``N·θ − Σ_{h∈W(k)} y ≤ 0`` (π >= 0);
+- delivery ``p``: ``Σ_s δ_s(p) x_s (+ s_p) ≥ 1`` (α = −row_dual >= 0);
+- flow ``(c, b, k)``: ``[k=0]u + I_{k-1} + Σ F_in + Σ_{ends} x − Σ_{starts} x − Σ F_out − I_k = 0``
+  (ψ free);
+- fleet ``c``: ``Σ_b u_{c,b} ≤ |D_c|`` (κ >= 0).
+
+Objective ``θ + ε_tb · mean_m Σ y(·,m,·) / Σ n(·,m,·)`` over the missions with demand.
+
+**Phase one (no big-M).** Every delivery row has a slack ``s_p ∈ [0, 1]``. While the pool does not
+cover all deliveries the master is in phase one: it maximises ``−Σ_p s_p`` (coverage) with every
+other cost 0; :meth:`MasterLP.solve` then returns status ``"infeasible_deliveries"``, the
+``uncovered`` deliveries and the phase-one duals. The sorties' cost is 0 in both phases, so
+:meth:`Column.reduced_cost` is the reduced cost of either phase, and pricing at phase-one duals
+finds the columns that raise coverage. As soon as phase one reaches 0 the slacks are fixed at 0 for
+good, the true objective is restored and the LP is re-solved warm in the same call (status
+``"optimal"``). Adding columns never makes a feasible master infeasible, so phase two is final.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import highspy
+import numpy as np
+import numpy.typing as npt
+
+from instances import Instance
+
+from .columns import Column
+from .duals import Duals
+
+FloatArray = npt.NDArray[np.float64]
+INF = highspy.kHighsInf
+TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class MasterSolution:
+    """The result of one :meth:`MasterLP.solve`.
+
+    Attributes
+    ----------
+    status
+        ``"optimal"`` (phase two solved), ``"infeasible_deliveries"`` (phase one: the pool cannot
+        cover every delivery yet; ``objective`` is ``−Σ s_p``) or highspy's model status otherwise.
+    objective
+        The RMP value (phase two) or the phase-one value ``−Σ_p s_p`` (<= 0).
+    x
+        Value of every pool column, in pool order.
+    theta
+        θ.
+    y
+        y(k, m, z), shape ``(T, 2, Z)`` (0 where there is no demand).
+    uncovered
+        Deliveries whose slack is positive (phase one only).
+    iterations
+        Simplex iterations of the highspy runs of this call.
+    """
+
+    status: str
+    objective: float
+    x: FloatArray
+    theta: float
+    y: FloatArray
+    uncovered: tuple[int, ...]
+    iterations: int
+    dual_values: Duals = field(repr=False)
+
+    @property
+    def optimal(self) -> bool:
+        """Whether phase two was solved to optimality."""
+        return self.status == "optimal"
+
+    def duals(self) -> Duals:
+        """The duals of this solve, with the signs of :class:`Duals`."""
+        return self.dual_values
+
+
+class MasterLP:
+    """Restricted master LP over a growing pool of :class:`Column`.
+
+    Parameters
+    ----------
+    inst
+        The instance.
+    n_uavs
+        |D|, the fleet size.
+    n_classes
+        Equipment classes (one flow and one fleet row each; 1 unless the policy is ``fixed``).
+    class_sizes
+        |D_c| per class, summing to ``n_uavs``; required when ``n_classes > 1``.
+    ferry_loads
+        The least load (kg) a UAV of each class carries on a ferry hop (its fixed equipment
+        weight under ``fixed``); 0 by default (``flexible``: a ferry hop may fly empty). Using 0
+        for every class is always valid (more arcs only relax the master).
+    """
+
+    def __init__(self, inst: Instance, n_uavs: int, *, n_classes: int = 1,
+                 class_sizes: Sequence[int] | None = None,
+                 ferry_loads: Sequence[float] | None = None) -> None:
+        if n_classes < 1:
+            raise ValueError("n_classes must be >= 1")
+        if class_sizes is None:
+            if n_classes != 1:
+                raise ValueError("class_sizes is required when n_classes > 1")
+            class_sizes = (n_uavs,)
+        if len(class_sizes) != n_classes or sum(class_sizes) != n_uavs:
+            raise ValueError(f"class_sizes {tuple(class_sizes)} must have {n_classes} entries "
+                             f"summing to n_uavs = {n_uavs}")
+        loads = tuple(ferry_loads) if ferry_loads is not None else (0.0,) * n_classes
+        if len(loads) != n_classes:
+            raise ValueError("ferry_loads needs one entry per class")
+        self.inst = inst
+        self.n_uavs = int(n_uavs)
+        self.n_classes = int(n_classes)
+        self.class_sizes = tuple(int(c) for c in class_sizes)
+        self.columns: list[Column] = []
+        self._col_index: list[int] = []          # highspy column of each pool column
+        self._keys: dict[tuple[object, ...], int] = {}
+        self._dep = {int(b): i for i, b in enumerate(inst.depots)}
+        self._phase = 1 if inst.n_deliveries > 0 else 2
+        self._solved = False
+        self._last: MasterSolution | None = None
+
+        h = highspy.Highs()
+        h.setOptionValue("output_flag", False)
+        h.setOptionValue("presolve", "off")       # keeps bases and duals of the RMP itself
+        h.changeObjectiveSense(highspy.ObjSense.kMaximize)
+        self._h = h
+        self._build_rows()
+        self._build_structural(loads)
+
+    # ------------------------------------------------------------------ building
+    def _build_rows(self) -> None:
+        inst = self.inst
+        T, Z, P = inst.n_epochs, inst.n_zones, inst.n_deliveries
+        n, N = np.asarray(inst.demand), np.asarray(inst.window_demand)
+        lo: list[float] = []
+        up: list[float] = []
+
+        def row(lower: float, upper: float) -> int:
+            lo.append(lower)
+            up.append(upper)
+            return len(lo) - 1
+
+        self._svc = -np.ones((T, 2, Z), dtype=np.int64)
+        for k, m, z in zip(*np.nonzero(n > 0)):
+            self._svc[k, m, z] = row(-INF, 0.0)
+        self._win = -np.ones(N.shape, dtype=np.int64)
+        for i, m, z in zip(*np.nonzero(N > 0)):
+            self._win[i, m, z] = row(-INF, 0.0)
+        self._del = np.array([row(1.0, INF) for _ in range(P)], dtype=np.int64)
+        nb = len(inst.depots)
+        self._flow = np.array([[[row(0.0, 0.0) for _ in range(T)] for _ in range(nb)]
+                               for _ in range(self.n_classes)], dtype=np.int64).reshape(
+                                   self.n_classes, nb, T)
+        self._fleet = np.array([row(-INF, float(s)) for s in self.class_sizes], dtype=np.int64)
+        m_rows = len(lo)
+        self._h.addRows(m_rows, np.array(lo), np.array(up), 0, np.zeros(m_rows, np.int32),
+                        np.zeros(0, np.int32), np.zeros(0))
+
+    def _add(self, cost: float, lb: float, ub: float, entries: dict[int, float]) -> int:
+        idx = np.fromiter(entries.keys(), dtype=np.int32, count=len(entries))
+        val = np.fromiter(entries.values(), dtype=np.float64, count=len(entries))
+        self._h.addCol(cost, lb, ub, len(idx), idx, val)
+        return self._h.getNumCol() - 1
+
+    def _build_structural(self, loads: Sequence[float]) -> None:
+        inst = self.inst
+        T, H = inst.n_epochs, inst.horizon
+        n, N = np.asarray(inst.demand), np.asarray(inst.window_demand)
+        # y costs: ε_tb / (#missions with demand · Σ n of the mission)
+        total = n.sum(axis=(0, 2))
+        missions = [m for m in range(2) if total[m] > 0]
+        self._y_cost = np.zeros(2)
+        for m in missions:
+            self._y_cost[m] = inst.tie_break / (len(missions) * total[m])
+        self._y: dict[tuple[int, int, int], int] = {}
+        for k, m, z in zip(*np.nonzero(n > 0)):
+            k, m, z = int(k), int(m), int(z)
+            e = {int(self._svc[k, m, z]): 1.0}
+            for i in range(max(0, k - H), min(k, T - 1 - H) + 1):
+                if self._win[i, m, z] >= 0:
+                    e[int(self._win[i, m, z])] = -1.0
+            self._y[k, m, z] = self._add(0.0, 0.0, float(n[k, m, z]), e)
+        self._theta = self._add(0.0, 0.0, 1.0, {int(r): float(N[i, m, z]) for (i, m, z), r in
+                                                 np.ndenumerate(self._win) if r >= 0})
+        self._u = np.array([[self._add(0.0, 0.0, INF, {int(self._flow[c, b, 0]): 1.0,
+                                                          int(self._fleet[c]): 1.0})
+                             for b in range(len(inst.depots))] for c in range(self.n_classes)])
+        self._stay: list[int] = []
+        self._ferry: list[tuple[int, int, int, int, int]] = []   # (c, b, b', k, col)
+        for c in range(self.n_classes):
+            for b in range(len(inst.depots)):
+                for k in range(T):
+                    e = {int(self._flow[c, b, k]): -1.0}
+                    if k + 1 < T:
+                        e[int(self._flow[c, b, k + 1])] = 1.0
+                    self._stay.append(self._add(0.0, 0.0, INF, e))
+            for b, lb in enumerate(inst.depots):
+                for b2, lb2 in enumerate(inst.depots):
+                    if b == b2 or not inst.can_move[lb, lb2]:
+                        continue
+                    if inst.move_energy(int(lb), int(lb2), loads[c]) > inst.battery + 1e-9:
+                        continue
+                    for k in range(T - 1):
+                        col = self._add(0.0, 0.0, INF, {int(self._flow[c, b, k]): -1.0,
+                                                         int(self._flow[c, b2, k + 1]): 1.0})
+                        self._ferry.append((c, b, b2, k, col))
+        self._slack = [self._add(0.0, 0.0, 1.0, {int(r): 1.0}) for r in self._del]
+        self._set_phase_costs()
+
+    def _set_phase_costs(self) -> None:
+        idx, cost = [], []
+        for (_, m, _), j in self._y.items():
+            idx.append(j)
+            cost.append(self._y_cost[m] if self._phase == 2 else 0.0)
+        idx.append(self._theta)
+        cost.append(1.0 if self._phase == 2 else 0.0)
+        for j in self._slack:
+            idx.append(j)
+            cost.append(-1.0 if self._phase == 1 else 0.0)
+        self._h.changeColsCost(len(idx), np.array(idx, np.int32), np.array(cost))
+        if self._phase == 2 and self._slack:
+            s = np.array(self._slack, np.int32)
+            self._h.changeColsBounds(len(s), s, np.zeros(len(s)), np.zeros(len(s)))
+
+    # ------------------------------------------------------------------ the pool
+    @property
+    def n_columns(self) -> int:
+        """Number of columns in the pool."""
+        return len(self.columns)
+
+    @property
+    def phase(self) -> int:
+        """1 while the pool does not yet cover every delivery, then 2 for good."""
+        return self._phase
+
+    @property
+    def ferry_arcs(self) -> tuple[tuple[int, int, int, int], ...]:
+        """The ferry arcs ``(class, depot b, depot b', epoch k)`` of the master."""
+        return tuple(f[:4] for f in self._ferry)
+
+    def add_columns(self, cols: Sequence[Column]) -> list[int]:
+        """Add columns to the pool in place; returns their pool indices.
+
+        A column equal (by :meth:`Column.key`) to one already in the pool is not added again:
+        its existing index is returned (``x`` is continuous, so a copy adds nothing).
+        """
+        inst = self.inst
+        T = inst.n_epochs
+        out: list[int] = []
+        for col in cols:
+            key = col.key()
+            if key in self._keys:
+                out.append(self._keys[key])
+                continue
+            s = col.sortie
+            if not 0 <= col.uav_class < self.n_classes:
+                raise ValueError(f"column of class {col.uav_class}, master has {self.n_classes}")
+            if not (0 <= s.start_epoch < s.end_epoch <= T - 1):
+                raise ValueError(f"sortie epochs {s.start_epoch}..{s.end_epoch} out of 0..{T - 1}")
+            e: dict[int, float] = {}
+            for k, m, z, a in col.capacity:
+                r = int(self._svc[k, m, z])
+                if r >= 0 and a != 0.0:
+                    e[r] = e.get(r, 0.0) - float(a)
+            for p in col.covers:
+                e[int(self._del[p])] = 1.0
+            c = col.uav_class
+            r0 = int(self._flow[c, self._dep[s.start_depot], s.start_epoch])
+            r1 = int(self._flow[c, self._dep[s.end_depot], s.end_epoch])
+            e[r0] = e.get(r0, 0.0) - 1.0
+            e[r1] = e.get(r1, 0.0) + 1.0
+            j = self._add(0.0, 0.0, INF, e)
+            self._keys[key] = len(self.columns)
+            out.append(len(self.columns))
+            self.columns.append(col)
+            self._col_index.append(j)
+        return out
+
+    # ------------------------------------------------------------------ solving
+    def _run(self) -> int:
+        if self._solved:
+            self._h.setOptionValue("simplex_strategy", 4)   # primal simplex, warm basis
+        self._h.run()
+        self._solved = True
+        return int(self._h.getInfo().simplex_iteration_count)
+
+    def solve(self) -> MasterSolution:
+        """Solve the RMP (phase one first while deliveries are uncovered; see the module doc)."""
+        iters = self._run()
+        status = self._h.getModelStatus()
+        if self._phase == 1 and status == highspy.HighsModelStatus.kOptimal:
+            if self._h.getInfo().objective_function_value >= -TOL:
+                self._phase = 2
+                self._set_phase_costs()
+                iters += self._run()
+                status = self._h.getModelStatus()
+        sol = self._h.getSolution()
+        cv = np.asarray(sol.col_value)
+        obj = float(self._h.getInfo().objective_function_value)
+        uncovered: tuple[int, ...] = ()
+        if status != highspy.HighsModelStatus.kOptimal:
+            name = self._h.modelStatusToString(status)
+        elif self._phase == 1:
+            name = "infeasible_deliveries"
+            uncovered = tuple(p for p, j in enumerate(self._slack) if cv[j] > TOL)
+        else:
+            name = "optimal"
+        y = np.zeros_like(np.asarray(self.inst.demand), dtype=np.float64)
+        for (k, m, z), j in self._y.items():
+            y[k, m, z] = cv[j]
+        x = cv[self._col_index] if self._col_index else np.zeros(0)
+        self._last = MasterSolution(name, obj, np.array(x), float(cv[self._theta]), y, uncovered,
+                                    iters, self._map_duals(np.asarray(sol.row_dual)))
+        return self._last
+
+    def _map_duals(self, rd: FloatArray) -> Duals:
+        d = Duals.zeros(self.inst, self.n_classes)
+        mask = self._svc >= 0
+        d.service[mask] = rd[self._svc[mask]]
+        mask = self._win >= 0
+        d.window[mask] = rd[self._win[mask]]
+        if len(self._del):
+            d.delivery[:] = -rd[self._del]              # ≥ row of a maximisation
+        d.flow[:] = rd[self._flow]
+        d.fleet[:] = rd[self._fleet]
+        return d
+
+    # ------------------------------------------------------------------ after a solve
+    def _require(self) -> MasterSolution:
+        if self._last is None:
+            raise RuntimeError("solve() the master first")
+        return self._last
+
+    def duals(self) -> Duals:
+        """Duals of the last solve, with the signs of :class:`Duals`."""
+        return self._require().duals()
+
+    def reduced_costs(self, duals: Duals | None = None) -> FloatArray:
+        """c̄_s of every pool column (:meth:`Column.reduced_cost`) at ``duals`` (default: last)."""
+        d = self.duals() if duals is None else duals
+        return np.array([c.reduced_cost(self.inst, d) for c in self.columns], dtype=np.float64)
+
+    def solver_reduced_costs(self) -> FloatArray:
+        """highspy's own column duals of the pool columns at the last solve."""
+        self._require()
+        return np.asarray(self._h.getSolution().col_dual)[self._col_index]
+
+    def basic(self) -> npt.NDArray[np.bool_]:
+        """Whether each pool column is basic in the last solve's basis."""
+        self._require()
+        st = self._h.getBasis().col_status
+        return np.array([st[j] == highspy.HighsBasisStatus.kBasic for j in self._col_index],
+                        dtype=bool)
+
+    def ferry_values(self) -> dict[tuple[int, int, int, int], float]:
+        """Positive ferry-arc values ``(c, b, b', k) -> F`` of the last solve."""
+        self._require()
+        cv = self._h.getSolution().col_value
+        return {f[:4]: float(cv[f[4]]) for f in self._ferry if cv[f[4]] > TOL}
