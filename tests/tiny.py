@@ -178,3 +178,16 @@ def plan_doc(name: str, uavs: int, content_hash: str) -> dict[str, Any]:
     doc = copy.deepcopy(plan)
     doc["instance"]["hash"] = content_hash
     return doc
+
+
+def assert_hand_optimum(report: Any, name: str, uavs: int, abs_tol: float) -> None:
+    """The checker's report equals the hand-derived θ, φ and J of ``name`` for ``uavs``."""
+    import pytest
+
+    theta, phi, J, _ = TINY[name][1][uavs]
+    assert report.feasible, report.summary()
+    assert report.theta == pytest.approx(theta, abs=abs_tol)
+    assert report.objective == pytest.approx(J, abs=abs_tol)
+    for m, v in phi.items():
+        assert report.phi[m] is None if v is None else report.phi[m] == pytest.approx(
+            v, abs=abs_tol)

@@ -25,7 +25,7 @@ from formulations.check import check
 from formulations.compact import CompactResult, build_compact, solve_compact
 from formulations.plan import Plan
 from instances import Instance
-from tests.tiny import TINY, _base, instance_doc
+from tests.tiny import TINY, _base, assert_hand_optimum, instance_doc
 
 CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n in sorted(by_n)]
 
@@ -47,16 +47,10 @@ def solve_checked(inst: Instance, n_uavs: int, **kw: Any) -> tuple[CompactResult
 @pytest.mark.parametrize(("name", "uavs"), CASES)
 def test_tiny_optimum(name: str, uavs: int) -> None:
     inst = instances.parse(instance_doc(name))
-    theta, phi, J, _ = TINY[name][1][uavs]
     res, plan = solve_checked(inst, uavs)
-    assert res.objective == pytest.approx(J, abs=1e-6)
+    assert res.objective == pytest.approx(TINY[name][1][uavs][2], abs=1e-6)
     rep = check(inst, plan)
-    assert rep.theta == pytest.approx(theta, abs=1e-6)
-    for m, v in phi.items():
-        if v is None:
-            assert rep.phi[m] is None
-        else:
-            assert rep.phi[m] == pytest.approx(v, abs=1e-6)
+    assert_hand_optimum(rep, name, uavs, 1e-6)
     assert rep.deliveries_served == inst.n_deliveries
 
 

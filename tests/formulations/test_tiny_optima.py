@@ -10,7 +10,7 @@ import pytest
 import instances
 from formulations.check import check
 from formulations.plan import plan_from_dict
-from tests.tiny import TINY, instance_doc, plan_doc
+from tests.tiny import TINY, assert_hand_optimum, instance_doc, plan_doc
 
 CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n, v in by_n.items()
          if v[3] is not None]
@@ -19,17 +19,9 @@ CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n, v in by_n.
 @pytest.mark.parametrize(("name", "uavs"), CASES)
 def test_hand_optimal_plan_has_the_derived_value(name: str, uavs: int) -> None:
     inst = instances.parse(instance_doc(name))
-    theta, phi, J, _ = TINY[name][1][uavs]
     plan = plan_from_dict(plan_doc(name, uavs, inst.content_hash), inst)
     report = check(inst, plan)
-    assert report.feasible, report.summary()
-    assert report.theta == pytest.approx(theta, abs=1e-9)
-    assert report.objective == pytest.approx(J, abs=1e-9)
-    for m, v in phi.items():
-        if v is None:
-            assert report.phi[m] is None
-        else:
-            assert report.phi[m] == pytest.approx(v, abs=1e-9)
+    assert_hand_optimum(report, name, uavs, 1e-9)
     assert report.deliveries_served == inst.n_deliveries
 
 
