@@ -1,0 +1,483 @@
+# ruff: noqa: E741  (``l`` is the location index of MODEL.md throughout)
+"""The integer master of the column generation (DECOMPOSITION.md, "Integer master — do not
+freeze μ" and "Relay repair MILP").
+
+:func:`solve_integer_master` turns a pool of :class:`~decomp.columns.Column` into a plan with one
+SCIP MILP:
+
+- **paths**: the pool is deduplicated to distinct ``(b0, k0, b1, k1, equipment, path, items)``
+  (columns that differ only in their frozen capacity are one path); ``x_s ∈ {0, …, n_uavs}`` is
+  the number of UAVs flying path ``s`` (general integer: ``x_s = 2`` is two UAVs on one path).
+- **fleet**: the master's time-space flow (starts ``u_b``, grounded stays ``I_{b,k}``, ferry arcs
+  between depots within ``V`` whose hop fits the battery at load 0, ``Σ u_b ≤ n_uavs``) and the
+  delivery rows ``Σ δ_s x_s ≥ 1``.
+- **service, re-optimised** (μ is *not* frozen): per path and airborne epoch ``μ(s,k,m,z) ≥ 0``
+  where ``q > 0`` and ``n > 0``, ``ρ(s,k) ≥ 0``; radio ``Σ_z μ_cov + ρ ≤ x_s`` (no radio: both 0),
+  camera ``Σ_z μ_mon ≤ x_s``; needs ``Σ_s q μ ≤ n``; windows ``N θ ≤ Σ_h y``; objective
+  ``J = θ + ε_tb · mean_m φ(m)``.
+- **exact data flow and relay** (MODEL 3.11, 3.12). Since a link's rate depends only on the two
+  locations, transfers between paths go through a *location node* ``(l, k)``: path ``s1`` sends
+  ``τ(s1, l, k)`` (``t(l1, l) > 0``) to the node, the node hands ``r(s2, k)`` to the paths at
+  ``l`` in epoch ``k`` (``Σ_{s1} τ(s1,l,k) = Σ_{s2 at l} r(s2,k)``); conservation per ``(s, k)``:
+  ``r + Σ s(m) q μ = Σ_l τ(s,l,k) + τ(s,Ω,k)``; link time ``Σ_l τ(s,l,k)/t(l_s,l) + τ(s,Ω,k)/
+  t(l_s,Ω) ≤ ρ(s,k)``; receiver gating ``r(s,k) ≤ t̂(l_s)·x_s``. This is the pairwise model of
+  DECOMPOSITION.md with far fewer variables: any node solution splits proportionally into pairwise
+  ``τ(s1, s2, k)`` (after cancelling what a path would send to itself, which only frees radio
+  time), and every pairwise solution aggregates into a node solution.
+
+With ``x_s`` copies the path's μ, ρ, τ, r are totals over its copies; every row is linear in
+those totals and scales with ``x_s``, so an equal split (copy gets ``μ/x_s``; copy ``i`` of ``s1``
+sends ``τ(s1,s2)/(x_{s1} x_{s2})`` to copy ``j`` of ``s2``) is a feasible per-UAV plan with the
+same ``y``. Transfers between two copies of one path are not modelled (a restriction, never
+needed when ``t(l,l) ≤ t(l,Ω)``).
+
+**Relay columns.** LP pricing values offload with the optimistic ``t̂(l)``, so the LP pool rarely
+holds a pure relay sortie (radio only, no service value of its own). With ``relay_columns=True``
+(default) the pool is augmented with radio-only copies of every pool path and with radio-only
+hovering sorties at every location that has a ground link and an incoming UAV link, for every
+``(b0, k0, b1, k1)`` of the pool whose energy allows it.
+
+The plan: the integral fleet flow is decomposed into one schedule per UAV (stays, sorties and
+ferries; a ferry is a sortie with an empty path from ``b`` at ``k`` to ``b'`` at ``k+1`` and no
+equipment); UAVs the flow leaves unused stay grounded at the first depot.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from formulations.plan import OMEGA, RELAY, Plan, Service, Sortie, Transfer, UavSchedule
+from instances import MISSIONS, Instance
+
+from .columns import Column
+
+EPS = 1e-9
+
+
+@dataclass
+class IntegerResult:
+    """The outcome of :func:`solve_integer_master`.
+
+    Attributes
+    ----------
+    status
+        SCIP's status (``"optimal"``, ``"timelimit"``, ``"gaplimit"``, ``"infeasible"``, ...).
+    objective
+        J of the plan (θ + ε_tb·mean φ recomputed from the extracted μ; equals the checker's J),
+        or None without a solution.
+    milp_objective
+        SCIP's objective value of the incumbent, or None.
+    bound
+        SCIP's dual bound on the MILP (a bound over this pool only), or None.
+    plan
+        The plan, or None without a solution.
+    wall_time_s
+        Wall time of the whole call.
+    n_paths
+        Distinct paths in the MILP (relay columns included).
+    """
+
+    status: str
+    objective: float | None
+    plan: Plan | None
+    wall_time_s: float
+    n_paths: int
+    milp_objective: float | None = None
+    bound: float | None = None
+    meta: dict[str, Any] = field(default_factory=dict)
+
+
+def _path_key(s: Sortie) -> tuple[object, ...]:
+    return (s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path, s.equipment, s.items)
+
+
+def _covers(inst: Instance, s: Sortie) -> tuple[tuple[int, ...], tuple[tuple[int, int], ...]]:
+    """Deliveries the sortie serves and the (delivery, epoch) claims (first epoch at target)."""
+    cov, serves = [], []
+    for p in s.items:
+        for k in s.airborne_epochs:
+            if (s.location(k) == int(inst.delivery_target[p])
+                    and int(inst.delivery_start[p]) <= k <= int(inst.delivery_end[p])):
+                cov.append(p)
+                serves.append((p, k))
+                break
+    return tuple(cov), tuple(serves)
+
+
+def _energy_ok(inst: Instance, s: Sortie) -> bool:
+    locs = s.locations()
+    if any(not inst.can_move[a, b] for a, b in zip(locs[:-1], locs[1:])):
+        return False
+    return s.energy(inst) <= inst.battery + 1e-9 and s.load(inst) <= inst.capacity + 1e-9
+
+
+def relay_sorties(inst: Instance, sorties: Iterable[Sortie]) -> list[Sortie]:
+    """Radio-only candidates for relaying: a radio-only copy of every sortie, and radio-only
+    hovering sorties at relay locations for every (b0, k0, b1, k1) seen (energy permitting)."""
+    out: list[Sortie] = []
+    depots = {int(b) for b in inst.depots}
+    L = len(inst.location_names)
+    relay_locs = [l for l in range(L) if l not in depots and inst.ground_rate[l] > 0
+                  and (np.asarray(inst.link_rate)[:, l] > 0).any()]
+    spans = set()
+    for s in sorties:
+        if s.path:
+            out.append(Sortie(s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path,
+                              ("radio",)))
+            spans.add((s.start_depot, s.start_epoch, s.end_depot, s.end_epoch))
+    for b0, k0, b1, k1 in spans:
+        for l in relay_locs:
+            s = Sortie(b0, k0, b1, k1, (l,) * (k1 - k0 - 1), ("radio",))
+            if _energy_ok(inst, s):
+                out.append(s)
+    return out
+
+
+def solve_integer_master(inst: Instance, n_uavs: int, columns: Sequence[Column], *,
+                         time_limit: float | None = None, gap: float | None = None,
+                         relay_columns: bool = True, verbose: bool = False,
+                         aggressive_heuristics: bool = True,
+                         params: dict[str, Any] | None = None) -> IntegerResult:
+    """Select sortie paths from ``columns`` and re-optimise service and relay (module doc).
+
+    Parameters
+    ----------
+    inst, n_uavs
+        The instance and the fleet size (flexible policy).
+    columns
+        The pool (e.g. ``lp_bound(inst, n).master.columns``); only ``uav_class == 0`` is used.
+    time_limit, gap
+        SCIP's ``limits/time`` (s) and ``limits/gap``.
+    relay_columns
+        Add radio-only relay candidates to the pool (see the module doc).
+    """
+    from pyscipopt import Model, quicksum
+
+    t0 = time.perf_counter()
+    T, Z, H = inst.n_epochs, inst.n_zones, inst.horizon
+    n = np.asarray(inst.demand)
+    N = np.asarray(inst.window_demand)
+    qual = np.asarray(inst.quality)
+    link = np.asarray(inst.link_rate)
+    ground = np.asarray(inst.ground_rate)
+    spw = np.asarray(inst.data_per_work)
+    L = len(inst.location_names)
+    depots = [int(b) for b in inst.depots]
+    dep = {b: i for i, b in enumerate(depots)}
+
+    # ---------------------------------------------------------------- distinct paths
+    paths: list[Sortie] = []
+    seen: set[tuple[object, ...]] = set()
+    cand = [c.sortie for c in columns if c.uav_class == 0]
+    if relay_columns:
+        cand += relay_sorties(inst, cand)
+    for s in cand:
+        if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1:
+            continue
+        key = _path_key(s)
+        if key in seen:
+            continue
+        seen.add(key)
+        cov, serves = _covers(inst, s)
+        paths.append(Sortie(s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path,
+                            s.equipment, s.items, serves))
+    covers = [_covers(inst, s)[0] for s in paths]
+    S = len(paths)
+    # best outgoing rate per location (receiver gating)
+    that = np.maximum(ground, link.max(axis=1) if L else 0.0)
+
+    m = Model(f"integer-master-{inst.name}-{n_uavs}")
+    if not verbose:
+        m.hideOutput()
+    m.setParam("numerics/feastol", 1e-7)
+    if time_limit is not None:
+        m.setParam("limits/time", float(time_limit))
+    if gap is not None:
+        m.setParam("limits/gap", float(gap))
+    if aggressive_heuristics:
+        from pyscipopt import SCIP_PARAMSETTING
+        m.setHeuristics(SCIP_PARAMSETTING.AGGRESSIVE)
+    for pname, pval in (params or {}).items():
+        m.setParam(pname, pval)
+
+    def cvar(name: str, ub: float | None = None) -> Any:
+        return m.addVar(name=name, vtype="C", lb=0.0, ub=ub)
+
+    x = [m.addVar(name=f"x[{i}]", vtype="I", lb=0, ub=n_uavs) for i in range(S)]
+    # ---------------------------------------------------------------- fleet flow
+    nb = len(depots)
+    u = [m.addVar(name=f"u[{b}]", vtype="I", lb=0, ub=n_uavs) for b in range(nb)]
+    stay = {(b, k): m.addVar(name=f"I[{b},{k}]", vtype="I", lb=0, ub=n_uavs)
+            for b in range(nb) for k in range(T)}
+    ferry: dict[tuple[int, int, int], Any] = {}
+    for b, lb in enumerate(depots):
+        for b2, lb2 in enumerate(depots):
+            if b != b2 and inst.can_move[lb, lb2] and \
+                    inst.move_energy(lb, lb2, 0.0) <= inst.battery + 1e-9:
+                for k in range(T - 1):
+                    ferry[b, b2, k] = m.addVar(name=f"F[{b},{b2},{k}]", vtype="I", lb=0,
+                                               ub=n_uavs)
+    starts: dict[tuple[int, int], list[int]] = defaultdict(list)
+    ends: dict[tuple[int, int], list[int]] = defaultdict(list)
+    for i, s in enumerate(paths):
+        starts[dep[s.start_depot], s.start_epoch].append(i)
+        ends[dep[s.end_depot], s.end_epoch].append(i)
+    for b in range(nb):
+        for k in range(T):
+            inflow = [x[i] for i in ends[b, k]] + [v for (b1, b2, kk), v in ferry.items()
+                                                   if b2 == b and kk == k - 1]
+            if k == 0:
+                inflow.append(u[b])
+            else:
+                inflow.append(stay[b, k - 1])
+            outflow = [x[i] for i in starts[b, k]] + [v for (b1, b2, kk), v in ferry.items()
+                                                      if b1 == b and kk == k]
+            outflow.append(stay[b, k])
+            m.addCons(quicksum(inflow) == quicksum(outflow), name=f"flow[{b},{k}]")
+    m.addCons(quicksum(u) <= n_uavs, name="fleet")
+    for p in range(inst.n_deliveries):
+        m.addCons(quicksum(x[i] for i in range(S) if p in covers[i]) >= 1, name=f"deliv[{p}]")
+
+    # ---------------------------------------------------------------- service and relay
+    mu: dict[tuple[int, int, int, int], Any] = {}
+    rho: dict[tuple[int, int], Any] = {}
+    tau_node: dict[tuple[int, int, int], Any] = {}     # (s, l, k) -> τ(s → node (l,k))
+    tau_om: dict[tuple[int, int], Any] = {}
+    recv: dict[tuple[int, int], Any] = {}
+    at: dict[tuple[int, int], list[int]] = defaultdict(list)   # (l, k) -> paths there
+    y_terms: dict[tuple[int, int, int], list[Any]] = defaultdict(list)
+    into: dict[tuple[int, int], list[Any]] = defaultdict(list)
+    for i, s in enumerate(paths):
+        for k in s.airborne_epochs:
+            at[s.location(k), k].append(i)
+    for i, s in enumerate(paths):
+        radio = "radio" in s.equipment
+        camera = "camera" in s.equipment
+        for k in s.airborne_epochs:
+            l = s.location(k)
+            gen = []
+            for mi, ok in ((0, radio), (1, camera)):
+                if not ok:
+                    continue
+                for z in range(Z):
+                    if qual[l, mi, z] > 0 and n[k, mi, z] > 0:
+                        v = cvar(f"mu[{i},{k},{mi},{z}]")
+                        mu[i, k, mi, z] = v
+                        y_terms[k, mi, z].append(float(qual[l, mi, z]) * v)
+                        if spw[mi] > 0:
+                            gen.append(float(spw[mi] * qual[l, mi, z]) * v)
+            if camera:
+                mon = [mu[i, k, 1, z] for z in range(Z) if (i, k, 1, z) in mu]
+                if mon:
+                    m.addCons(quicksum(mon) <= x[i], name=f"cam[{i},{k}]")
+            if not radio:
+                if gen:   # no radio: cannot offload, so generate nothing
+                    m.addCons(quicksum(gen) <= 0, name=f"nodata[{i},{k}]")
+                continue
+            r = rho[i, k] = cvar(f"rho[{i},{k}]")
+            cov_mu = [mu[i, k, 0, z] for z in range(Z) if (i, k, 0, z) in mu]
+            m.addCons(quicksum(cov_mu) + r <= x[i], name=f"radio[{i},{k}]")
+            out, usage = [], []
+            for l2 in range(L):
+                if link[l, l2] > 0 and at.get((l2, k)) and \
+                        any(j != i for j in at[l2, k]):
+                    v = tau_node[i, l2, k] = cvar(f"tau[{i},{l2},{k}]")
+                    into[l2, k].append(v)
+                    out.append(v)
+                    usage.append(float(1.0 / link[l, l2]) * v)
+            if ground[l] > 0:
+                v = tau_om[i, k] = cvar(f"tauO[{i},{k}]")
+                out.append(v)
+                usage.append(float(1.0 / ground[l]) * v)
+            inc = []
+            if any(link[l1, l] > 0 for l1 in range(L)):
+                v = recv[i, k] = cvar(f"recv[{i},{k}]")
+                inc.append(v)
+                m.addCons(v <= float(that[l]) * x[i], name=f"gate[{i},{k}]")
+            if gen or inc or out:
+                m.addCons(quicksum(inc) + quicksum(gen) == quicksum(out), name=f"cons[{i},{k}]")
+            if usage:
+                m.addCons(quicksum(usage) <= r, name=f"link[{i},{k}]")
+    for (l2, k), here in at.items():
+        snd = into.get((l2, k), [])
+        rcv = [recv[j, k] for j in here if (j, k) in recv]
+        if snd or rcv:
+            m.addCons(quicksum(snd) == quicksum(rcv), name=f"node[{l2},{k}]")
+
+    total = n.sum(axis=(0, 2))
+    missions = [mi for mi in range(2) if total[mi] > 0]
+    ycost = {mi: inst.tie_break / (len(missions) * total[mi]) for mi in missions}
+    for (k, mi, z), terms in y_terms.items():
+        m.addCons(quicksum(terms) <= float(n[k, mi, z]), name=f"need[{k},{mi},{z}]")
+    theta = m.addVar(name="theta", vtype="C", lb=0.0, ub=1.0)
+    has_pair = False
+    for i_, mi, z in zip(*np.nonzero(N > 0)):
+        has_pair = True
+        terms = [t for h in range(int(i_), int(i_) + H + 1) for t in y_terms.get((h, mi, z), [])]
+        m.addCons(float(N[i_, mi, z]) * theta <= quicksum(terms), name=f"win[{i_},{mi},{z}]")
+    if not has_pair:
+        m.chgVarLb(theta, 1.0)
+    m.setObjective(theta + quicksum(ycost[mi] * t for (k, mi, z), terms in y_terms.items()
+                                    if mi in ycost for t in terms), sense="maximize")
+    m.optimize()
+    status = str(m.getStatus())
+    if m.getNSols() == 0:
+        return IntegerResult(status, None, None, time.perf_counter() - t0, S)
+    sol = m.getBestSol()
+
+    def val(v: Any) -> float:
+        return float(m.getSolVal(sol, v))
+
+    xv = [int(round(val(v))) for v in x]
+    plan = _extract(inst, n_uavs, paths, xv, [int(round(val(v))) for v in u],
+                    {a: int(round(val(v))) for a, v in stay.items()},
+                    {a: int(round(val(v))) for a, v in ferry.items()},
+                    {a: val(v) for a, v in mu.items()}, {a: val(v) for a, v in rho.items()},
+                    {a: val(v) for a, v in tau_node.items()},
+                    {a: val(v) for a, v in tau_om.items()}, {a: val(v) for a, v in recv.items()})
+    J = _objective(inst, plan)
+    try:
+        bound = float(m.getDualbound())
+    except Exception:  # pragma: no cover - SCIP without a bound
+        bound = None
+    return IntegerResult(status, J, plan, time.perf_counter() - t0, S,
+                         milp_objective=float(m.getSolObjVal(sol)), bound=bound,
+                         meta={"paths_used": sum(1 for v in xv if v > 0)})
+
+
+def _extract(inst: Instance, n_uavs: int, paths: list[Sortie], xv: list[int], uv: list[int],
+             stay: dict[tuple[int, int], int], ferry: dict[tuple[int, int, int], int],
+             mu: dict[tuple[int, int, int, int], float], rho: dict[tuple[int, int], float],
+             tau_node: dict[tuple[int, int, int], float], tau_om: dict[tuple[int, int], float],
+             recv: dict[tuple[int, int], float]) -> Plan:
+    T = inst.n_epochs
+    depots = [int(b) for b in inst.depots]
+    nb = len(depots)
+    # remaining arc counts out of each depot node (b, k)
+    arcs: dict[tuple[int, int], list[list[Any]]] = defaultdict(list)
+    for i, s in enumerate(paths):
+        if xv[i] > 0:
+            arcs[depots.index(s.start_depot), s.start_epoch].append(
+                [xv[i], ("sortie", i, depots.index(s.end_depot), s.end_epoch)])
+    for (b, b2, k), c in ferry.items():
+        if c > 0:
+            arcs[b, k].append([c, ("ferry", b2)])
+    for (b, k), c in stay.items():
+        if c > 0 and k + 1 < T:
+            arcs[b, k].append([c, ("stay", b)])
+    schedules: list[UavSchedule] = []
+    copies: dict[int, list[int]] = defaultdict(list)   # path -> UAVs flying it
+    for b in range(nb):
+        for _ in range(uv[b]):
+            d = len(schedules)
+            cur, k, sorties = b, 0, []
+            while k < T - 1:
+                opts = [a for a in arcs.get((cur, k), []) if a[0] > 0]
+                if not opts:
+                    break      # terminal stay (sink); cannot happen before T-1 in a valid flow
+                # prefer sorties, then ferries, then stays (any order is a valid decomposition)
+                opts.sort(key=lambda a: {"sortie": 0, "ferry": 1, "stay": 2}[a[1][0]])
+                a = opts[0]
+                a[0] -= 1
+                kind = a[1]
+                if kind[0] == "sortie":
+                    i = kind[1]
+                    sorties.append(paths[i])
+                    copies[i].append(d)
+                    cur, k = kind[2], kind[3]
+                elif kind[0] == "ferry":
+                    sorties.append(Sortie(depots[cur], k, depots[kind[1]], k + 1, ()))
+                    cur, k = kind[1], k + 1
+                else:
+                    k += 1
+            schedules.append(UavSchedule(depots[b], tuple(sorties)))
+    while len(schedules) < n_uavs:
+        schedules.append(UavSchedule(depots[0], ()))
+
+    service: list[Service] = []
+    for (i, k, mi, z), v in mu.items():
+        if v > EPS and copies.get(i):
+            for d in copies[i]:
+                service.append(Service(d, k, MISSIONS[mi], z, v / len(copies[i])))
+    # radio time actually needed: recompute from the transfers kept (after cancelling self-sends)
+    transfers: list[Transfer] = []
+    usage: dict[tuple[int, int], float] = defaultdict(float)
+    link = np.asarray(inst.link_rate)
+    ground = np.asarray(inst.ground_rate)
+    for (i, k), v in tau_om.items():
+        if v > EPS and copies.get(i):
+            for d in copies[i]:
+                transfers.append(Transfer(k, d, OMEGA, v / len(copies[i])))
+            usage[i, k] += v / ground[paths[i].location(k)]
+    nodes: dict[tuple[int, int], tuple[dict[int, float], dict[int, float]]] = {}
+    for (i, l, k), v in tau_node.items():
+        if v > EPS:
+            nodes.setdefault((l, k), ({}, {}))[0][i] = v
+    for (i, k), v in recv.items():
+        if v > EPS:
+            nodes.setdefault((paths[i].location(k), k), ({}, {}))[1][i] = v
+    for (l, k), (snd, rcv) in nodes.items():
+        for i in set(snd) & set(rcv):       # a path sending to itself: cancel it
+            c_self = min(snd[i], rcv[i])
+            snd[i] -= c_self
+            rcv[i] -= c_self
+        tot = sum(rcv.values())
+        if tot <= EPS:
+            continue
+        for i1, a_snd in snd.items():
+            if a_snd <= EPS:
+                continue
+            usage[i1, k] += a_snd / link[paths[i1].location(k), l]
+            for i2, b_rcv in rcv.items():
+                if b_rcv <= EPS:
+                    continue
+                amt = a_snd * b_rcv / tot
+                for d1 in copies[i1]:
+                    for d2 in copies[i2]:
+                        transfers.append(Transfer(k, d1, d2,
+                                                  amt / (len(copies[i1]) * len(copies[i2]))))
+    for (i, k), v in rho.items():
+        if copies.get(i):
+            # keep ρ as solved (≥ the usage of the transfers kept); never below the usage
+            r = max(v, usage.get((i, k), 0.0))
+            if r > EPS:
+                for d in copies[i]:
+                    service.append(Service(d, k, RELAY, -1, r / len(copies[i])))
+    return Plan(inst.name, inst.content_hash, tuple(schedules), tuple(service),
+                tuple(transfers), method="integer-master")
+
+
+def _objective(inst: Instance, plan: Plan) -> float:
+    """J = θ + ε_tb·mean φ of the plan's μ (MODEL 4), the way the checker computes it."""
+    T, Z, H = inst.n_epochs, inst.n_zones, inst.horizon
+    y = np.zeros((T, 2, Z))
+    loc = np.full((plan.n_uavs, T), -1, dtype=np.int64)
+    for d, u in enumerate(plan.uavs):
+        for s in u.sorties:
+            for k in s.airborne_epochs:
+                loc[d, k] = s.location(k)
+    q = np.asarray(inst.quality)
+    for e in plan.service:
+        if e.mission != RELAY:
+            mi = MISSIONS.index(e.mission)
+            y[e.epoch, mi, e.zone] += e.value * q[loc[e.uav, e.epoch], mi, e.zone]
+    N = np.asarray(inst.window_demand)
+    n = np.asarray(inst.demand)
+    cy = np.concatenate([np.zeros((1, 2, Z)), np.cumsum(y, axis=0)])
+    ke = np.arange(H, T)
+    wy = cy[ke + 1] - cy[ke - H]
+    sig = [float((wy[:, mi, :][N[:, mi, :] > 0] / N[:, mi, :][N[:, mi, :] > 0]).min())
+           for mi in range(2) if (N[:, mi, :] > 0).any()]
+    theta = min(sig) if sig else 1.0
+    phis = [float(y[:, mi, :].sum()) / float(n[:, mi, :].sum()) for mi in range(2)
+            if n[:, mi, :].sum() > 0]
+    return theta + (inst.tie_break * float(np.mean(phis)) if phis else 0.0)
+
+
+__all__ = ["IntegerResult", "relay_sorties", "solve_integer_master"]

@@ -1,0 +1,58 @@
+"""The integer master: checker-feasible plans from the LP pool, exact relay, J as the MILP says."""
+
+from __future__ import annotations
+
+import pytest
+
+import instances
+from decomp.integer import solve_integer_master
+from decomp.lp_bound import lp_bound
+from formulations.check import check
+from tests.formulations.optima import SF_MICRO_HASH, SF_MICRO_OPTIMUM
+from tests.tiny import TINY, instance_doc
+
+CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n in by_n]
+
+
+@pytest.mark.parametrize(("name", "uavs"), CASES)
+def test_tiny_integer_plan_is_feasible(name: str, uavs: int) -> None:
+    inst = instances.parse(instance_doc(name))
+    optimum = TINY[name][1][uavs][2]
+    pool = lp_bound(inst, uavs).master
+    assert pool is not None
+    res = solve_integer_master(inst, uavs, pool.columns, time_limit=20)
+    assert res.plan is not None and res.objective is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible, rep.summary()
+    assert rep.objective == pytest.approx(res.objective, abs=1e-6)
+    if res.status == "optimal":
+        assert res.milp_objective == pytest.approx(rep.objective, abs=1e-6)
+    assert rep.objective <= optimum + 1e-6
+    assert len(res.plan.uavs) == uavs
+
+
+@pytest.mark.parametrize("name", ["tiny-hover", "tiny-relay"])
+def test_tiny_two_uavs_reach_the_optimum(name: str) -> None:
+    # tiny-relay needs the exact relay: the camera UAV at A sends to the radio UAV at R.
+    inst = instances.parse(instance_doc(name))
+    res = solve_integer_master(inst, 2, lp_bound(inst, 2).master.columns, time_limit=20)
+    assert res.status == "optimal"
+    rep = check(inst, res.plan)
+    assert rep.feasible, rep.summary()
+    assert rep.objective == pytest.approx(TINY[name][1][2][2], abs=1e-6)
+    if name == "tiny-relay":
+        assert any(t.receiver >= 0 for t in res.plan.transfers)
+
+
+def test_sf_micro_three_uavs_is_feasible() -> None:
+    inst = instances.load("sf-micro")
+    assert inst.content_hash == SF_MICRO_HASH
+    pool = lp_bound(inst, 3, time_limit=15).master
+    res = solve_integer_master(inst, 3, pool.columns, time_limit=15)
+    assert res.plan is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible, rep.summary()
+    assert rep.objective == pytest.approx(res.objective, abs=1e-6)
+    assert rep.objective <= SF_MICRO_OPTIMUM[3] + 1e-6
+    print(f"sf-micro 3 UAVs: integer J = {rep.objective:.6f} ({res.status}, "
+          f"{res.wall_time_s:.1f} s, {res.n_paths} paths)")
