@@ -53,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from formulations.plan import OMEGA, RELAY, Plan, Service, Sortie, Transfer, UavSchedule
+from formulations.scip import configure
 from instances import MISSIONS, Instance
 
 from .columns import Column
@@ -193,17 +194,11 @@ def solve_integer_master(inst: Instance, n_uavs: int, columns: Sequence[Column],
     that = np.maximum(ground, link.max(axis=1) if L else 0.0)
 
     m = Model(f"integer-master-{inst.name}-{n_uavs}")
-    if not verbose:
-        m.hideOutput()
-    m.setParam("numerics/feastol", 1e-7)
-    if time_limit is not None:
-        m.setParam("limits/time", float(time_limit))
-    if gap is not None:
-        m.setParam("limits/gap", float(gap))
+    configure(m, verbose=verbose, time_limit=time_limit, gap=gap)
     if aggressive_heuristics:
         from pyscipopt import SCIP_PARAMSETTING
         m.setHeuristics(SCIP_PARAMSETTING.AGGRESSIVE)
-    for pname, pval in (params or {}).items():
+    for pname, pval in (params or {}).items():  # after the heuristics setting: they win
         m.setParam(pname, pval)
 
     def cvar(name: str, ub: float | None = None) -> Any:

@@ -53,6 +53,7 @@ from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
 from instances import MISSIONS, Instance
 
 from .plan import OMEGA, RELAY, Plan, Service, Sortie, Transfer, UavClass, UavSchedule
+from .scip import configure
 
 EQUIP = ("radio", "camera")
 RADIO, CAMERA = 0, 1
@@ -899,19 +900,8 @@ def solve_compact(
     if cm.infeasible_reason:
         return CompactResult("infeasible", None, None, None, 0.0, 0, None,
                              message=cm.infeasible_reason, **sizes)
-    if not verbose:
-        m.hideOutput()
-    m.setParam("numerics/feastol", 1e-7)
-    if time_limit is not None:
-        m.setParam("limits/time", float(time_limit))
-    if gap is not None:
-        m.setParam("limits/gap", float(gap))
-    if node_limit is not None:
-        m.setParam("limits/nodes", int(node_limit))
-    if threads > 1:
-        m.setParam("lp/threads", int(threads))
-    for k, v in {**DEFAULT_PARAMS, **(params or {})}.items():
-        m.setParam(k, v)
+    configure(m, verbose=verbose, time_limit=time_limit, gap=gap, node_limit=node_limit,
+              threads=threads, params={**DEFAULT_PARAMS, **(params or {})})
     if warm_start is not None:
         values = _complete(inst, n_uavs, warm_start, policy=policy, classes=classes,
                            symmetry=symmetry, energy=energy)
