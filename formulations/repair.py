@@ -1,11 +1,12 @@
 # ruff: noqa: E741  (``l`` is the location index of MODEL.md throughout)
-"""The integer master of the column generation (DECOMPOSITION.md, "Integer master — do not
-freeze μ" and "Relay repair MILP").
+"""The relay repair MILP: a complete plan from candidate sorties (DECOMPOSITION.md, "Integer
+master — do not freeze μ" and "Relay repair MILP").
 
-:func:`solve_integer_master` turns a pool of :class:`~decomp.columns.Column` into a plan with one
-SCIP MILP:
+:func:`repair` selects sorties from a candidate list and computes exact service, offload and relay
+with one SCIP MILP. Column generation calls it on its pool (the integer master of
+price-and-branch); the insertion heuristic calls it on its own tours with every tour required.
 
-- **paths**: the pool is deduplicated to distinct ``(b0, k0, b1, k1, equipment, path, items)``
+- **paths**: the candidates are deduplicated to distinct ``(b0, k0, b1, k1, equipment, path, items)``
   (columns that differ only in their frozen capacity are one path); ``x_s ∈ {0, …, n_uavs}`` is
   the number of UAVs flying path ``s`` (general integer: ``x_s = 2`` is two UAVs on one path).
 - **fleet**: the master's time-space flow (starts ``u_b``, grounded stays ``I_{b,k}``, ferry arcs
@@ -52,18 +53,18 @@ from typing import Any
 
 import numpy as np
 
-from formulations.plan import OMEGA, RELAY, Plan, Service, Sortie, Transfer, UavSchedule
-from formulations.scip import configure
 from instances import MISSIONS, Instance
 
-from .columns import Column
+from .plan import OMEGA, RELAY, Plan, Service, Sortie, Transfer, UavSchedule
+from .scip import configure
+
 
 EPS = 1e-9
 
 
 @dataclass
-class IntegerResult:
-    """The outcome of :func:`solve_integer_master`.
+class RepairResult:
+    """The outcome of :func:`repair`.
 
     Attributes
     ----------
@@ -118,9 +119,11 @@ def _energy_ok(inst: Instance, s: Sortie) -> bool:
     return s.energy(inst) <= inst.battery + 1e-9 and s.load(inst) <= inst.capacity + 1e-9
 
 
-def relay_sorties(inst: Instance, sorties: Iterable[Sortie]) -> list[Sortie]:
-    """Radio-only candidates for relaying: a radio-only copy of every sortie, and radio-only
-    hovering sorties at relay locations for every (b0, k0, b1, k1) seen (energy permitting)."""
+def relay_sorties(inst: Instance, sorties: Iterable[Sortie],
+                  equipment: tuple[str, ...] = ("radio",)) -> list[Sortie]:
+    """Relay candidates: a copy of every sortie with ``equipment`` only (radio, or radio and
+    camera under the ``full`` policy) and no packs, and such sorties hovering at relay locations
+    for every (b0, k0, b1, k1) seen; only those the battery allows."""
     out: list[Sortie] = []
     depots = {int(b) for b in inst.depots}
     L = len(inst.location_names)
@@ -129,34 +132,59 @@ def relay_sorties(inst: Instance, sorties: Iterable[Sortie]) -> list[Sortie]:
     spans = set()
     for s in sorties:
         if s.path:
-            out.append(Sortie(s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path,
-                              ("radio",)))
+            c = Sortie(s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path, equipment)
+            if _energy_ok(inst, c):
+                out.append(c)
             spans.add((s.start_depot, s.start_epoch, s.end_depot, s.end_epoch))
     for b0, k0, b1, k1 in spans:
         for l in relay_locs:
-            s = Sortie(b0, k0, b1, k1, (l,) * (k1 - k0 - 1), ("radio",))
+            s = Sortie(b0, k0, b1, k1, (l,) * (k1 - k0 - 1), equipment)
             if _energy_ok(inst, s):
                 out.append(s)
     return out
 
 
-def solve_integer_master(inst: Instance, n_uavs: int, columns: Sequence[Column], *,
-                         time_limit: float | None = None, gap: float | None = None,
-                         relay_columns: bool = True, verbose: bool = False,
-                         aggressive_heuristics: bool = True,
-                         params: dict[str, Any] | None = None) -> IntegerResult:
-    """Select sortie paths from ``columns`` and re-optimise service and relay (module doc).
+def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
+           required: Sequence[Sortie] = (), hint: Sequence[Sortie] = (),
+           time_limit: float | None = None, gap: float | None = None,
+           relay_columns: bool = True, verbose: bool = False,
+           aggressive_heuristics: bool = True,
+           params: dict[str, Any] | None = None, method: str = "repair",
+           policy: str = "flexible") -> RepairResult:
+    """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
     ----------
     inst, n_uavs
-        The instance and the fleet size (flexible policy).
-    columns
-        The pool (e.g. ``lp_bound(inst, n).master.columns``); only ``uav_class == 0`` is used.
+        The instance and the fleet size (``flexible`` or ``full`` policy: the plan's equipment is
+        the sorties' own).
+    sorties
+        The candidates (e.g. the paths of a column generation pool); a sortie may be listed
+        more than once (duplicates are one path).
+    required
+        Sorties that must be flown, each as often as it is listed here (e.g. the heuristic's
+        tours); they join the candidates.
+    hint
+        A plan's sorties (with repetition for several UAVs on one path) passed to SCIP as a
+        partial start: SCIP completes and uses it when it is feasible.
     time_limit, gap
         SCIP's ``limits/time`` (s) and ``limits/gap``.
     relay_columns
-        Add radio-only relay candidates to the pool (see the module doc).
+        Add radio-only relay candidates (see the module doc).
+    aggressive_heuristics
+        SCIP's aggressive primal heuristics (finds plans earlier on pools of a few hundred paths).
+    params
+        Extra SCIP parameters, set last.
+    method
+        The ``method`` recorded in the plan.
+    policy
+        ``flexible`` or ``full``. Under ``full`` candidates without radio and camera are dropped,
+        relay candidates and ferry hops carry both (the ``fixed`` policy is not supported here).
+
+    Raises
+    ------
+    ValueError
+        A required sortie that breaks the horizon.
     """
     from pyscipopt import Model, quicksum
 
@@ -175,11 +203,26 @@ def solve_integer_master(inst: Instance, n_uavs: int, columns: Sequence[Column],
     # ---------------------------------------------------------------- distinct paths
     paths: list[Sortie] = []
     seen: set[tuple[object, ...]] = set()
-    cand = [c.sortie for c in columns if c.uav_class == 0]
+    if policy not in ("flexible", "full"):
+        raise ValueError(f"repair supports the flexible and full policies, not {policy!r}")
+    full = policy == "full"
+    kit: tuple[str, ...] = ("radio", "camera") if full else ("radio",)
+    kit_weight = sum(inst.equipment_weight[e] for e in kit) if full else 0.0
+    need: dict[tuple[object, ...], int] = defaultdict(int)
+    for s in required:
+        if full and tuple(s.equipment) != kit:
+            raise ValueError("policy full: a required sortie lacks radio or camera")
+        if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
+            raise ValueError(f"required sortie {s.start_epoch}..{s.end_epoch} is not a sortie "
+                             f"within 0..{T - 1}")
+        need[_path_key(s)] += 1
+    cand = list(required) + list(sorties) + list(hint)
+    if full:
+        cand = [s for s in cand if tuple(s.equipment) == kit]
     if relay_columns:
-        cand += relay_sorties(inst, cand)
+        cand += relay_sorties(inst, cand, kit)
     for s in cand:
-        if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1:
+        if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
             continue
         key = _path_key(s)
         if key in seen:
@@ -204,7 +247,9 @@ def solve_integer_master(inst: Instance, n_uavs: int, columns: Sequence[Column],
     def cvar(name: str, ub: float | None = None) -> Any:
         return m.addVar(name=name, vtype="C", lb=0.0, ub=ub)
 
-    x = [m.addVar(name=f"x[{i}]", vtype="I", lb=0, ub=n_uavs) for i in range(S)]
+    keys = [_path_key(s) for s in paths]
+    x = [m.addVar(name=f"x[{i}]", vtype="I", lb=need.get(keys[i], 0), ub=n_uavs)
+         for i in range(S)]
     # ---------------------------------------------------------------- fleet flow
     nb = len(depots)
     u = [m.addVar(name=f"u[{b}]", vtype="I", lb=0, ub=n_uavs) for b in range(nb)]
@@ -214,7 +259,7 @@ def solve_integer_master(inst: Instance, n_uavs: int, columns: Sequence[Column],
     for b, lb in enumerate(depots):
         for b2, lb2 in enumerate(depots):
             if b != b2 and inst.can_move[lb, lb2] and \
-                    inst.move_energy(lb, lb2, 0.0) <= inst.battery + 1e-9:
+                    inst.move_energy(lb, lb2, kit_weight) <= inst.battery + 1e-9:
                 for k in range(T - 1):
                     ferry[b, b2, k] = m.addVar(name=f"F[{b},{b2},{k}]", vtype="I", lb=0,
                                                ub=n_uavs)
@@ -320,10 +365,18 @@ def solve_integer_master(inst: Instance, n_uavs: int, columns: Sequence[Column],
         m.chgVarLb(theta, 1.0)
     m.setObjective(theta + quicksum(ycost[mi] * t for (k, mi, z), terms in y_terms.items()
                                     if mi in ycost for t in terms), sense="maximize")
+    if hint:
+        counts: dict[tuple[object, ...], int] = defaultdict(int)
+        for s in hint:
+            counts[_path_key(s)] += 1
+        start = m.createPartialSol()
+        for i, key in enumerate(keys):
+            m.setSolVal(start, x[i], float(counts.get(key, 0)))
+        m.addSol(start)
     m.optimize()
     status = str(m.getStatus())
     if m.getNSols() == 0:
-        return IntegerResult(status, None, None, time.perf_counter() - t0, S)
+        return RepairResult(status, None, None, time.perf_counter() - t0, S)
     sol = m.getBestSol()
 
     def val(v: Any) -> float:
@@ -335,13 +388,14 @@ def solve_integer_master(inst: Instance, n_uavs: int, columns: Sequence[Column],
                     {a: int(round(val(v))) for a, v in ferry.items()},
                     {a: val(v) for a, v in mu.items()}, {a: val(v) for a, v in rho.items()},
                     {a: val(v) for a, v in tau_node.items()},
-                    {a: val(v) for a, v in tau_om.items()}, {a: val(v) for a, v in recv.items()})
+                    {a: val(v) for a, v in tau_om.items()}, {a: val(v) for a, v in recv.items()},
+                    method, kit if full else (), policy)
     J = _objective(inst, plan)
     try:
         bound = float(m.getDualbound())
     except Exception:  # pragma: no cover - SCIP without a bound
         bound = None
-    return IntegerResult(status, J, plan, time.perf_counter() - t0, S,
+    return RepairResult(status, J, plan, time.perf_counter() - t0, S,
                          milp_objective=float(m.getSolObjVal(sol)), bound=bound,
                          meta={"paths_used": sum(1 for v in xv if v > 0)})
 
@@ -350,7 +404,8 @@ def _extract(inst: Instance, n_uavs: int, paths: list[Sortie], xv: list[int], uv
              stay: dict[tuple[int, int], int], ferry: dict[tuple[int, int, int], int],
              mu: dict[tuple[int, int, int, int], float], rho: dict[tuple[int, int], float],
              tau_node: dict[tuple[int, int, int], float], tau_om: dict[tuple[int, int], float],
-             recv: dict[tuple[int, int], float]) -> Plan:
+             recv: dict[tuple[int, int], float], method: str, ferry_kit: tuple[str, ...],
+             policy: str) -> Plan:
     T = inst.n_epochs
     depots = [int(b) for b in inst.depots]
     nb = len(depots)
@@ -387,7 +442,7 @@ def _extract(inst: Instance, n_uavs: int, paths: list[Sortie], xv: list[int], uv
                     copies[i].append(d)
                     cur, k = kind[2], kind[3]
                 elif kind[0] == "ferry":
-                    sorties.append(Sortie(depots[cur], k, depots[kind[1]], k + 1, ()))
+                    sorties.append(Sortie(depots[cur], k, depots[kind[1]], k + 1, (), ferry_kit))
                     cur, k = kind[1], k + 1
                 else:
                     k += 1
@@ -445,7 +500,7 @@ def _extract(inst: Instance, n_uavs: int, paths: list[Sortie], xv: list[int], uv
                 for d in copies[i]:
                     service.append(Service(d, k, RELAY, -1, r / len(copies[i])))
     return Plan(inst.name, inst.content_hash, tuple(schedules), tuple(service),
-                tuple(transfers), method="integer-master")
+                tuple(transfers), method=method, policy=policy)
 
 
 def _objective(inst: Instance, plan: Plan) -> float:
@@ -475,4 +530,4 @@ def _objective(inst: Instance, plan: Plan) -> float:
     return theta + (inst.tie_break * float(np.mean(phis)) if phis else 0.0)
 
 
-__all__ = ["IntegerResult", "relay_sorties", "solve_integer_master"]
+__all__ = ["RepairResult", "relay_sorties", "repair"]

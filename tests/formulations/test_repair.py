@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 
 import instances
-from decomp.integer import solve_integer_master
 from decomp.lp_bound import lp_bound
 from formulations.check import check
+from formulations.repair import repair
 from tests.formulations.optima import SF_MICRO_HASH, SF_MICRO_OPTIMUM
 from tests.tiny import TINY, instance_doc
 
@@ -20,7 +20,7 @@ def test_tiny_integer_plan_is_feasible(name: str, uavs: int) -> None:
     optimum = TINY[name][1][uavs][2]
     pool = lp_bound(inst, uavs).master
     assert pool is not None
-    res = solve_integer_master(inst, uavs, pool.columns, time_limit=20)
+    res = repair(inst, uavs, [c.sortie for c in pool.columns], time_limit=20)
     assert res.plan is not None and res.objective is not None
     rep = check(inst, res.plan)
     assert rep.feasible, rep.summary()
@@ -35,7 +35,7 @@ def test_tiny_integer_plan_is_feasible(name: str, uavs: int) -> None:
 def test_tiny_two_uavs_reach_the_optimum(name: str) -> None:
     # tiny-relay needs the exact relay: the camera UAV at A sends to the radio UAV at R.
     inst = instances.parse(instance_doc(name))
-    res = solve_integer_master(inst, 2, lp_bound(inst, 2).master.columns, time_limit=20)
+    res = repair(inst, 2, [c.sortie for c in lp_bound(inst, 2).master.columns], time_limit=20)
     assert res.status == "optimal"
     rep = check(inst, res.plan)
     assert rep.feasible, rep.summary()
@@ -48,7 +48,7 @@ def test_sf_micro_three_uavs_is_feasible() -> None:
     inst = instances.load("sf-micro")
     assert inst.content_hash == SF_MICRO_HASH
     pool = lp_bound(inst, 3, time_limit=15).master
-    res = solve_integer_master(inst, 3, pool.columns, time_limit=15)
+    res = repair(inst, 3, [c.sortie for c in pool.columns], time_limit=15)
     assert res.plan is not None
     rep = check(inst, res.plan)
     assert rep.feasible, rep.summary()
