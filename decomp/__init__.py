@@ -1,0 +1,17 @@
+"""Column generation for multiservice UAV missions (price-and-branch with a proven bound).
+
+The entry point is :func:`solve`::
+
+    import instances, decomp
+    result = decomp.solve(instances.load("sf-small"), uavs=6,
+                          stop=decomp.GapReached(0.005) | decomp.MaxIterations(300),
+                          time_limit=120)
+    result.plan, result.objective, result.bound, result.gap
+"""
+
+from .result import Result
+from .solve import SolveParams, solve
+from .stop import AnyOf, GapReached, MaxIterations, MaxRuntime, NoImprovement, StoppingCriterion
+
+__all__ = ["AnyOf", "GapReached", "MaxIterations", "MaxRuntime", "NoImprovement", "Result",
+           "SolveParams", "StoppingCriterion", "solve"]

@@ -72,8 +72,10 @@ def _parser() -> argparse.ArgumentParser:
         "solve", help="plan a mission (exit 0: a plan the checker accepts; 1: none)",
         description="Plan a mission with one method; every plan goes through the checker.")
     s.add_argument("instance")
-    s.add_argument("--method", choices=["greedy", "compact"], default="greedy",
-                   help="greedy: the simple constructive plan; compact: the paper's MILP (SCIP)")
+    s.add_argument("--method", choices=["cg", "greedy", "compact"], default="cg",
+                   help="cg: column generation, price-and-branch with a proven bound "
+                   "(default); greedy: the simple constructive plan; compact: the paper's MILP "
+                   "(SCIP)")
     s.add_argument("--uavs", type=int, help="fleet size (default: the instance's)")
     s.add_argument("--policy", choices=["flexible", "fixed", "full"], default="flexible",
                    help="equipment policy (greedy always flies full)")
@@ -90,6 +92,11 @@ def _parser() -> argparse.ArgumentParser:
                    help="show the solver's own log instead of the progress lines")
     s.add_argument("-o", "--output", help="write the result JSON here")
     s.add_argument("--plan", help="write the plan JSON here")
+    s.add_argument("--stats", help="cg: write the per-iteration statistics as CSV here")
+    s.add_argument("--max-iterations", type=int,
+                   help="cg: deterministic work limit on the root column generation")
+    s.add_argument("--no-stabilisation", action="store_true",
+                   help="cg: price at the master's own duals (no Wentges smoothing)")
     return p
 
 
@@ -244,6 +251,15 @@ def _cmd_model(a: argparse.Namespace) -> int:
     return 0
 
 
+def _cg_progress_line(ev: dict[str, Any]) -> None:
+    def f(v: float | None, pct: bool = False) -> str:
+        return "-" if v is None else (f"{100 * v:.3f}%" if pct else f"{v:.6f}")
+
+    print(f"  it {ev['iteration']:4d} {ev['phase']:<9} columns {ev['columns']:6d}  "
+          f"lp {f(ev['lp'])}  bound {f(ev['bound'])}  best {f(ev['best'])}  "
+          f"gap {f(ev['gap'], True)}  {ev['time_s']:.1f} s", file=sys.stderr, flush=True)
+
+
 def _cmd_solve(a: argparse.Namespace) -> int:
     import time
 
@@ -268,11 +284,44 @@ def _cmd_solve(a: argparse.Namespace) -> int:
     bound = gap = None
     nodes = 0
     message = ""
+    extra: dict[str, Any] = {}
     if a.method == "greedy":
         from formulations.greedy import greedy_plan
 
         plan: Plan | None = greedy_plan(inst, n)
         status, own = "feasible", None
+    elif a.method == "cg":
+        from decomp.solve import SolveParams, solve
+        from decomp.stop import GapReached, MaxIterations
+
+        if a.warm_start:
+            raise InputError("--warm-start", "only the compact method takes a warm start")
+        if a.max_iterations is not None and a.max_iterations < 1:
+            raise InputError("--max-iterations", f"must be >= 1, got {a.max_iterations}")
+        crit: list[Any] = []
+        if a.gap is not None:
+            crit.append(GapReached(min(a.gap, 0.999999)))
+        if a.max_iterations is not None:
+            crit.append(MaxIterations(a.max_iterations))
+        stop = None
+        for c_ in crit:
+            stop = c_ if stop is None else stop | c_
+        if not a.quiet:
+            print(f"column generation on {inst.name}, {n} UAVs, policy {a.policy} "
+                  "(price-and-branch)", file=sys.stderr, flush=True)
+        r = solve(inst, n, policy=a.policy, stop=stop, time_limit=a.time_limit,
+                  params=SolveParams(beta=0.0 if a.no_stabilisation else SolveParams.beta,
+                                     integer_gap=a.gap),
+                  callback=None if a.quiet or a.solver_log else _cg_progress_line,
+                  verbose=a.solver_log > 0)
+        plan, own, bound, gap = r.plan, r.objective, r.bound, r.gap
+        status = {"no_plan": "no_plan"}.get(r.status, r.status)
+        message = r.message or ("price-and-branch: the gap is proven against the column "
+                                "generation bound; optimal only when it closes")
+        nodes = 0
+        extra = {"cg": r.summary()}
+        if a.stats:
+            r.to_csv(a.stats)
     else:
         from formulations.compact import solve_compact
 
@@ -312,6 +361,7 @@ def _cmd_solve(a: argparse.Namespace) -> int:
         "nodes": nodes,
         "message": message,
         "check": None if report is None else report.to_dict(),
+        **extra,
     }
     print(f"{a.method} on {inst.name} with {n} UAVs ({result['policy']}): {status}")
     if message:

@@ -3,36 +3,19 @@
 ``Instance`` → master LP (phase one until every delivery is covered) → duals → exact pricing →
 new sorties → master … until no sortie has a positive reduced cost. After every exact pricing
 round the Lagrangian bound ``z_RMP + |D|·F(0)`` (:mod:`decomp.bounds`) is an upper bound on J;
-at convergence it equals the master LP's value. The integer master and the relay repair (which
-turn the pool into a plan) are the next step of the issue and not here yet.
+at convergence it equals the master LP's value. :func:`decomp.solve` goes on from here to a plan.
 """
 
 from __future__ import annotations
 
-import logging
 import time
 from dataclasses import dataclass, field
 
 from instances import Instance
 
-from .bounds import lagrangian_upper_bound
+from .generation import ColumnGeneration, Iteration, Pricer
 from .master import MasterLP
-from .pricing.labeling import price
-
-log = logging.getLogger("uavdecomp")
-
-
-@dataclass(frozen=True)
-class Iteration:
-    """Statistics of one column generation iteration."""
-
-    iteration: int
-    phase: int
-    columns: int
-    new_columns: int
-    lp_value: float | None
-    upper_bound: float | None
-    time_s: float
+from .pricing.labeling import ALL_EQUIPMENT_SETS
 
 
 @dataclass
@@ -64,7 +47,8 @@ class LPBound:
 
 
 def lp_bound(inst: Instance, n_uavs: int, *, time_limit: float | None = None,
-             max_iterations: int = 500, tol: float = 1e-9) -> LPBound:
+             max_iterations: int = 500, beta: float = 0.0,
+             heuristic_labels: int | None = None, pricer: Pricer | None = None) -> LPBound:
     """Column generation on the master LP of ``inst`` with ``n_uavs`` UAVs (flexible policy).
 
     Parameters
@@ -73,45 +57,27 @@ def lp_bound(inst: Instance, n_uavs: int, *, time_limit: float | None = None,
         Seconds; the loop stops before a new iteration once it is exceeded.
     max_iterations
         At most this many master solves.
-    tol
-        A sortie improves when its reduced cost exceeds ``tol``.
+    beta, heuristic_labels, pricer
+        Stabilisation, heuristic pricing and the pricing function
+        (:class:`~decomp.generation.ColumnGeneration`); by default plain exact pricing.
     """
     t0 = time.perf_counter()
     master = MasterLP(inst, n_uavs)
-    cap = 1.0 + inst.tie_break
-    best_ub: float | None = None
-    stats: list[Iteration] = []
+    cg = ColumnGeneration(inst, master, [list(ALL_EQUIPMENT_SETS)], beta=beta,
+                          heuristic_labels=heuristic_labels, pricer=pricer)
     status = "iteration_limit"
-    sol = None
-    for it in range(max_iterations):
+    lp_value = None
+    for _ in range(max_iterations):
         if time_limit is not None and time.perf_counter() - t0 > time_limit:
             status = "time_limit"
             break
-        sol = master.solve()
-        phase = 1 if sol.status == "infeasible_deliveries" else 2
-        duals = sol.duals()
-        res = price(inst, duals)
-        improving = [c for c in res.columns if c.reduced_cost(inst, duals) > tol]
-        ub = None
-        if phase == 2:
-            ub = lagrangian_upper_bound(sol.objective, res.best_by_interval, n_uavs,
-                                        inst.n_epochs, cap)
-            best_ub = ub if best_ub is None else min(best_ub, ub)
-        added = master.add_columns(improving) if improving else []
-        stats.append(Iteration(it, phase, master.n_columns, len(improving),
-                               sol.objective if phase == 2 else None, ub,
-                               time.perf_counter() - t0))
-        log.info("cg %3d  phase %d  columns %5d  new %4d  lp %s  ub %s  %.1f s", it, phase,
-                 master.n_columns, len(added),
-                 "-" if phase == 1 else f"{sol.objective:.6f}",
-                 "-" if ub is None else f"{ub:.6f}", time.perf_counter() - t0)
-        if not improving:
-            if phase == 1:
-                return LPBound("infeasible", None, None, stats, list(sol.uncovered), master)
+        oc = cg.iterate()
+        if oc.infeasible:
+            return LPBound("infeasible", None, None, cg.stats, list(oc.solution.uncovered),
+                           master)
+        if oc.solution.status == "optimal":
+            lp_value = oc.solution.objective
+        if oc.converged:
             status = "converged"
             break
-    lp_value = sol.objective if sol is not None and sol.status != "infeasible_deliveries" \
-        else None
-    if status == "converged" and lp_value is not None:
-        best_ub = min(best_ub, lp_value) if best_ub is not None else lp_value
-    return LPBound(status, lp_value, best_ub, stats, [], master)
+    return LPBound(status, lp_value, cg.upper_bound, cg.stats, [], master)

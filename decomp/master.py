@@ -131,6 +131,7 @@ class MasterLP:
         self._phase = 1 if inst.n_deliveries > 0 else 2
         self._solved = False
         self._last: MasterSolution | None = None
+        self._lower: dict[int, float] = {}
 
         h = highspy.Highs()
         h.setOptionValue("output_flag", False)
@@ -166,17 +167,24 @@ class MasterLP:
                                    self.n_classes, nb, T)
         self._fleet = np.array([row(-INF, float(s)) for s in self.class_sizes], dtype=np.int64)
         m_rows = len(lo)
+        self._row_lo, self._row_up = np.array(lo), np.array(up)
         self._h.addRows(m_rows, np.array(lo), np.array(up), 0, np.zeros(m_rows, np.int32),
                         np.zeros(0, np.int32), np.zeros(0))
 
-    def _add(self, cost: float, lb: float, ub: float, entries: dict[int, float]) -> int:
+    def _add(self, cost: float, lb: float, ub: float, entries: dict[int, float],
+             implied_ub: float | None = None) -> int:
         idx = np.fromiter(entries.keys(), dtype=np.int32, count=len(entries))
         val = np.fromiter(entries.values(), dtype=np.float64, count=len(entries))
         self._h.addCol(cost, lb, ub, len(idx), idx, val)
-        return self._h.getNumCol() - 1
+        j = self._h.getNumCol() - 1
+        if implied_ub is not None:      # a structural column: kept for the Lagrangian bound
+            self._struct.append((j, min(ub, implied_ub), idx, val))
+        return j
 
     def _build_structural(self, loads: Sequence[float]) -> None:
         inst = self.inst
+        self._struct: list[tuple[int, float, npt.NDArray[np.int32], FloatArray]] = []
+        self._cost: dict[int, float] = {}
         T, H = inst.n_epochs, inst.horizon
         n, N = np.asarray(inst.demand), np.asarray(inst.window_demand)
         # y costs: ε_tb / (#missions with demand · Σ n of the mission)
@@ -192,11 +200,13 @@ class MasterLP:
             for i in range(max(0, k - H), min(k, T - 1 - H) + 1):
                 if self._win[i, m, z] >= 0:
                     e[int(self._win[i, m, z])] = -1.0
-            self._y[k, m, z] = self._add(0.0, 0.0, float(n[k, m, z]), e)
+            self._y[k, m, z] = self._add(0.0, 0.0, float(n[k, m, z]), e, float(n[k, m, z]))
         self._theta = self._add(0.0, 0.0, 1.0, {int(r): float(N[i, m, z]) for (i, m, z), r in
-                                                 np.ndenumerate(self._win) if r >= 0})
+                                                 np.ndenumerate(self._win) if r >= 0}, 1.0)
+        # u, I and F are at most the class size (flow conservation and the fleet row)
         self._u = np.array([[self._add(0.0, 0.0, INF, {int(self._flow[c, b, 0]): 1.0,
-                                                          int(self._fleet[c]): 1.0})
+                                                          int(self._fleet[c]): 1.0},
+                                       float(self.class_sizes[c]))
                              for b in range(len(inst.depots))] for c in range(self.n_classes)])
         self._stay: list[int] = []
         self._ferry: list[tuple[int, int, int, int, int]] = []   # (c, b, b', k, col)
@@ -206,7 +216,7 @@ class MasterLP:
                     e = {int(self._flow[c, b, k]): -1.0}
                     if k + 1 < T:
                         e[int(self._flow[c, b, k + 1])] = 1.0
-                    self._stay.append(self._add(0.0, 0.0, INF, e))
+                    self._stay.append(self._add(0.0, 0.0, INF, e, float(self.class_sizes[c])))
             for b, lb in enumerate(inst.depots):
                 for b2, lb2 in enumerate(inst.depots):
                     if b == b2 or not inst.can_move[lb, lb2]:
@@ -215,9 +225,10 @@ class MasterLP:
                         continue
                     for k in range(T - 1):
                         col = self._add(0.0, 0.0, INF, {int(self._flow[c, b, k]): -1.0,
-                                                         int(self._flow[c, b2, k + 1]): 1.0})
+                                                         int(self._flow[c, b2, k + 1]): 1.0},
+                                        float(self.class_sizes[c]))
                         self._ferry.append((c, b, b2, k, col))
-        self._slack = [self._add(0.0, 0.0, 1.0, {int(r): 1.0}) for r in self._del]
+        self._slack = [self._add(0.0, 0.0, 1.0, {int(r): 1.0}, 1.0) for r in self._del]
         self._set_phase_costs()
 
     def _set_phase_costs(self) -> None:
@@ -231,7 +242,9 @@ class MasterLP:
             idx.append(j)
             cost.append(-1.0 if self._phase == 1 else 0.0)
         self._h.changeColsCost(len(idx), np.array(idx, np.int32), np.array(cost))
+        self._cost = dict(zip(idx, cost))
         if self._phase == 2 and self._slack:
+            self._struct = [t for t in self._struct if t[0] not in set(self._slack)]
             s = np.array(self._slack, np.int32)
             self._h.changeColsBounds(len(s), s, np.zeros(len(s)), np.zeros(len(s)))
 
@@ -288,6 +301,60 @@ class MasterLP:
             self.columns.append(col)
             self._col_index.append(j)
         return out
+
+    def set_lower(self, index: int, lower: float) -> None:
+        """Fix ``x ≥ lower`` on pool column ``index`` (a dive; 0 releases it).
+
+        A master with lower bounds is a restriction: its value and duals no longer bound J.
+        """
+        j = self._col_index[index]
+        self._h.changeColBounds(j, float(lower), INF)
+        if lower > 0:
+            self._lower[index] = float(lower)
+        else:
+            self._lower.pop(index, None)
+
+    @property
+    def lower_bounds(self) -> dict[int, float]:
+        """Pool columns with a positive lower bound (``index -> lower``)."""
+        return dict(self._lower)
+
+    def clear_lower(self) -> None:
+        """Release every lower bound set by :meth:`set_lower`."""
+        for index in list(self._lower):
+            self.set_lower(index, 0.0)
+
+    def row_duals(self, duals: Duals) -> FloatArray:
+        """``duals`` as highspy row duals (the delivery rows' sign flipped back)."""
+        rd = np.zeros(len(self._row_lo))
+        mask = self._svc >= 0
+        rd[self._svc[mask]] = duals.service[mask]
+        mask = self._win >= 0
+        rd[self._win[mask]] = duals.window[mask]
+        if len(self._del):
+            rd[self._del] = -duals.delivery
+        rd[self._flow] = duals.flow
+        rd[self._fleet] = duals.fleet
+        return rd
+
+    def lagrangian_part(self, duals: Duals) -> float:
+        """``λᵀb + Σ_j ub_j·max(0, c̄_j(λ))`` over the rows and the non-sortie columns.
+
+        With ``|D_c|·F_c(0)`` of exact pricing at the same duals added, this is the Lagrangian
+        bound ``L(λ)`` of DECOMPOSITION.md ("Bounds"): an upper bound on J for any duals of the
+        right signs (phase two only; u, I and F use their implied bound ``|D_c|``). At the
+        master's own optimal duals it equals the master's value.
+        """
+        if self._phase != 2:
+            raise RuntimeError("the Lagrangian bound is defined in phase two only")
+        rd = self.row_duals(duals)
+        bnd = np.where(rd > 0, self._row_up, self._row_lo)
+        total = float(np.dot(rd[rd != 0], bnd[rd != 0]))
+        for j, ub, idx, val in self._struct:
+            red = self._cost.get(j, 0.0) - float(np.dot(rd[idx], val))
+            if red > 0:
+                total += ub * red
+        return total
 
     # ------------------------------------------------------------------ solving
     def _run(self) -> int:

@@ -6,8 +6,9 @@ master — do not freeze μ" and "Relay repair MILP").
 with one SCIP MILP. Column generation calls it on its pool (the integer master of
 price-and-branch); the insertion heuristic calls it on its own tours with every tour required.
 
-- **paths**: the candidates are deduplicated to distinct ``(b0, k0, b1, k1, equipment, path, items)``
-  (columns that differ only in their frozen capacity are one path); ``x_s ∈ {0, …, n_uavs}`` is
+- **paths**: the candidates are deduplicated to distinct
+  ``(b0, k0, b1, k1, equipment, path, items)`` (columns that differ only in their frozen
+  capacity are one path); ``x_s ∈ {0, …, n_uavs}`` is
   the number of UAVs flying path ``s`` (general integer: ``x_s = 2`` is two UAVs on one path).
 - **fleet**: the master's time-space flow (starts ``u_b``, grounded stays ``I_{b,k}``, ferry arcs
   between depots within ``V`` whose hop fits the battery at load 0, ``Σ u_b ≤ n_uavs``) and the
@@ -57,7 +58,6 @@ from instances import MISSIONS, Instance
 
 from .plan import OMEGA, RELAY, Plan, Service, Sortie, Transfer, UavSchedule
 from .scip import configure
-
 
 EPS = 1e-9
 
@@ -123,12 +123,15 @@ def relay_sorties(inst: Instance, sorties: Iterable[Sortie],
                   equipment: tuple[str, ...] = ("radio",)) -> list[Sortie]:
     """Relay candidates: a copy of every sortie with ``equipment`` only (radio, or radio and
     camera under the ``full`` policy) and no packs, and such sorties hovering at relay locations
-    for every (b0, k0, b1, k1) seen; only those the battery allows."""
+    (an incoming UAV link and a way on: to Ω or to another UAV) for every (b0, k0, b1, k1)
+    seen; only those the battery allows."""
     out: list[Sortie] = []
     depots = {int(b) for b in inst.depots}
     L = len(inst.location_names)
-    relay_locs = [l for l in range(L) if l not in depots and inst.ground_rate[l] > 0
-                  and (np.asarray(inst.link_rate)[:, l] > 0).any()]
+    link = np.asarray(inst.link_rate)
+    # a relay receives from a UAV and sends on, to Ω or to a further UAV (multi-hop)
+    relay_locs = [l for l in range(L) if l not in depots and (link[:, l] > 0).any()
+                  and (inst.ground_rate[l] > 0 or (link[l, :] > 0).any())]
     spans = set()
     for s in sorties:
         if s.path:

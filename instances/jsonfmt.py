@@ -17,7 +17,7 @@ def _scalar(x: Any) -> str:
     if isinstance(x, float):
         if not math.isfinite(x):
             raise ValueError(f"cannot write non-finite number {x!r} to JSON")
-        return repr(x)
+        return float.__repr__(float(x))  # np.float64 reprs as "np.float64(…)"
     return json.dumps(x, ensure_ascii=False)
 
 

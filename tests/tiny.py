@@ -148,6 +148,44 @@ RELAY_PLAN_2 = _plan(
 )
 
 
+# --------------------------------------------------------------------------- relay, two hops
+# As tiny-relay, with the relay two hops away: D(0,0) depot, A(1,0), R1(0,1), R2(-1,0), all one
+# move from D. z0 needs monitoring (n = 1 per epoch), seen from A only (q = 1), s = 1. The ground
+# network is up at R2 only (t(R2,Ω) = 1); the UAV links are A→R1 and R1→R2, t = 0.5 each.
+# 1 or 2 UAVs: no UAV chain reaches R2 from A, so nothing made at A can be sent: J = 0.
+# 3 UAVs: camera + radio at A, radios at R1 and R2, epochs 1 and 2. τ(A→R1) ≤ 0.5·ρ_A ≤ 0.5,
+# R1 forwards it, τ(R1→R2)/0.5 ≤ ρ_R1 ≤ 1, and R2 sends it on: y = 0.5 per epoch, the same
+# numbers as tiny-relay with 2 UAVs: θ = 0.25, φ = 1/4, J = 0.25025.
+def _relay2() -> dict[str, Any]:
+    doc = _base("tiny-relay2", 4, 1, [("D", 0, 0), ("A", 1, 0), ("R1", 0, 1), ("R2", -1, 0)],
+                1)
+    doc["demand"]["monitoring"] = [[1.0] * 4]
+    doc["quality"]["monitoring"][1][0] = 1.0
+    doc["missions"]["monitoring"]["data_per_work"] = 1.0
+    doc["links"]["uav"][1][2] = 0.5
+    doc["links"]["uav"][2][3] = 0.5
+    doc["links"]["ground"] = [0.0, 0.0, 0.0, 1.0]
+    return doc
+
+
+RELAY2_PLAN_3 = _plan(
+    "tiny-relay2",
+    [{"start": "D", "sorties": [_sortie(["A", "A"], 0, ["radio", "camera"])]},
+     {"start": "D", "sorties": [_sortie(["R1", "R1"], 0, ["radio"])]},
+     {"start": "D", "sorties": [_sortie(["R2", "R2"], 0, ["radio"])]}],
+    [s for k in (1, 2) for s in (
+        {"uav": 0, "epoch": k, "mission": "monitoring", "zone": "z0", "value": 0.5},
+        {"uav": 0, "epoch": k, "mission": "relay", "value": 1.0},
+        {"uav": 1, "epoch": k, "mission": "relay", "value": 1.0},
+        {"uav": 2, "epoch": k, "mission": "relay", "value": 0.5},
+    )],
+    [t for k in (1, 2) for t in (
+        {"epoch": k, "from": 0, "to": 1, "amount": 0.5},
+        {"epoch": k, "from": 1, "to": 2, "amount": 0.5},
+        {"epoch": k, "from": 2, "to": "omega", "amount": 0.5},
+    )],
+)
+
 #: name -> (instance document, {uavs: (theta, phi by mission, J, plan document or None)})
 TINY: dict[str, tuple[dict[str, Any], dict[int, tuple[float, dict[str, float | None], float,
                                                         dict[str, Any] | None]]]] = {
@@ -162,6 +200,10 @@ TINY: dict[str, tuple[dict[str, Any], dict[int, tuple[float, dict[str, float | N
     "tiny-relay": (_relay(), {
         1: (0.0, {"coverage": None, "monitoring": 0.0}, 0.0, None),
         2: (0.25, {"coverage": None, "monitoring": 0.25}, 0.25025, RELAY_PLAN_2),
+    }),
+    "tiny-relay2": (_relay2(), {
+        2: (0.0, {"coverage": None, "monitoring": 0.0}, 0.0, None),
+        3: (0.25, {"coverage": None, "monitoring": 0.25}, 0.25025, RELAY2_PLAN_3),
     }),
 }
 

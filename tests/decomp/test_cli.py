@@ -205,3 +205,33 @@ def test_unwritable_output_and_bad_plan_types(tmp_path: Path,
     code, _, err = _run(["solve", "sf-micro", "--method", "compact", "--node-limit", "-5"],
                         capsys)
     assert code == 2 and "--node-limit" in err
+
+
+def test_solve_cg_is_the_default_and_proves_the_tiny_optimum(
+        hover: tuple[Path, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    ipath, _ = hover
+    res, plan, stats = tmp_path / "r.json", tmp_path / "p.json", tmp_path / "s.csv"
+    code, out, err = _run(["solve", str(ipath), "--uavs", "1", "-o", str(res), "--plan",
+                           str(plan), "--stats", str(stats)], capsys)
+    r = json.loads(res.read_text())
+    assert code == 0 and r["method"] == "cg" and r["status"] == "optimal"
+    assert r["objective"] == pytest.approx(0.5005, abs=1e-6)
+    assert r["bound"] == pytest.approx(0.5005, abs=1e-6) and r["gap"] == pytest.approx(0, abs=1e-6)
+    assert r["cg"]["lp_converged"] and "price-and-branch" in r["message"]
+    assert "column generation on tiny-hover" in err and " it " in err
+    assert stats.read_text().startswith("iteration,phase,columns")
+    code, out, _ = _run(["check", str(ipath), str(plan), "--json"], capsys)
+    assert code == 0 and json.loads(out)["objective"] == pytest.approx(0.5005, abs=1e-6)
+    # same keys as the other methods
+    greedy = tmp_path / "g.json"
+    _run(["solve", str(ipath), "--uavs", "1", "--method", "greedy", "-o", str(greedy)], capsys)
+    assert set(json.loads(greedy.read_text())) <= set(r)
+
+
+def test_solve_cg_bad_input_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = _run(["solve", "sf-micro", "--policy", "fixed"], capsys)
+    assert code == 2 and "policy" in err and "compact" in err
+    code, _, err = _run(["solve", "sf-micro", "--max-iterations", "0"], capsys)
+    assert code == 2 and "--max-iterations" in err
+    code, _, err = _run(["solve", "sf-micro", "--warm-start", "sf-small.plan"], capsys)
+    assert code == 2

@@ -1,0 +1,221 @@
+"""The column generation loop on the master LP: pricing, stabilisation and the bound.
+
+:class:`ColumnGeneration` owns one :class:`~decomp.master.MasterLP` and grows it. One
+:meth:`ColumnGeneration.iterate` is one master solve followed by pricing:
+
+1. **Heuristic pricing** (at most ``heuristic_labels`` labels per node) at the stabilised duals;
+   its columns are added when they improve at the master's own duals.
+2. When it finds nothing, **exact pricing** at the stabilised duals: it gives the Lagrangian bound
+   ``L(π̃) = λ̃ᵀb + Σ ub·max(0, c̄) + Σ_c |D_c|·F_c(0)`` (:meth:`MasterLP.lagrangian_part`,
+   :mod:`decomp.bounds`), valid for any duals of the right signs.
+3. When that finds nothing improving at the master's duals either (a *mispricing* of the
+   smoothed duals), exact pricing at the master's own duals: if it finds nothing the master LP is
+   optimal over all sorties, and its value is the LP bound.
+
+**Stabilisation** is Wentges smoothing ``π̃ = β·π_center + (1 − β)·π_RMP``, the center being the
+duals of the least Lagrangian bound seen. ``β = 0`` switches it off. The master is a max-min
+(θ is the worst window), so its duals jump between bottleneck windows; smoothing damps that.
+
+Bounds are recorded only from exact pricing in phase two, so every ``upper_bound`` in the
+statistics is a valid upper bound on J. Lower bounds on the master's columns (a dive, see
+:mod:`decomp.dive`) make the master a restriction: :meth:`iterate` then reports no bound.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from instances import Instance
+
+from .bounds import best_schedule_value
+from .columns import Column
+from .duals import Duals
+from .master import MasterLP, MasterSolution
+from .pricing.labeling import PricingResult, price
+
+log = logging.getLogger("uavdecomp")
+
+Pricer = Callable[..., PricingResult]
+
+
+def default_pricer() -> Pricer:
+    """The compiled pricing when it is importable, else the plain-Python reference."""
+    try:
+        from .pricing.fast import price_fast
+    except ImportError:  # pragma: no cover - numba missing
+        return price
+    return price_fast
+
+
+@dataclass(frozen=True)
+class Iteration:
+    """Statistics of one iteration (one master solve and its pricing).
+
+    Attributes
+    ----------
+    iteration
+        Counter over the whole solve (root and dive).
+    phase
+        ``"phase-one"`` (deliveries not all covered yet), ``"root"`` or ``"dive"``.
+    columns, new_columns
+        Pool size after the iteration, columns added by it.
+    lp_value
+        The restricted master's value (None in phase one).
+    lagrangian
+        The Lagrangian bound of this iteration's exact pricing, or None.
+    upper_bound
+        The least valid upper bound on J so far, or None.
+    pricing
+        ``"heuristic"``, ``"exact-smoothed"`` or ``"exact"``: the last pricing of the iteration.
+    beta
+        The smoothing weight used.
+    time_s
+        Seconds since the solve started.
+    """
+
+    iteration: int
+    phase: str
+    columns: int
+    new_columns: int
+    lp_value: float | None
+    lagrangian: float | None
+    upper_bound: float | None
+    pricing: str
+    beta: float
+    time_s: float
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one :meth:`ColumnGeneration.iterate` did."""
+
+    solution: MasterSolution
+    added: int
+    converged: bool
+    infeasible: bool
+    stats: Iteration
+
+
+class ColumnGeneration:
+    """Column generation over ``master`` (see the module doc).
+
+    Parameters
+    ----------
+    inst, master
+        The instance and its master LP (grown in place).
+    equipment_sets
+        Per class, the equipment sets pricing may choose from.
+    beta
+        Wentges smoothing weight in [0, 1).
+    heuristic_labels
+        Labels kept per node by heuristic pricing; None prices exactly every time.
+    pricer
+        The pricing function (the signature of :func:`decomp.pricing.labeling.price`).
+    tol
+        A column improves when its reduced cost exceeds this.
+    """
+
+    def __init__(self, inst: Instance, master: MasterLP,
+                 equipment_sets: Sequence[Sequence[tuple[str, ...]]], *, beta: float = 0.5,
+                 heuristic_labels: int | None = 8, pricer: Pricer | None = None,
+                 tol: float = 1e-9, clock: Callable[[], float] | None = None) -> None:
+        if not 0.0 <= beta < 1.0:
+            raise ValueError(f"beta must be in [0, 1), got {beta}")
+        if len(equipment_sets) != master.n_classes:
+            raise ValueError("one list of equipment sets per class of the master")
+        self.inst, self.master = inst, master
+        self.equipment_sets = [list(q) for q in equipment_sets]
+        self.beta, self.heuristic_labels = beta, heuristic_labels
+        self.pricer = pricer or default_pricer()
+        self.tol = tol
+        self.center: Duals | None = None
+        self.best_lagrangian: float | None = None
+        self.upper_bound: float | None = None
+        self.stats: list[Iteration] = []
+        self._t0 = time.perf_counter()
+        self._clock = clock or (lambda: time.perf_counter() - self._t0)
+        self.cap = 1.0 + inst.tie_break
+
+    # ------------------------------------------------------------------ pricing
+    def _price(self, duals: Duals, exact: bool) -> list[PricingResult]:
+        return [self.pricer(self.inst, duals, equipment_sets=sets, uav_class=c,
+                            max_labels=None if exact else self.heuristic_labels)
+                for c, sets in enumerate(self.equipment_sets)]
+
+    def _improving(self, results: list[PricingResult], duals: Duals) -> list[Column]:
+        return [col for r in results for col in r.columns
+                if col.reduced_cost(self.inst, duals) > self.tol]
+
+    def _bound(self, results: list[PricingResult], duals: Duals) -> float:
+        """L(duals): valid after exact pricing at ``duals`` in phase two."""
+        total = self.master.lagrangian_part(duals)
+        for c, r in enumerate(results):
+            total += self.master.class_sizes[c] * best_schedule_value(r.best_by_interval,
+                                                                       self.inst.n_epochs)
+        return float(min(self.cap, total))
+
+    # ------------------------------------------------------------------ one iteration
+    def iterate(self, phase_name: str = "root") -> Outcome:
+        """Solve the master, price, add columns (see the module doc)."""
+        sol = self.master.solve()
+        if sol.status not in ("optimal", "infeasible_deliveries"):
+            stats = self._record(phase_name, sol, 0, None, "none", 0.0)
+            return Outcome(sol, 0, False, True, stats)
+        phase_one = sol.status == "infeasible_deliveries"
+        restricted = bool(self.master.lower_bounds)
+        rmp = sol.duals()
+        bounds_ok = not phase_one and not restricted
+        beta = self.beta if (self.center is not None and bounds_ok) else 0.0
+        duals = rmp.smoothed(self.center, beta) if beta > 0 and self.center is not None else rmp
+        lagr: float | None = None
+        kind = "heuristic"
+        cols: list[Column] = []
+        if self.heuristic_labels is not None:
+            cols = self._improving(self._price(duals, exact=False), rmp)
+        if not cols:
+            kind = "exact-smoothed" if beta > 0 else "exact"
+            res = self._price(duals, exact=True)
+            if bounds_ok:
+                lagr = self._note_bound(res, duals)
+            cols = self._improving(res, rmp)
+            if not cols and beta > 0:
+                kind = "exact"
+                res = self._price(rmp, exact=True)
+                lb = self._note_bound(res, rmp)
+                lagr = lb if lagr is None else min(lagr, lb)
+                cols = self._improving(res, rmp)
+        added = len(self.master.add_columns(cols)) if cols else 0
+        converged = not cols and not phase_one
+        if converged and bounds_ok:
+            # exact pricing at the master's duals found nothing: the LP value is the bound
+            prev = np.inf if self.upper_bound is None else self.upper_bound
+            self.upper_bound = float(min(prev, self.cap, sol.objective))
+        infeasible = phase_one and not cols
+        stats = self._record(phase_name if not phase_one else "phase-one", sol, added, lagr,
+                             kind, beta)
+        return Outcome(sol, added, converged, infeasible, stats)
+
+    def _note_bound(self, res: list[PricingResult], duals: Duals) -> float:
+        lb = self._bound(res, duals)
+        if self.best_lagrangian is None or lb < self.best_lagrangian:
+            self.best_lagrangian = lb
+            self.center = duals           # Wentges: the center is the best dual point
+        if self.upper_bound is None or lb < self.upper_bound:
+            self.upper_bound = lb
+        return lb
+
+    def _record(self, phase: str, sol: MasterSolution, added: int, lagr: float | None,
+                kind: str, beta: float) -> Iteration:
+        lp = sol.objective if sol.status == "optimal" else None
+        it = Iteration(len(self.stats) + 1, phase, self.master.n_columns, added, lp, lagr,
+                       self.upper_bound, kind, beta, self._clock())
+        self.stats.append(it)
+        return it
+
+
+__all__ = ["ColumnGeneration", "Iteration", "Outcome", "Pricer", "default_pricer"]

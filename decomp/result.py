@@ -1,0 +1,119 @@
+"""The outcome of :func:`decomp.solve`: a checked plan, a valid bound and the statistics."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from formulations.check import CheckReport
+from formulations.plan import Plan
+
+from .generation import Iteration
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+#: Statuses of a :class:`Result`.
+STATUSES = ("optimal", "feasible", "infeasible", "no_plan")
+
+#: J and the bound agree to this (relative): the gap is closed.
+GAP_CLOSED = 1e-6
+
+
+@dataclass
+class Result:
+    """A column generation solve (price-and-branch).
+
+    Attributes
+    ----------
+    status
+        ``optimal`` only when the plan's J meets the proven bound (gap ≤ 1e-6; price-and-branch
+        is never called optimal otherwise), ``feasible`` for a checked plan with an open gap,
+        ``infeasible`` when some delivery can be served by no sortie at all (proven by phase one),
+        ``no_plan`` when no feasible plan was found in time.
+    plan
+        The best plan, accepted by the checker, or None.
+    objective
+        J of ``plan`` as the checker computes it, or None.
+    bound
+        The least valid upper bound on J found (Lagrangian bounds of exact pricing rounds and the
+        root LP value at convergence), or None.
+    gap
+        ``(bound − objective) / bound``, or None.
+    lp_value
+        The root master LP value when column generation converged (then equal to ``bound``),
+        else None.
+    lp_converged
+        Whether the root column generation proved that no sortie improves the master.
+    stopped_by
+        Why the root column generation ended: ``converged``, ``criterion`` (a stopping criterion),
+        ``time_limit`` (its share of the time limit), ``interrupt`` or ``infeasible``.
+    source
+        Which step produced the plan: ``integer-master``, ``greedy`` (the constructive plan was
+        better), or ``none``.
+    report
+        The checker's report of ``plan``.
+    iterations
+        Per-iteration statistics (:class:`~decomp.generation.Iteration`).
+    timings
+        Seconds per phase (``lp``, ``dive``, ``integer``, ``total``).
+    counts
+        Sizes: ``columns`` in the pool, ``paths`` of the integer master, ``dive_steps``.
+    message
+        A note for the user (what stopped, what was skipped).
+    """
+
+    status: str
+    plan: Plan | None
+    objective: float | None
+    bound: float | None
+    gap: float | None
+    lp_value: float | None
+    lp_converged: bool
+    stopped_by: str
+    source: str
+    report: CheckReport | None = None
+    iterations: list[Iteration] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=dict)
+    message: str = ""
+
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise ValueError(f"status {self.status!r} is not one of {STATUSES}")
+        if (self.plan is None) != (self.objective is None):
+            raise ValueError("a plan and its objective come together")
+        if self.plan is not None and (self.report is None or not self.report.feasible):
+            raise ValueError("a result's plan must be accepted by the checker")
+        if self.report is not None and self.objective is not None and \
+                abs(self.report.objective - self.objective) > 1e-9:
+            raise ValueError("the objective must be the checker's J")
+        if self.objective is not None and self.bound is not None and \
+                self.objective > self.bound + 1e-6:
+            raise ValueError(f"J {self.objective} above the bound {self.bound}: the bound is "
+                             "not valid")
+        if self.status == "optimal" and (self.gap is None or self.gap > GAP_CLOSED):
+            raise ValueError("optimal needs a closed gap")
+
+    def stats_frame(self) -> pd.DataFrame:
+        """The per-iteration statistics as a table (one row per iteration)."""
+        import pandas as pd
+
+        cols = list(Iteration.__dataclass_fields__)
+        return pd.DataFrame([asdict(it) for it in self.iterations], columns=cols)
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write :meth:`stats_frame` as CSV."""
+        self.stats_frame().to_csv(path, index=False)
+
+    def summary(self) -> dict[str, Any]:
+        """The result's scalars as a JSON-ready dict (without the plan and the iterations)."""
+        return {"status": self.status, "objective": self.objective, "bound": self.bound,
+                "gap": self.gap, "lp_value": self.lp_value, "lp_converged": self.lp_converged,
+                "stopped_by": self.stopped_by, "source": self.source,
+                "iterations": len(self.iterations), "timings": dict(self.timings),
+                "counts": dict(self.counts), "message": self.message}
+
+
+__all__ = ["GAP_CLOSED", "STATUSES", "Result"]

@@ -1,0 +1,387 @@
+"""One call from an instance to a checked plan and a proven bound: price-and-branch.
+
+:func:`solve` runs, each phase with its own share of the time limit:
+
+1. **start**: the constructive plan (:func:`formulations.greedy.greedy_plan`), checked; it is the
+   incumbent and its sorties go to the integer master;
+2. **root column generation** (:class:`~decomp.generation.ColumnGeneration`): phase one until
+   every delivery is covered, then the master LP with heuristic and exact pricing and Wentges
+   smoothing, until no sortie improves, a stopping criterion fires or its time share is used;
+   every exact pricing round gives a valid upper bound on J;
+3. **dive** (:func:`decomp.dive.dive`): integer-friendly columns;
+4. **integer master** (:func:`formulations.repair.repair`): integer sortie paths from the pool
+   with service, offload and relay re-optimised exactly (MODEL 3.8-3.12).
+
+The plan is run through the checker; J is the checker's. The gap is proven against the least
+upper bound; this is price-and-branch (no branching on the master), so the result is called
+``optimal`` only when that gap closes. Ctrl-C stops the current phase and returns the best plan
+and bound so far.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from formulations.check import CheckReport, check
+from formulations.greedy import greedy_plan
+from formulations.plan import Plan, Sortie
+from formulations.repair import repair
+from instances import InputError, Instance
+
+from .dive import DiveResult, dive, path_key
+from .generation import ColumnGeneration, Iteration, Pricer
+from .lns import improve
+from .master import MasterLP
+from .pricing.labeling import ALL_EQUIPMENT_SETS
+from .result import GAP_CLOSED, Result
+from .stop import Progress, StoppingCriterion, relative_gap
+
+log = logging.getLogger("uavdecomp")
+
+#: Policies column generation supports.
+POLICIES = ("flexible", "full")
+
+
+@dataclass(frozen=True)
+class SolveParams:
+    """Options of :func:`solve` (the defaults are the measured ones, docs/benchmarks.md).
+
+    Attributes
+    ----------
+    lp_share, dive_share
+        Fractions of ``time_limit`` for the root column generation and the dive; the integer
+        master gets the rest (at least ``min_integer_s``).
+    beta
+        Wentges smoothing weight (0: no stabilisation).
+    heuristic_labels
+        Labels per node of heuristic pricing (None: always exact).
+    dive
+        Run the dive.
+    max_dive_steps
+        Fixings of the dive.
+    integer_time_limit
+        Seconds for the integer master when the solve has no ``time_limit``.
+    min_integer_s
+        The integer master always gets at least this.
+    integer_gap
+        SCIP's relative gap limit on the integer master (None: 0).
+    relay_columns
+        Relay candidates in the integer master (:func:`formulations.repair.relay_sorties`).
+    use_greedy
+        Start from the constructive plan.
+    lns_rounds
+        Passes of fix-and-reprice over the UAVs after the integer master (:mod:`decomp.lns`;
+        0: none). It shares the integer master's time.
+    lns_repair_s
+        Time limit of each of its small integer masters.
+    log_every_s
+        Progress lines at most this often.
+    """
+
+    lp_share: float = 0.6
+    dive_share: float = 0.2
+    beta: float = 0.5
+    heuristic_labels: int | None = 8
+    dive: bool = True
+    max_dive_steps: int = 100
+    integer_time_limit: float = 60.0
+    min_integer_s: float = 2.0
+    integer_gap: float | None = None
+    relay_columns: bool = True
+    use_greedy: bool = True
+    lns_rounds: int = 2
+    lns_repair_s: float = 10.0
+    log_every_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (0 <= self.lp_share and 0 <= self.dive_share and
+                self.lp_share + self.dive_share < 1):
+            raise ValueError("lp_share and dive_share must be >= 0 with a sum below 1")
+        if not 0 <= self.beta < 1:
+            raise ValueError(f"beta must be in [0, 1), got {self.beta}")
+        if self.heuristic_labels is not None and self.heuristic_labels < 1:
+            raise ValueError("heuristic_labels must be >= 1 or None")
+
+
+def _policy_setup(inst: Instance, policy: str) -> tuple[list[tuple[str, ...]], float]:
+    if policy not in POLICIES:
+        reason = ("column generation does not support the fixed policy yet (use --method "
+                  "compact)" if policy == "fixed" else f"unknown policy {policy!r}")
+        raise InputError("policy", reason)
+    if policy == "full":
+        return [("radio", "camera")], float(sum(inst.equipment_weight.values()))
+    return list(ALL_EQUIPMENT_SETS), 0.0
+
+
+def _checked(inst: Instance, plan: Plan | None) -> tuple[Plan | None, CheckReport | None]:
+    if plan is None:
+        return None, None
+    rep = check(inst, plan)
+    return (plan, rep) if rep.feasible else (None, rep)
+
+
+def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
+          stop: StoppingCriterion | None = None, time_limit: float | None = None,
+          params: SolveParams | None = None, pricer: Pricer | None = None,
+          callback: Callable[[dict[str, Any]], None] | None = None,
+          verbose: bool = False) -> Result:
+    """Plan a mission by column generation (price-and-branch; module doc).
+
+    Parameters
+    ----------
+    inst
+        The instance.
+    uavs
+        Fleet size (default: the instance's).
+    policy
+        ``flexible`` (each sortie picks its equipment) or ``full`` (radio and camera always).
+    stop
+        A stopping criterion of the root column generation (:mod:`decomp.stop`), e.g.
+        ``GapReached(0.005) | MaxIterations(200)``; by default it runs to convergence.
+    time_limit
+        Seconds for the whole solve, shared by the phases (:class:`SolveParams`).
+    params
+        Options (:class:`SolveParams`).
+    pricer
+        The pricing function (default: compiled when available).
+    callback
+        Called with a dict per progress line (``iteration``, ``phase``, ``columns``, ``lp``,
+        ``bound``, ``best``, ``gap``, ``time_s``).
+    verbose
+        Show SCIP's log of the integer master.
+
+    Raises
+    ------
+    InputError
+        A fleet size below 1, a negative time limit or an unsupported policy.
+    """
+    p = params or SolveParams()
+    n = inst.default_uavs if uavs is None else int(uavs)
+    if n < 1:
+        raise InputError("uavs", f"need at least one UAV, got {n}")
+    if time_limit is not None and not time_limit >= 0:
+        raise InputError("time_limit", f"must be >= 0, got {time_limit}")
+    sets, ferry_load = _policy_setup(inst, policy)
+    t0 = time.perf_counter()
+
+    def elapsed() -> float:
+        return time.perf_counter() - t0
+
+    timings: dict[str, float] = {}
+    interrupted = False
+    # ------------------------------------------------------------------ start
+    best_plan: Plan | None = None
+    best_rep: CheckReport | None = None
+    source = "none"
+    if p.use_greedy:
+        g = dataclasses.replace(greedy_plan(inst, n), policy=policy)
+        best_plan, best_rep = _checked(inst, g)
+        if best_plan is not None:
+            source = "greedy"
+        else:
+            best_rep = None       # the constructive plan is rejected (e.g. a missed delivery)
+    timings["start"] = elapsed()
+
+    def best_j() -> float | None:
+        return None if best_rep is None or best_plan is None else best_rep.objective
+
+    # ------------------------------------------------------------------ root CG
+    master = MasterLP(inst, n, ferry_loads=[ferry_load])
+    cg = ColumnGeneration(inst, master, [sets], beta=p.beta,
+                          heuristic_labels=p.heuristic_labels, pricer=pricer, clock=elapsed)
+    lp_deadline = None if time_limit is None else p.lp_share * time_limit
+    stopped_by = "converged"
+    lp_value: float | None = None
+    converged = False
+    root_positive: set[int] = set()
+    last_log = -1e9
+    uncovered: tuple[int, ...] = ()
+
+    def report(it: Iteration, force: bool = False) -> None:
+        nonlocal last_log
+        if not force and it.time_s - last_log < p.log_every_s:
+            return
+        last_log = it.time_s
+        bj = best_j()
+        gap = None if it.upper_bound is None or bj is None else relative_gap(it.upper_bound, bj)
+        log.info("cg %4d %-9s columns %6d  lp %s  bound %s  best %s  gap %s  %.1f s",
+                 it.iteration, it.phase, it.columns,
+                 "-" if it.lp_value is None else f"{it.lp_value:.6f}",
+                 "-" if it.upper_bound is None else f"{it.upper_bound:.6f}",
+                 "-" if bj is None else f"{bj:.6f}",
+                 "-" if gap is None else f"{100 * gap:.3f}%", it.time_s)
+        if callback is not None:
+            callback({"iteration": it.iteration, "phase": it.phase, "columns": it.columns,
+                      "lp": it.lp_value, "bound": it.upper_bound, "best": bj, "gap": gap,
+                      "time_s": it.time_s})
+
+    def phase_event(name: str) -> None:
+        if callback is None:
+            return
+        bj = best_j()
+        ub = cg.upper_bound
+        callback({"iteration": len(cg.stats), "phase": name, "columns": master.n_columns,
+                  "lp": None, "bound": ub, "best": bj,
+                  "gap": None if ub is None or bj is None else relative_gap(ub, bj),
+                  "time_s": elapsed()})
+
+    try:
+        while True:
+            if lp_deadline is not None and elapsed() >= lp_deadline:
+                stopped_by = "time_limit"
+                break
+            oc = cg.iterate("root")
+            report(oc.stats)
+            if oc.infeasible:
+                stopped_by = "infeasible"
+                uncovered = oc.solution.uncovered
+                break
+            if oc.solution.status == "optimal":
+                root_positive = {j for j, v in enumerate(oc.solution.x) if v > 1e-9}
+                lp_value = oc.solution.objective
+            if oc.converged:
+                converged = True
+                break
+            if stop is not None and stop(Progress(oc.stats.iteration, elapsed(),
+                                                  cg.upper_bound, best_j(), lp_value)):
+                stopped_by = "criterion"
+                break
+    except KeyboardInterrupt:
+        interrupted, stopped_by = True, "interrupt"
+    if cg.stats:
+        report(cg.stats[-1], force=True)
+    timings["lp"] = elapsed() - timings["start"]
+    bound = cg.upper_bound
+
+    if stopped_by == "infeasible":
+        timings["total"] = elapsed()
+        names = ", ".join(inst.delivery_names[q] for q in uncovered)
+        return Result("infeasible", None, None, None, None, None, False, stopped_by, "none",
+                      None, cg.stats, timings, {"columns": master.n_columns},
+                      f"no sortie can serve delivery {names}: the instance is infeasible "
+                      f"with {n} UAVs")
+
+    # ------------------------------------------------------------------ dive
+    dres = DiveResult()
+    if p.dive and not interrupted and master.phase == 2:
+        dive_end = None if time_limit is None else (p.lp_share + p.dive_share) * time_limit
+        flag = {"int": False}
+
+        def deadline() -> bool:
+            return flag["int"] or (dive_end is not None and elapsed() >= dive_end)
+
+        t_dive = elapsed()
+        try:
+            dres = dive(cg, deadline=deadline, max_steps=p.max_dive_steps)
+        except KeyboardInterrupt:
+            interrupted = True
+        timings["dive"] = elapsed() - t_dive
+        phase_event("dive")
+        log.info("dive: %d fixings, %s, %d columns, %.1f s", dres.steps,
+                 "integral" if dres.integral else "not integral", master.n_columns,
+                 timings["dive"])
+
+    # ------------------------------------------------------------------ integer master
+    n_paths = 0
+    message = ""
+    if not interrupted and master.phase == 2:
+        cand: dict[tuple[object, ...], Sortie] = {}
+        for j in sorted(root_positive | dres.positive):
+            s = master.columns[j].sortie
+            cand.setdefault(path_key(s), s)
+        greedy_sorties = [s for u in (best_plan.uavs if best_plan is not None else ())
+                          for s in u.sorties if s.path]
+        hint = list(dres.hint) if dres.hint else greedy_sorties
+        if time_limit is None:
+            limit = p.integer_time_limit
+        else:
+            limit = max(p.min_integer_s, time_limit - elapsed())
+        t_int = elapsed()
+        log.info("integer master: %d candidate paths, %.0f s", len(cand), limit)
+        try:
+            res = repair(inst, n, list(cand.values()) + greedy_sorties, hint=hint,
+                         time_limit=limit, gap=p.integer_gap, relay_columns=p.relay_columns,
+                         verbose=verbose, method="cg", policy=policy)
+        except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
+            interrupted, res = True, None
+        timings["integer"] = elapsed() - t_int
+        if res is not None:
+            n_paths = res.n_paths
+            plan, rep = _checked(inst, res.plan)
+            if plan is not None and rep is not None and res.objective is not None and \
+                    abs(rep.objective - res.objective) > 1e-6:
+                message = (f"integer master J {res.objective:.9f} differs from the checker's "
+                           f"{rep.objective:.9f}: its plan was discarded")
+                plan = None
+            elif res.plan is not None and plan is None:
+                message = "the integer master's plan was rejected by the checker"
+            if plan is not None and rep is not None and (
+                    best_rep is None or rep.objective > best_rep.objective + 1e-12):
+                best_plan, best_rep, source = plan, rep, "integer-master"
+            phase_event("integer")
+            log.info("integer master: %s, J %s, %d paths, %.1f s", res.status,
+                     "-" if res.objective is None else f"{res.objective:.6f}", res.n_paths,
+                     timings["integer"])
+    # ------------------------------------------------------------------ fix-and-reprice
+    if p.lns_rounds > 0 and not interrupted and master.phase == 2 and best_plan is not None \
+            and best_rep is not None and not (bound is not None and relative_gap(
+                bound, best_rep.objective) <= GAP_CLOSED):
+        end = None if time_limit is None else time_limit
+        t_lns = elapsed()
+
+        def lns_deadline() -> bool:
+            return end is not None and elapsed() >= end - p.min_integer_s
+
+        def solve_paths(cands: list[Sortie], required: list[Sortie], hint: list[Sortie]
+                        ) -> tuple[Plan | None, float | None]:
+            lim = p.lns_repair_s if end is None else max(0.5, min(p.lns_repair_s,
+                                                                   end - elapsed()))
+            r = repair(inst, n, cands, required=required, hint=required + hint,
+                       time_limit=lim, relay_columns=p.relay_columns, method="cg",
+                       policy=policy)
+            plan_, rep_ = _checked(inst, r.plan)
+            if plan_ is None or rep_ is None or r.objective is None or \
+                    abs(rep_.objective - r.objective) > 1e-6:
+                return None, None
+            return plan_, rep_.objective
+
+        try:
+            new_plan, new_j, info = improve(cg, best_plan, best_rep.objective, solve_paths,
+                                            deadline=lns_deadline, rounds=p.lns_rounds)
+            if new_j > best_rep.objective + 1e-12:
+                best_plan, best_rep = _checked(inst, new_plan)
+                source = "fix-and-reprice"
+            phase_event("reprice")
+            log.info("fix-and-reprice: %d UAVs tried, %d improvements, J %.6f, %.1f s",
+                     info["tried"], info["improved"], new_j, elapsed() - t_lns)
+        except KeyboardInterrupt:
+            interrupted = True
+        timings["lns"] = elapsed() - t_lns
+        bound = cg.upper_bound if bound is None else min(bound, cg.upper_bound or bound)
+    if interrupted:
+        message = (message + "; " if message else "") + "interrupted: best plan and bound so far"
+    timings["total"] = elapsed()
+
+    objective = best_rep.objective if best_plan is not None and best_rep is not None else None
+    gap = None if bound is None or objective is None else relative_gap(bound, objective)
+    if best_plan is None:
+        status = "no_plan"
+    elif gap is not None and gap <= GAP_CLOSED:
+        status = "optimal"
+    else:
+        status = "feasible"
+    if best_plan is not None:
+        best_plan = dataclasses.replace(best_plan, method="cg")
+    return Result(status, best_plan, objective, bound, gap, lp_value if converged else None,
+                  converged, stopped_by, source, best_rep if best_plan is not None else None,
+                  cg.stats, timings,
+                  {"columns": master.n_columns, "paths": n_paths, "dive_steps": dres.steps},
+                  message)
+
+
+__all__ = ["POLICIES", "SolveParams", "solve"]

@@ -1,0 +1,77 @@
+"""The column generation loop: Lagrangian bounds at smoothed duals stay valid, smoothing and
+heuristic pricing converge to the same LP bound, and the bound part is exact at the RMP's duals."""
+
+from __future__ import annotations
+
+import pytest
+
+import instances
+from decomp.generation import ColumnGeneration
+from decomp.master import MasterLP
+from decomp.pricing.labeling import ALL_EQUIPMENT_SETS, price
+from tests.formulations.optima import SF_MICRO_OPTIMUM
+from tests.tiny import TINY, instance_doc
+
+CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n in by_n]
+
+
+def _run(inst: instances.Instance, n: int, **kw: object) -> ColumnGeneration:
+    cg = ColumnGeneration(inst, MasterLP(inst, n), [list(ALL_EQUIPMENT_SETS)], **kw)  # type: ignore[arg-type]
+    for _ in range(500):
+        oc = cg.iterate()
+        assert not oc.infeasible
+        if oc.converged:
+            return cg
+    raise AssertionError("no convergence in 500 iterations")
+
+
+@pytest.mark.parametrize(("name", "uavs"), CASES)
+@pytest.mark.parametrize("beta", [0.0, 0.5, 0.9])
+def test_every_bound_is_valid_and_smoothing_keeps_the_lp_value(name: str, uavs: int,
+                                                               beta: float) -> None:
+    inst = instances.parse(instance_doc(name))
+    optimum = TINY[name][1][uavs][2]
+    cg = _run(inst, uavs, beta=beta, heuristic_labels=2)
+    plain = _run(inst, uavs, beta=0.0, heuristic_labels=None, pricer=price)
+    assert cg.upper_bound == pytest.approx(plain.upper_bound, abs=1e-7)
+    for it in cg.stats:
+        for b in (it.upper_bound, it.lagrangian):
+            assert b is None or b >= optimum - 1e-6
+
+
+@pytest.mark.parametrize("uavs", sorted(SF_MICRO_OPTIMUM))
+def test_sf_micro_stabilised_bounds_are_valid(uavs: int) -> None:
+    inst = instances.load("sf-micro")
+    cg = _run(inst, uavs, beta=0.7)
+    bounds = [it.lagrangian for it in cg.stats if it.lagrangian is not None]
+    assert bounds and min(bounds) >= SF_MICRO_OPTIMUM[uavs] - 1e-6
+    assert cg.upper_bound is not None and cg.upper_bound >= SF_MICRO_OPTIMUM[uavs] - 1e-6
+    # converged: the least bound is the LP value (measured 0.40505 and 0.59552)
+    assert cg.upper_bound == pytest.approx({2: 0.40505117, 3: 0.59552342}[uavs], abs=1e-6)
+
+
+def test_lagrangian_part_is_the_rmp_value_at_its_own_duals() -> None:
+    inst = instances.load("sf-micro")
+    cg = ColumnGeneration(inst, MasterLP(inst, 3), [list(ALL_EQUIPMENT_SETS)], beta=0.0)
+    for _ in range(6):
+        cg.iterate()
+    sol = cg.master.solve()
+    assert sol.status == "optimal"
+    assert cg.master.lagrangian_part(sol.duals()) == pytest.approx(sol.objective, abs=1e-9)
+
+
+def test_lower_bounds_make_a_restriction_without_bounds() -> None:
+    inst = instances.parse(instance_doc("tiny-hover"))
+    cg = _run(inst, 1)
+    ub = cg.upper_bound
+    cg.master.set_lower(0, 1.0)
+    oc = cg.iterate("dive")
+    assert oc.stats.lagrangian is None and cg.upper_bound == ub
+    cg.master.clear_lower()
+    assert cg.master.lower_bounds == {}
+
+
+def test_bad_beta_is_refused() -> None:
+    inst = instances.parse(instance_doc("tiny-hover"))
+    with pytest.raises(ValueError, match="beta"):
+        ColumnGeneration(inst, MasterLP(inst, 1), [list(ALL_EQUIPMENT_SETS)], beta=1.0)

@@ -1,0 +1,154 @@
+"""decomp.solve end to end: checked plans, valid bounds, optimal only when the gap closes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+import instances
+from decomp.pricing.labeling import price
+from decomp.result import Result
+from decomp.solve import SolveParams, solve
+from decomp.stop import MaxIterations
+from formulations.check import check
+from instances import InputError
+from tests.formulations.optima import SF_MICRO_OPTIMUM
+from tests.tiny import TINY, instance_doc
+
+CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n in by_n]
+FAST = SolveParams(integer_time_limit=20, lns_repair_s=5)
+
+
+def _valid(res: Result, inst: instances.Instance, optimum: float) -> None:
+    assert res.plan is not None and res.objective is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible, rep.summary()
+    assert rep.objective == pytest.approx(res.objective, abs=1e-9)
+    assert res.objective <= optimum + 1e-6
+    assert res.bound is not None and res.bound >= optimum - 1e-6
+    assert all(it.upper_bound is None or it.upper_bound >= optimum - 1e-6
+               for it in res.iterations)
+    if res.status == "optimal":
+        assert res.gap is not None and res.gap <= 1e-6
+
+
+@pytest.mark.parametrize(("name", "uavs"), CASES)
+def test_tiny_reaches_the_hand_optimum_with_a_closed_gap(name: str, uavs: int) -> None:
+    inst = instances.parse(instance_doc(name))
+    optimum = TINY[name][1][uavs][2]
+    res = solve(inst, uavs, params=FAST)
+    _valid(res, inst, optimum)
+    assert res.objective == pytest.approx(optimum, abs=1e-6)
+    assert res.lp_converged
+    # optimal exactly when the bound meets the plan; the LP bound is weak where relaying needs
+    # partners (t̂ is optimistic): measured 0.25025 (tiny-relay, 1 UAV) and 0.5005 (the others)
+    tight = res.bound is not None and res.bound - optimum <= 1e-6 * max(1.0, optimum)
+    assert res.status == ("optimal" if tight else "feasible")
+    assert tight == (not name.startswith("tiny-relay"))
+
+
+def test_two_hop_relay_plan() -> None:
+    # tiny-relay2: the video goes A -> R1 -> R2 -> Ω, three UAVs in a chain.
+    inst = instances.parse(instance_doc("tiny-relay2"))
+    res = solve(inst, 3, params=FAST)
+    assert res.plan is not None and res.objective == pytest.approx(0.25025, abs=1e-6)
+    names = inst.location_names
+    at = {d: names[u.sorties[0].path[0]] for d, u in enumerate(res.plan.uavs) if u.sorties}
+    hops = {(at[t.sender], "omega" if t.receiver < 0 else at[t.receiver])
+            for t in res.plan.transfers if t.amount > 1e-9}
+    assert {("A", "R1"), ("R1", "R2"), ("R2", "omega")} <= hops
+
+
+@pytest.mark.parametrize("uavs", sorted(SF_MICRO_OPTIMUM))
+def test_sf_micro_plan_below_and_bound_above_the_compact_optimum(uavs: int) -> None:
+    inst = instances.load("sf-micro")
+    res = solve(inst, uavs, params=FAST)
+    _valid(res, inst, SF_MICRO_OPTIMUM[uavs])
+    assert res.lp_converged and res.lp_value == pytest.approx(res.bound, abs=1e-9)
+    assert res.status == "feasible"          # price-and-branch leaves a gap here (measured)
+    print(f"sf-micro {uavs} UAVs: J {res.objective:.6f}, bound {res.bound:.6f}, "
+          f"optimum {SF_MICRO_OPTIMUM[uavs]:.6f}, {res.timings['total']:.1f} s")
+
+
+def test_full_policy_plan_carries_both_and_is_bounded_by_flexible() -> None:
+    inst = instances.parse(instance_doc("tiny-delivery"))
+    # full: the pack carrier must carry radio and camera too, so 2 UAVs cannot both deliver the
+    # pack (68.75 Wh > 60 with the radio alone) -- the delivery is infeasible under full.
+    res = solve(inst, 2, policy="full", params=FAST)
+    assert res.status == "infeasible" and "p0" in res.message
+    inst = instances.parse(instance_doc("tiny-hover"))
+    full = solve(inst, 1, policy="full", params=FAST)
+    flex = solve(inst, 1, params=FAST)
+    assert full.plan is not None and full.plan.policy == "full"
+    assert check(inst, full.plan).feasible
+    assert all(s.equipment == ("radio", "camera") for u in full.plan.uavs for s in u.sorties
+               if s.path)
+    assert full.bound is not None and flex.bound is not None
+    assert full.bound <= flex.bound + 1e-9
+
+
+def test_infeasible_delivery_is_reported_by_name() -> None:
+    doc = instance_doc("tiny-delivery")
+    doc["fleet"]["battery"] = 50.0       # the pack alone needs 56.25 Wh
+    res = solve(instances.parse(doc), 1, params=FAST)
+    assert res.status == "infeasible" and res.plan is None and "p0" in res.message
+
+
+def test_zero_time_limit_returns_the_constructive_plan() -> None:
+    inst = instances.load("sf-micro")
+    res = solve(inst, 2, time_limit=0.0, params=FAST)
+    assert res.stopped_by == "time_limit" and res.source == "greedy"
+    assert res.plan is not None and res.bound is None and res.status == "feasible"
+    assert res.objective == pytest.approx(0.112079, abs=1e-6)
+
+
+def test_interrupt_returns_the_best_plan_and_bound_so_far() -> None:
+    inst = instances.load("sf-micro")
+    calls = {"n": 0}
+
+    def pricer(*args: Any, **kw: Any) -> Any:
+        calls["n"] += 1
+        if calls["n"] > 30:
+            raise KeyboardInterrupt
+        return price(*args, **kw)
+
+    res = solve(inst, 2, pricer=pricer, params=FAST)
+    assert res.stopped_by == "interrupt" and "interrupted" in res.message
+    assert res.plan is not None and check(inst, res.plan).feasible
+    assert res.bound is None or res.bound >= SF_MICRO_OPTIMUM[2] - 1e-6
+
+
+def test_stopping_criterion_and_statistics_table(tmp_path: Any) -> None:
+    inst = instances.load("sf-micro")
+    res = solve(inst, 2, stop=MaxIterations(5), params=SolveParams(dive=False, lns_rounds=0,
+                                                                   integer_time_limit=10))
+    assert res.stopped_by == "criterion" and not res.lp_converged and res.lp_value is None
+    root = [it for it in res.iterations if it.phase in ("root", "phase-one")]
+    assert len(root) == 5
+    res.to_csv(tmp_path / "stats.csv")
+    frame = res.stats_frame()
+    assert list(frame["iteration"]) == list(range(1, len(res.iterations) + 1))
+    assert (tmp_path / "stats.csv").read_text().splitlines()[0].startswith("iteration,phase")
+
+
+@pytest.mark.parametrize(("kw", "field"), [({"uavs": 0}, "uavs"), ({"policy": "fixed"}, "policy"),
+                                           ({"policy": "odd"}, "policy"),
+                                           ({"time_limit": -1.0}, "time_limit")])
+def test_bad_input_names_the_field(kw: dict[str, Any], field: str) -> None:
+    inst = instances.parse(instance_doc("tiny-hover"))
+    uavs = kw.pop("uavs", 1)
+    with pytest.raises(InputError) as err:
+        solve(inst, uavs, **kw)
+    assert err.value.field == field
+
+
+def test_result_refuses_an_invalid_bound() -> None:
+    inst = instances.parse(instance_doc("tiny-hover"))
+    res = solve(inst, 1, params=FAST)
+    with pytest.raises(ValueError, match="bound"):
+        Result("feasible", res.plan, res.objective, res.objective - 0.1, None, None, True,
+               "converged", "cg", res.report)
+    with pytest.raises(ValueError, match="optimal"):
+        Result("optimal", res.plan, res.objective, res.objective + 0.1, 0.2, None, True,
+               "converged", "cg", res.report)
