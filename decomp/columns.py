@@ -10,6 +10,29 @@ from instances import Instance
 from .duals import Duals
 
 
+def omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
+    """``(k, c_s(k) − g_s(k))`` per airborne epoch: the sortie's spare capacity to Ω (its ground
+    rate times the radio time coverage leaves) minus the data it makes (Σ s(m)·a_s(k, m, z))."""
+    s = col.sortie
+    spw = inst.data_per_work
+    gen: dict[int, float] = {}
+    cov: dict[int, float] = {}
+    for k, m, z, a in col.capacity:
+        gen[k] = gen.get(k, 0.0) + float(spw[m]) * a
+        if m == 0:
+            q = float(inst.quality[s.location(k), 0, z])
+            cov[k] = cov.get(k, 0.0) + (a / q if q > 0 else 0.0)
+    radio = "radio" in s.equipment
+    out = []
+    for k in s.airborne_epochs:
+        cap = float(inst.ground_rate[s.location(k)]) * max(0.0, 1.0 - cov.get(k, 0.0)) \
+            if radio else 0.0
+        r = cap - gen.get(k, 0.0)
+        if r != 0.0:
+            out.append((k, r))
+    return out
+
+
 @dataclass(frozen=True)
 class Column:
     """One sortie as a master column.
@@ -47,6 +70,8 @@ class Column:
         dep = {int(b): i for i, b in enumerate(inst.depots)}
         value = sum(duals.service[k, m, z] * a for k, m, z, a in self.capacity)
         value += sum(duals.delivery[p] for p in self.covers)
+        if duals.omega is not None:
+            value += sum(float(duals.omega[k]) * r for k, r in omega_entries(inst, self))
         flow = duals.flow[self.uav_class]
         return float(value + flow[dep[s.start_depot], s.start_epoch]
                      - flow[dep[s.end_depot], s.end_epoch])

@@ -30,6 +30,9 @@ class Duals:
         the depot in ``Instance.depots``) in epoch ``k``, shape ``(n_classes, n_depots, T)``.
     fleet
         κ_c >= 0 of the fleet-size rows, shape ``(n_classes,)``.
+    omega
+        ω(k) >= 0 of the Ω-capacity rows ``Σ_s (g_s(k) − c_s(k)) x_s <= 0`` (all data made in
+        epoch k must reach Ω in k), shape ``(T,)``; None means all 0 (a master without them).
     """
 
     service: FloatArray
@@ -37,19 +40,29 @@ class Duals:
     delivery: FloatArray
     flow: FloatArray
     fleet: FloatArray
+    omega: FloatArray | None = None
 
     @classmethod
     def zeros(cls, inst: Instance, n_classes: int = 1) -> Duals:
         """All duals 0 (pricing then only looks for served work)."""
         T, Z, P = inst.n_epochs, inst.n_zones, inst.n_deliveries
         return cls(np.zeros((T, 2, Z)), np.zeros((len(inst.eval_epochs), 2, Z)), np.zeros(P),
-                   np.zeros((n_classes, len(inst.depots), T)), np.zeros(n_classes))
+                   np.zeros((n_classes, len(inst.depots), T)), np.zeros(n_classes), np.zeros(T))
+
+    def omega_at(self, k: int) -> float:
+        """ω(k), 0 without Ω-capacity rows."""
+        return 0.0 if self.omega is None else float(self.omega[k])
 
     def smoothed(self, center: Duals, beta: float) -> Duals:
         """Wentges smoothing ``β·center + (1 − β)·self``."""
         def mix(a: FloatArray, b: FloatArray) -> FloatArray:
             return beta * b + (1.0 - beta) * a
 
+        om = None
+        if self.omega is not None or center.omega is not None:
+            zero = np.zeros(self.service.shape[0])
+            om = mix(self.omega if self.omega is not None else zero,
+                     center.omega if center.omega is not None else zero)
         return Duals(mix(self.service, center.service), mix(self.window, center.window),
                      mix(self.delivery, center.delivery), mix(self.flow, center.flow),
-                     mix(self.fleet, center.fleet))
+                     mix(self.fleet, center.fleet), om)

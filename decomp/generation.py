@@ -118,12 +118,16 @@ class ColumnGeneration:
         The pricing function (the signature of :func:`decomp.pricing.labeling.price`).
     tol
         A column improves when its reduced cost exceeds this.
+    exact_every
+        Price exactly at least every this many iterations (for the bound), even while the
+        heuristic finds columns; None: only when it finds none.
     """
 
     def __init__(self, inst: Instance, master: MasterLP,
                  equipment_sets: Sequence[Sequence[tuple[str, ...]]], *, beta: float = 0.5,
                  heuristic_labels: int | None = 8, pricer: Pricer | None = None,
-                 tol: float = 1e-9, clock: Callable[[], float] | None = None) -> None:
+                 tol: float = 1e-9, exact_every: int | None = 10,
+                 clock: Callable[[], float] | None = None) -> None:
         if not 0.0 <= beta < 1.0:
             raise ValueError(f"beta must be in [0, 1), got {beta}")
         if len(equipment_sets) != master.n_classes:
@@ -133,6 +137,8 @@ class ColumnGeneration:
         self.beta, self.heuristic_labels = beta, heuristic_labels
         self.pricer = pricer or default_pricer()
         self.tol = tol
+        self.exact_every = exact_every
+        self._since_exact = 0
         self.center: Duals | None = None
         self.best_lagrangian: float | None = None
         self.upper_bound: float | None = None
@@ -148,8 +154,10 @@ class ColumnGeneration:
                 for c, sets in enumerate(self.equipment_sets)]
 
     def _improving(self, results: list[PricingResult], duals: Duals) -> list[Column]:
+        """Columns improving at ``duals`` that are not in the pool yet (a pool column can price
+        at up to the LP solver's dual tolerance, ~1e-7, above 0: re-adding it would loop)."""
         return [col for r in results for col in r.columns
-                if col.reduced_cost(self.inst, duals) > self.tol]
+                if col.reduced_cost(self.inst, duals) > self.tol and not self.master.contains(col)]
 
     def _bound(self, results: list[PricingResult], duals: Duals) -> float:
         """L(duals): valid after exact pricing at ``duals`` in phase two."""
@@ -175,10 +183,13 @@ class ColumnGeneration:
         lagr: float | None = None
         kind = "heuristic"
         cols: list[Column] = []
-        if self.heuristic_labels is not None:
+        # exact pricing now and then even while the heuristic finds columns: it gives the bound
+        due = self.exact_every is not None and self._since_exact >= self.exact_every
+        if self.heuristic_labels is not None and not due:
             cols = self._improving(self._price(duals, exact=False), rmp)
         if not cols:
             kind = "exact-smoothed" if beta > 0 else "exact"
+            self._since_exact = 0
             res = self._price(duals, exact=True)
             if bounds_ok:
                 lagr = self._note_bound(res, duals)
@@ -186,15 +197,17 @@ class ColumnGeneration:
             if not cols and beta > 0:
                 kind = "exact"
                 res = self._price(rmp, exact=True)
-                lb = self._note_bound(res, rmp)
-                lagr = lb if lagr is None else min(lagr, lb)
+                if bounds_ok:
+                    lb = self._note_bound(res, rmp)
+                    lagr = lb if lagr is None else min(lagr, lb)
                 cols = self._improving(res, rmp)
+        else:
+            self._since_exact += 1
         added = len(self.master.add_columns(cols)) if cols else 0
+        # exact pricing at the master's own duals found nothing new: the master LP is optimal
+        # over all sorties, and the bound just noted (z_RMP plus what the columns within the
+        # tolerance could add) is the LP bound
         converged = not cols and not phase_one
-        if converged and bounds_ok:
-            # exact pricing at the master's duals found nothing: the LP value is the bound
-            prev = np.inf if self.upper_bound is None else self.upper_bound
-            self.upper_bound = float(min(prev, self.cap, sol.objective))
         infeasible = phase_one and not cols
         stats = self._record(phase_name if not phase_one else "phase-one", sol, added, lagr,
                              kind, beta)

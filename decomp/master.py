@@ -11,7 +11,14 @@ Rows (a maximisation; a ``≤`` row has a dual >= 0):
 - delivery ``p``: ``Σ_s δ_s(p) x_s (+ s_p) ≥ 1`` (α = −row_dual >= 0);
 - flow ``(c, b, k)``: ``[k=0]u + I_{k-1} + Σ F_in + Σ_{ends} x − Σ_{starts} x − Σ F_out − I_k = 0``
   (ψ free);
-- fleet ``c``: ``Σ_b u_{c,b} ≤ |D_c|`` (κ >= 0).
+- fleet ``c``: ``Σ_b u_{c,b} ≤ |D_c|`` (κ >= 0);
+- Ω capacity ``k`` (airborne epochs, when some mission makes data):
+  ``Σ_s (g_s(k) − c_s(k)) x_s ≤ 0`` (ω >= 0), with ``g_s(k) = Σ s(m)·a_s(k,m,z)`` the data the
+  sortie makes and ``c_s(k) = t(l_s(k), Ω)·(1 − Σ_z μ_s(k,cov,z))`` (radio only) what it can
+  send to Ω with the radio time its coverage leaves. Every feasible plan satisfies it (all data
+  made in an epoch reaches Ω in that epoch, MODEL 3.11-3.12, and only a UAV's spare radio time
+  sends it), so the master stays a relaxation; it tightens the optimistic offload rate ``t̂`` of
+  pricing, which counts UAV partners that may not be there.
 
 Objective ``θ + ε_tb · mean_m Σ y(·,m,·) / Σ n(·,m,·)`` over the missions with demand.
 
@@ -36,7 +43,7 @@ import numpy.typing as npt
 
 from instances import Instance
 
-from .columns import Column
+from .columns import Column, omega_entries
 from .duals import Duals
 
 FloatArray = npt.NDArray[np.float64]
@@ -103,11 +110,13 @@ class MasterLP:
         The least load (kg) a UAV of each class carries on a ferry hop (its fixed equipment
         weight under ``fixed``); 0 by default (``flexible``: a ferry hop may fly empty). Using 0
         for every class is always valid (more arcs only relax the master).
+    omega_rows
+        Add the Ω-capacity rows (module doc); False gives the master of DECOMPOSITION.md alone.
     """
 
     def __init__(self, inst: Instance, n_uavs: int, *, n_classes: int = 1,
                  class_sizes: Sequence[int] | None = None,
-                 ferry_loads: Sequence[float] | None = None) -> None:
+                 ferry_loads: Sequence[float] | None = None, omega_rows: bool = True) -> None:
         if n_classes < 1:
             raise ValueError("n_classes must be >= 1")
         if class_sizes is None:
@@ -121,6 +130,7 @@ class MasterLP:
         if len(loads) != n_classes:
             raise ValueError("ferry_loads needs one entry per class")
         self.inst = inst
+        self.omega_rows = bool(omega_rows)
         self.n_uavs = int(n_uavs)
         self.n_classes = int(n_classes)
         self.class_sizes = tuple(int(c) for c in class_sizes)
@@ -166,6 +176,11 @@ class MasterLP:
                                for _ in range(self.n_classes)], dtype=np.int64).reshape(
                                    self.n_classes, nb, T)
         self._fleet = np.array([row(-INF, float(s)) for s in self.class_sizes], dtype=np.int64)
+        # Ω capacity per epoch where a UAV can be airborne and data is made at all
+        self._omega = -np.ones(T, dtype=np.int64)
+        if float(np.max(inst.data_per_work)) > 0 and self.omega_rows:
+            for k in range(1, T - 1):
+                self._omega[k] = row(-INF, 0.0)
         m_rows = len(lo)
         self._row_lo, self._row_up = np.array(lo), np.array(up)
         self._h.addRows(m_rows, np.array(lo), np.array(up), 0, np.zeros(m_rows, np.int32),
@@ -264,6 +279,10 @@ class MasterLP:
         """The ferry arcs ``(class, depot b, depot b', epoch k)`` of the master."""
         return tuple(f[:4] for f in self._ferry)
 
+    def contains(self, col: Column) -> bool:
+        """Whether an equal column (:meth:`Column.key`) is in the pool already."""
+        return col.key() in self._keys
+
     def add_columns(self, cols: Sequence[Column]) -> list[int]:
         """Add columns to the pool in place; returns their pool indices.
 
@@ -290,6 +309,9 @@ class MasterLP:
                     e[r] = e.get(r, 0.0) - float(a)
             for p in col.covers:
                 e[int(self._del[p])] = 1.0
+            for k, r in omega_entries(inst, col):
+                if self._omega[k] >= 0:
+                    e[int(self._omega[k])] = -r
             c = col.uav_class
             r0 = int(self._flow[c, self._dep[s.start_depot], s.start_epoch])
             r1 = int(self._flow[c, self._dep[s.end_depot], s.end_epoch])
@@ -335,6 +357,9 @@ class MasterLP:
             rd[self._del] = -duals.delivery
         rd[self._flow] = duals.flow
         rd[self._fleet] = duals.fleet
+        mask1 = self._omega >= 0
+        if duals.omega is not None:
+            rd[self._omega[mask1]] = duals.omega[mask1]
         return rd
 
     def lagrangian_part(self, duals: Duals) -> float:
@@ -403,6 +428,9 @@ class MasterLP:
             d.delivery[:] = -rd[self._del]              # ≥ row of a maximisation
         d.flow[:] = rd[self._flow]
         d.fleet[:] = rd[self._fleet]
+        assert d.omega is not None
+        mask1 = self._omega >= 0
+        d.omega[mask1] = rd[self._omega[mask1]]
         return d
 
     # ------------------------------------------------------------------ after a solve

@@ -16,6 +16,10 @@ from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 
+#: Bound and J closer than this are equal (the LP's round-off).
+ABS_TOL = 1e-9
+
+
 @dataclass(frozen=True)
 class Progress:
     """What the loop knows after an iteration.
@@ -49,9 +53,9 @@ class Progress:
 
 
 def relative_gap(upper: float, lower: float) -> float:
-    """``max(0, (upper − lower) / upper)``; 0 when ``upper <= 0`` (J is never negative, so a
-    bound of 0 is met by every plan)."""
-    if upper <= 0.0:
+    """``max(0, (upper − lower) / upper)``; 0 when ``upper − lower <= 1e-9`` (LP round-off: a
+    bound of 1e-17 over J = 0 is a closed gap) or ``upper <= 0`` (J is never negative)."""
+    if upper <= 0.0 or upper - lower <= ABS_TOL:
         return 0.0
     return max(0.0, (upper - lower) / upper)
 

@@ -143,7 +143,8 @@ class _Pricer:
         key = (k, loc, Q)
         v = self._nv.get(key)
         if v is None:
-            v = node_value(self.inst, k, loc, Q, self.duals.service[k])
+            v = node_value(self.inst, k, loc, Q, self.duals.service[k],
+                           omega_k=self.duals.omega_at(k))
             self._nv[key] = v
         return v
 

@@ -147,8 +147,15 @@ def solve_items(c: np.ndarray, a: np.ndarray, u: np.ndarray, cam: np.ndarray) ->
 
 
 def solve_node(gamma: np.ndarray, n: np.ndarray, q: np.ndarray, s: Sequence[float], that: float,
-               radio: bool, camera: bool, tie_break: float = TIE_BREAK) -> NodeValue:
-    """The node LP from raw arrays: ``gamma``, ``n``, ``q`` of shape (2, Z), ``s`` of shape (2,)."""
+               radio: bool, camera: bool, tie_break: float = TIE_BREAK, omega: float = 0.0,
+               t_omega: float = 0.0) -> NodeValue:
+    """The node LP from raw arrays: ``gamma``, ``n``, ``q`` of shape (2, Z), ``s`` of shape (2,).
+
+    ``omega`` is the dual ω(k) of the Ω-capacity row and ``t_omega`` = t(l, Ω): a unit of μ
+    then also pays ``ω·s(m)·q`` for its data and, for coverage, ``ω·t(l,Ω)`` for the radio time
+    it takes from offloading; a radio adds ``ω·t(l,Ω)`` to the value (the spare capacity).
+    """
+    base = omega * t_omega if radio else 0.0
     keys: list[tuple[int, int]] = []
     cs: list[float] = []
     gs: list[float] = []
@@ -166,22 +173,24 @@ def solve_node(gamma: np.ndarray, n: np.ndarray, q: np.ndarray, s: Sequence[floa
             d = float(s[m]) * qq
             if d > 0 and (not radio or that <= 0):
                 continue
-            coef = (float(gamma[m, z]) + tie_break) * qq
+            own = float(gamma[m, z]) * qq - omega * (d + (t_omega if m == 0 else 0.0))
+            coef = own + tie_break * qq
             if coef <= 0:
                 continue
             keys.append((m, z))
             cs.append(coef)
-            gs.append(float(gamma[m, z]) * qq)
+            gs.append(own)
             aa.append((1.0 if m == 0 else 0.0) + (d / that if d > 0 else 0.0))
             us.append(min(1.0, nn / qq))
             cams.append(m == 1)
             data.append(d)
     if not keys:
-        return EMPTY
+        return EMPTY if base == 0.0 else NodeValue(base, {}, 0.0, [], base)
     x = solve_items(np.array(cs), np.array(aa), np.array(us), np.array(cams, dtype=bool))
     mu: dict[tuple[int, int], float] = {}
     cap: list[tuple[int, int, float]] = []
-    value = objective = generated = 0.0
+    value = objective = base
+    generated = 0.0
     for i, (m, z) in enumerate(keys):
         xi = float(x[i])
         if xi <= 1e-15:
@@ -196,9 +205,11 @@ def solve_node(gamma: np.ndarray, n: np.ndarray, q: np.ndarray, s: Sequence[floa
 
 
 def node_value(inst: Any, k: int, loc: int, equipment: Sequence[str], gamma_k: np.ndarray,
-               tie_break: float = TIE_BREAK) -> NodeValue:
-    """Best use of epoch ``k`` at location ``l`` with ``equipment`` under ``gamma_k = γ(k,·,·)``."""
+               tie_break: float = TIE_BREAK, omega_k: float = 0.0) -> NodeValue:
+    """Best use of epoch ``k`` at location ``l`` with ``equipment`` under ``gamma_k = γ(k,·,·)``
+    and the Ω-capacity dual ``omega_k = ω(k)``."""
     if bool(inst.is_depot[loc]):
         return EMPTY
     return solve_node(np.asarray(gamma_k), inst.demand[k], inst.quality[loc], inst.data_per_work,
-                      t_hat(inst, loc), "radio" in equipment, "camera" in equipment, tie_break)
+                      t_hat(inst, loc), "radio" in equipment, "camera" in equipment, tie_break,
+                      omega_k, float(inst.ground_rate[loc]))

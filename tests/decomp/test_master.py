@@ -151,14 +151,24 @@ def test_relay_instance_builds_monitoring_rows() -> None:
     c = col(inst, "D", 0, ["A", "A"], "D", ("radio", "camera"),
             ((1, 1, 0, 0.5), (2, 1, 0, 0.5)))
     r = col(inst, "D", 0, ["R", "R"], "D", ("radio",))
+    m = MasterLP(inst, 2, omega_rows=False)
+    m.add_columns([c, r])
+    sol = m.solve()
+    # Without the Ω-capacity rows the master ignores who receives the data (the columns'
+    # capacity is their own claim), so two copies of the camera sortie double y: 0.5005.
+    assert sol.objective == pytest.approx(0.5005)
+    assert sol.y[:, 0].sum() == 0.0                    # no coverage demand: no coverage rows
+    check_duals(m, sol)
+    # With them, the 0.5 the camera sortie makes per epoch must fit in what radios at
+    # network-up locations can send: 0.5·x_c <= 1·x_r with x_c + x_r <= 2 gives x_c = 4/3,
+    # y = 2/3 in epochs 1 and 2, θ = 1/3, φ = 1/3: J = 1/3 + 0.001/3, still above 0.25025.
     m = MasterLP(inst, 2)
     m.add_columns([c, r])
     sol = m.solve()
-    # The master ignores who receives the data (the columns' capacity is their own claim), so
-    # two copies of the camera sortie double y: a relaxation of the hand optimum 0.25025.
-    assert sol.objective == pytest.approx(0.5005)
-    assert sol.objective >= 0.25025
-    assert sol.y[:, 0].sum() == 0.0                    # no coverage demand: no coverage rows
+    assert sol.objective == pytest.approx(1 / 3 + 0.001 / 3)
+    assert sol.x == pytest.approx([4 / 3, 2 / 3])
+    d = sol.duals()
+    assert d.omega is not None and d.omega.min() >= -1e-12 and d.omega.max() > 0
     check_duals(m, sol)
 
 
