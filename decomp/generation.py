@@ -28,8 +28,6 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
 from instances import Instance
 
 from .bounds import best_schedule_value

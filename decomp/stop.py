@@ -15,7 +15,6 @@ import math
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
-
 #: Bound and J closer than this are equal (the LP's round-off).
 ABS_TOL = 1e-9
 
