@@ -116,6 +116,8 @@ class ColumnGeneration:
         The pricing function (the signature of :func:`decomp.pricing.labeling.price`).
     tol
         A column improves when its reduced cost exceeds this.
+    lp_tol
+        Converged once the least bound is within this (relative) of the master's value.
     exact_every
         Price exactly at least every this many iterations (for the bound), even while the
         heuristic finds columns; None: only when it finds none.
@@ -124,7 +126,7 @@ class ColumnGeneration:
     def __init__(self, inst: Instance, master: MasterLP,
                  equipment_sets: Sequence[Sequence[tuple[str, ...]]], *, beta: float = 0.5,
                  heuristic_labels: int | None = 8, pricer: Pricer | None = None,
-                 tol: float = 1e-9, exact_every: int | None = 10,
+                 tol: float = 1e-9, exact_every: int | None = 10, lp_tol: float = 1e-7,
                  clock: Callable[[], float] | None = None) -> None:
         if not 0.0 <= beta < 1.0:
             raise ValueError(f"beta must be in [0, 1), got {beta}")
@@ -136,6 +138,7 @@ class ColumnGeneration:
         self.pricer = pricer or default_pricer()
         self.tol = tol
         self.exact_every = exact_every
+        self.lp_tol = lp_tol
         self._since_exact = 0
         self.center: Duals | None = None
         self.best_lagrangian: float | None = None
@@ -206,6 +209,9 @@ class ColumnGeneration:
         # over all sorties, and the bound just noted (z_RMP plus what the columns within the
         # tolerance could add) is the LP bound
         converged = not cols and not phase_one
+        if bounds_ok and self.upper_bound is not None and \
+                self.upper_bound - sol.objective <= self.lp_tol * max(1.0, abs(self.upper_bound)):
+            converged = True        # the bound meets the master's value: the LP is solved
         infeasible = phase_one and not cols
         stats = self._record(phase_name if not phase_one else "phase-one", sol, added, lagr,
                              kind, beta)

@@ -42,8 +42,8 @@ class Result:
     gap
         ``(bound − objective) / bound``, or None.
     lp_value
-        The root master LP value when column generation converged (then equal to ``bound``),
-        else None.
+        The root master's value when column generation converged (then within the tolerance
+        ``SolveParams.lp_tol`` of ``bound``), else None.
     lp_converged
         Whether the root column generation proved that no sortie improves the master.
     stopped_by

@@ -53,9 +53,12 @@ class SolveParams:
 
     Attributes
     ----------
-    lp_share, dive_share
-        Fractions of ``time_limit`` for the root column generation and the dive; the integer
-        master gets the rest (at least ``min_integer_s``).
+    lp_share, dive_share, integer_share
+        Fractions of ``time_limit`` for the root column generation, the dive and the integer
+        master (at least ``min_integer_s``); fix-and-reprice gets the rest.
+    lp_tol
+        The root column generation stops once the least bound is within this (relative) of the
+        master's value: the LP is solved to that precision (the integrality gap is far larger).
     beta
         Wentges smoothing weight (0: no stabilisation).
     heuristic_labels
@@ -83,8 +86,10 @@ class SolveParams:
         Progress lines at most this often.
     """
 
-    lp_share: float = 0.6
-    dive_share: float = 0.2
+    lp_share: float = 0.3
+    dive_share: float = 0.15
+    integer_share: float = 0.25
+    lp_tol: float = 1e-4
     beta: float = 0.5
     heuristic_labels: int | None = 8
     dive: bool = True
@@ -99,9 +104,10 @@ class SolveParams:
     log_every_s: float = 1.0
 
     def __post_init__(self) -> None:
-        if not (0 <= self.lp_share and 0 <= self.dive_share and
-                self.lp_share + self.dive_share < 1):
-            raise ValueError("lp_share and dive_share must be >= 0 with a sum below 1")
+        shares = (self.lp_share, self.dive_share, self.integer_share)
+        if min(shares) < 0 or sum(shares) > 1:
+            raise ValueError("lp_share, dive_share and integer_share must be >= 0 with a sum "
+                             "of at most 1")
         if not 0 <= self.beta < 1:
             raise ValueError(f"beta must be in [0, 1), got {self.beta}")
         if self.heuristic_labels is not None and self.heuristic_labels < 1:
@@ -193,7 +199,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     # ------------------------------------------------------------------ root CG
     master = MasterLP(inst, n, ferry_loads=[ferry_load])
     cg = ColumnGeneration(inst, master, [sets], beta=p.beta,
-                          heuristic_labels=p.heuristic_labels, pricer=pricer, clock=elapsed)
+                          heuristic_labels=p.heuristic_labels, pricer=pricer, clock=elapsed,
+                          lp_tol=p.lp_tol)
     lp_deadline = None if time_limit is None else p.lp_share * time_limit
     stopped_by = "converged"
     lp_value: float | None = None
@@ -300,7 +307,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         if time_limit is None:
             limit = p.integer_time_limit
         else:
-            limit = max(p.min_integer_s, time_limit - elapsed())
+            end_int = (p.lp_share + p.dive_share + p.integer_share) * time_limit
+            limit = max(p.min_integer_s, end_int - elapsed())
         t_int = elapsed()
         log.info("integer master: %d candidate paths, %.0f s", len(cand), limit)
         try:

@@ -372,6 +372,9 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         counts: dict[tuple[object, ...], int] = defaultdict(int)
         for s in hint:
             counts[_path_key(s)] += 1
+        # the hint fixes x only; SCIP completes it (service, relay) by a sub-MIP, which it
+        # skips by default when most variables are unknown
+        m.setParam("heuristics/completesol/maxunknownrate", 1.0)
         start = m.createPartialSol()
         for i, key in enumerate(keys):
             m.setSolVal(start, x[i], float(counts.get(key, 0)))

@@ -65,7 +65,7 @@ def test_sf_micro_plan_below_and_bound_above_the_compact_optimum(uavs: int) -> N
     inst = instances.load("sf-micro")
     res = solve(inst, uavs, params=FAST)
     _valid(res, inst, SF_MICRO_OPTIMUM[uavs])
-    assert res.lp_converged and res.lp_value == pytest.approx(res.bound, abs=1e-9)
+    assert res.lp_converged and res.lp_value == pytest.approx(res.bound, abs=1e-4)  # lp_tol
     assert res.status == "feasible"          # price-and-branch leaves a gap here (measured)
     print(f"sf-micro {uavs} UAVs: J {res.objective:.6f}, bound {res.bound:.6f}, "
           f"optimum {SF_MICRO_OPTIMUM[uavs]:.6f}, {res.timings['total']:.1f} s")
