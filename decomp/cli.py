@@ -309,7 +309,8 @@ def _cmd_solve(a: argparse.Namespace) -> int:
         if not a.quiet:
             print(f"column generation on {inst.name}, {n} UAVs, policy {a.policy} "
                   "(price-and-branch)", file=sys.stderr, flush=True)
-        r = solve(inst, n, policy=a.policy, stop=stop, time_limit=a.time_limit,
+        r = solve(inst, n, policy=a.policy, classes=classes, stop=stop,
+                  time_limit=a.time_limit,
                   params=SolveParams(beta=0.0 if a.no_stabilisation else SolveParams.beta,
                                      integer_gap=a.gap),
                   callback=None if a.quiet or a.solver_log else _cg_progress_line,

@@ -23,12 +23,13 @@ statistics is a valid upper bound on J. Lower bounds on the master's columns (a 
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from instances import Instance
+from instances import MISSIONS, Instance
 
 from .bounds import best_schedule_value
 from .columns import Column
@@ -116,6 +117,9 @@ class ColumnGeneration:
         The pricing function (the signature of :func:`decomp.pricing.labeling.price`).
     tol
         A column improves when its reduced cost exceeds this.
+    class_missions
+        Per class, the service missions its UAVs may perform (``fixed`` policy); pricing for a
+        class gives the others a negative dual so they are never chosen. None: all.
     lp_tol
         Converged once the least bound is within this (relative) of the master's value.
     exact_every
@@ -127,6 +131,7 @@ class ColumnGeneration:
                  equipment_sets: Sequence[Sequence[tuple[str, ...]]], *, beta: float = 0.5,
                  heuristic_labels: int | None = 8, pricer: Pricer | None = None,
                  tol: float = 1e-9, exact_every: int | None = 10, lp_tol: float = 1e-7,
+                 class_missions: Sequence[Sequence[str]] | None = None,
                  clock: Callable[[], float] | None = None) -> None:
         if not 0.0 <= beta < 1.0:
             raise ValueError(f"beta must be in [0, 1), got {beta}")
@@ -138,6 +143,9 @@ class ColumnGeneration:
         self.pricer = pricer or default_pricer()
         self.tol = tol
         self.exact_every = exact_every
+        self.class_missions = None if class_missions is None else [set(m) for m in class_missions]
+        if self.class_missions is not None and len(self.class_missions) != master.n_classes:
+            raise ValueError("one set of missions per class of the master")
         self.lp_tol = lp_tol
         self._since_exact = 0
         self.center: Duals | None = None
@@ -149,9 +157,22 @@ class ColumnGeneration:
         self.cap = 1.0 + inst.tie_break
 
     # ------------------------------------------------------------------ pricing
+    def _class_duals(self, duals: Duals, c: int) -> Duals:
+        """``duals`` with γ < 0 on the missions class ``c`` may not perform: the node LP then
+        never serves them, so its columns are the class's own (their reduced cost at the true
+        duals is the same, as they hold no capacity of those missions)."""
+        if self.class_missions is None:
+            return duals
+        banned = [m for m, name in enumerate(MISSIONS) if name not in self.class_missions[c]]
+        if not banned:
+            return duals
+        service = duals.service.copy()
+        service[:, banned, :] = -1.0
+        return dataclasses.replace(duals, service=service)
+
     def _price(self, duals: Duals, exact: bool) -> list[PricingResult]:
-        return [self.pricer(self.inst, duals, equipment_sets=sets, uav_class=c,
-                            max_labels=None if exact else self.heuristic_labels)
+        return [self.pricer(self.inst, self._class_duals(duals, c), equipment_sets=sets,
+                            uav_class=c, max_labels=None if exact else self.heuristic_labels)
                 for c, sets in enumerate(self.equipment_sets)]
 
     def _improving(self, results: list[PricingResult], duals: Duals) -> list[Column]:

@@ -33,7 +33,8 @@ from .generation import ColumnGeneration
 
 def plan_columns(inst: Instance, plan: Plan, skip: int | None = None) -> list[Column]:
     """One column per sortie of ``plan`` (UAV ``skip`` left out) with the plan's own service as
-    its capacity."""
+    its capacity (and the UAV's class index under ``fixed``)."""
+    cls_index = {c.name: i for i, c in enumerate(plan.classes)}
     q = np.asarray(inst.quality)
     mu: dict[tuple[int, int], list[tuple[int, int, float]]] = {}
     for e in plan.service:
@@ -53,7 +54,8 @@ def plan_columns(inst: Instance, plan: Plan, skip: int | None = None) -> list[Co
                 for m, z, v in mu.get((d, k), ()):
                     cap.append((k, m, z, float(q[l, m, z] * v)))
             covers = tuple(sorted({p for p, _ in s.serves}))
-            out.append(Column(s, covers, tuple(cap), float(s.energy(inst))))
+            out.append(Column(s, covers, tuple(cap), float(s.energy(inst)),
+                              cls_index.get(u.uav_class, 0) if u.uav_class else 0))
     return out
 
 

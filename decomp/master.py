@@ -309,9 +309,9 @@ class MasterLP:
                     e[r] = e.get(r, 0.0) - float(a)
             for p in col.covers:
                 e[int(self._del[p])] = 1.0
-            for k, r in omega_entries(inst, col):
+            for k, spare in omega_entries(inst, col):
                 if self._omega[k] >= 0:
-                    e[int(self._omega[k])] = -r
+                    e[int(self._omega[k])] = -spare
             c = col.uav_class
             r0 = int(self._flow[c, self._dep[s.start_depot], s.start_epoch])
             r1 = int(self._flow[c, self._dep[s.end_depot], s.end_epoch])

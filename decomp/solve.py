@@ -23,13 +23,14 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from formulations.check import CheckReport, check
 from formulations.greedy import greedy_plan
-from formulations.plan import Plan, Sortie
+from formulations.plan import SERVICE_MISSIONS, Plan, Sortie, UavClass
+from formulations.policy import default_classes
 from formulations.repair import repair
 from instances import InputError, Instance
 
@@ -44,7 +45,7 @@ from .stop import Progress, StoppingCriterion, relative_gap
 log = logging.getLogger("uavdecomp")
 
 #: Policies column generation supports.
-POLICIES = ("flexible", "full")
+POLICIES = ("flexible", "full", "fixed")
 
 
 @dataclass(frozen=True)
@@ -114,14 +115,57 @@ class SolveParams:
             raise ValueError("heuristic_labels must be >= 1 or None")
 
 
-def _policy_setup(inst: Instance, policy: str) -> tuple[list[tuple[str, ...]], float]:
+@dataclass(frozen=True)
+class _Fleet:
+    """What the policy means for the master: classes, their sizes, equipment and missions."""
+
+    sizes: list[int]
+    equipment_sets: list[list[tuple[str, ...]]]
+    ferry_loads: list[float]
+    missions: list[tuple[str, ...]] | None
+    classes: list[tuple[UavClass, int]] | None
+
+
+def _policy_setup(inst: Instance, n: int, policy: str,
+                  classes: Sequence[tuple[UavClass, int]] | None) -> _Fleet:
     if policy not in POLICIES:
-        reason = ("column generation does not support the fixed policy yet (use --method "
-                  "compact)" if policy == "fixed" else f"unknown policy {policy!r}")
-        raise InputError("policy", reason)
+        raise InputError("policy", f"unknown policy {policy!r} ({', '.join(POLICIES)})")
+    if classes is not None and policy != "fixed":
+        raise InputError("classes", "only the fixed policy takes classes")
     if policy == "full":
-        return [("radio", "camera")], float(sum(inst.equipment_weight.values()))
-    return list(ALL_EQUIPMENT_SETS), 0.0
+        kit = ("radio", "camera")
+        return _Fleet([n], [[kit]], [float(sum(inst.equipment_weight[e] for e in kit))], None,
+                      None)
+    if policy == "flexible":
+        return _Fleet([n], [list(ALL_EQUIPMENT_SETS)], [0.0], None, None)
+    cl = list(classes) if classes is not None else default_classes(n)
+    if sum(c for _, c in cl) != n:
+        raise InputError("classes", f"class counts sum to {sum(c for _, c in cl)}, but the "
+                         f"fleet has {n} UAVs")
+    cl = [(c, k) for c, k in cl if k > 0]
+    return _Fleet([k for _, k in cl], [[tuple(c.equipment)] for c, _ in cl],
+                  [float(sum(inst.equipment_weight[e] for e in c.equipment)) for c, _ in cl],
+                  [tuple(c.missions) for c, _ in cl], cl)
+
+
+def _as_fixed(plan: Plan, classes: Sequence[tuple[UavClass, int]]) -> Plan:
+    """The constructive plan (radio and camera on every sortie) as a ``fixed`` plan: its flying
+    UAVs go to a radio+camera class that does every mission, the idle ones fill the other
+    classes; without room for that, the plan is left without classes (the checker rejects it)."""
+    both = [(c, k) for c, k in classes if tuple(c.equipment) == ("radio", "camera")
+            and set(c.missions) == set(SERVICE_MISSIONS)]
+    flying = [d for d, u in enumerate(plan.uavs) if u.sorties]
+    names: list[str | None] = [None] * plan.n_uavs
+    if both and len(flying) <= both[0][1]:
+        slots = [c.name for c, k in classes for _ in range(k if c is not both[0][0]
+                                                            else k - len(flying))]
+        for d in flying:
+            names[d] = both[0][0].name
+        for d in (d for d in range(plan.n_uavs) if d not in flying):
+            names[d] = slots.pop(0)
+    return dataclasses.replace(plan, policy="fixed", classes=tuple(c for c, _ in classes),
+                               uavs=tuple(dataclasses.replace(u, uav_class=names[d])
+                                          for d, u in enumerate(plan.uavs)))
 
 
 def _checked(inst: Instance, plan: Plan | None) -> tuple[Plan | None, CheckReport | None]:
@@ -132,6 +176,7 @@ def _checked(inst: Instance, plan: Plan | None) -> tuple[Plan | None, CheckRepor
 
 
 def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
+          classes: Sequence[tuple[UavClass, int]] | None = None,
           stop: StoppingCriterion | None = None, time_limit: float | None = None,
           params: SolveParams | None = None, pricer: Pricer | None = None,
           callback: Callable[[dict[str, Any]], None] | None = None,
@@ -145,7 +190,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     uavs
         Fleet size (default: the instance's).
     policy
-        ``flexible`` (each sortie picks its equipment) or ``full`` (radio and camera always).
+        ``flexible`` (each sortie picks its equipment), ``full`` (radio and camera always) or
+        ``fixed`` (equipment classes: one master flow, fleet row and pricing per class).
+    classes
+        ``fixed``: (class, count) pairs (default: the paper's thirds,
+        :func:`formulations.policy.default_classes`).
     stop
         A stopping criterion of the root column generation (:mod:`decomp.stop`), e.g.
         ``GapReached(0.005) | MaxIterations(200)``; by default it runs to convergence.
@@ -172,7 +221,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         raise InputError("uavs", f"need at least one UAV, got {n}")
     if time_limit is not None and not time_limit >= 0:
         raise InputError("time_limit", f"must be >= 0, got {time_limit}")
-    sets, ferry_load = _policy_setup(inst, policy)
+    fleet = _policy_setup(inst, n, policy, classes)
     t0 = time.perf_counter()
 
     def elapsed() -> float:
@@ -185,7 +234,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     best_rep: CheckReport | None = None
     source = "none"
     if p.use_greedy:
-        g = dataclasses.replace(greedy_plan(inst, n), policy=policy)
+        g = greedy_plan(inst, n)
+        if fleet.classes is not None:
+            g = _as_fixed(g, fleet.classes)
+        else:
+            g = dataclasses.replace(g, policy=policy)
         best_plan, best_rep = _checked(inst, g)
         if best_plan is not None:
             source = "greedy"
@@ -197,8 +250,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         return None if best_rep is None or best_plan is None else best_rep.objective
 
     # ------------------------------------------------------------------ root CG
-    master = MasterLP(inst, n, ferry_loads=[ferry_load])
-    cg = ColumnGeneration(inst, master, [sets], beta=p.beta,
+    master = MasterLP(inst, n, n_classes=len(fleet.sizes), class_sizes=fleet.sizes,
+                      ferry_loads=fleet.ferry_loads)
+    cg = ColumnGeneration(inst, master, fleet.equipment_sets, beta=p.beta,
+                          class_missions=fleet.missions,
                           heuristic_labels=p.heuristic_labels, pricer=pricer, clock=elapsed,
                           lp_tol=p.lp_tol)
     lp_deadline = None if time_limit is None else p.lp_share * time_limit
@@ -314,7 +369,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         try:
             res = repair(inst, n, list(cand.values()) + greedy_sorties, hint=hint,
                          time_limit=limit, gap=p.integer_gap, relay_columns=p.relay_columns,
-                         verbose=verbose, method="cg", policy=policy)
+                         verbose=verbose, method="cg", policy=policy, classes=fleet.classes)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             interrupted, res = True, None
         timings["integer"] = elapsed() - t_int
@@ -351,7 +406,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                                                                    end - elapsed()))
             r = repair(inst, n, cands, required=required, hint=required + hint,
                        time_limit=lim, relay_columns=p.relay_columns, method="cg",
-                       policy=policy)
+                       policy=policy, classes=fleet.classes)
             plan_, rep_ = _checked(inst, r.plan)
             if plan_ is None or rep_ is None or r.objective is None or \
                     abs(rep_.objective - r.objective) > 1e-6:

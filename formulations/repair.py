@@ -56,7 +56,17 @@ import numpy as np
 
 from instances import MISSIONS, Instance
 
-from .plan import OMEGA, RELAY, Plan, Service, Sortie, Transfer, UavSchedule
+from .plan import (
+    OMEGA,
+    RELAY,
+    SERVICE_MISSIONS,
+    Plan,
+    Service,
+    Sortie,
+    Transfer,
+    UavClass,
+    UavSchedule,
+)
 from .scip import configure
 
 EPS = 1e-9
@@ -153,14 +163,14 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            relay_columns: bool = True, verbose: bool = False,
            aggressive_heuristics: bool = True,
            params: dict[str, Any] | None = None, method: str = "repair",
-           policy: str = "flexible") -> RepairResult:
+           policy: str = "flexible",
+           classes: Sequence[tuple[UavClass, int]] | None = None) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
     ----------
     inst, n_uavs
-        The instance and the fleet size (``flexible`` or ``full`` policy: the plan's equipment is
-        the sorties' own).
+        The instance and the fleet size (the plan's equipment is the sorties' own).
     sorties
         The candidates (e.g. the paths of a column generation pool); a sortie may be listed
         more than once (duplicates are one path).
@@ -181,8 +191,13 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     method
         The ``method`` recorded in the plan.
     policy
-        ``flexible`` or ``full``. Under ``full`` candidates without radio and camera are dropped,
-        relay candidates and ferry hops carry both (the ``fixed`` policy is not supported here).
+        ``flexible``, ``full`` or ``fixed``. Under ``full`` candidates without radio and camera
+        are dropped, relay candidates and ferry hops carry both. Under ``fixed`` (with
+        ``classes``) a candidate is flown by the classes whose equipment it carries, each class
+        has its own fleet flow and size, its UAVs serve only its missions and, without
+        ``relay``, receive no data; a required sortie must match exactly one class.
+    classes
+        The ``fixed`` policy's (class, count) pairs, counts summing to ``n_uavs``.
 
     Raises
     ------
@@ -203,37 +218,57 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     depots = [int(b) for b in inst.depots]
     dep = {b: i for i, b in enumerate(depots)}
 
+    # ---------------------------------------------------------------- classes
+    if policy not in ("flexible", "full", "fixed"):
+        raise ValueError(f"unknown policy {policy!r}")
+    cls: list[tuple[str | None, tuple[str, ...] | None, set[str], int]]
+    if policy == "fixed":
+        if not classes or sum(c for _, c in classes) != n_uavs:
+            raise ValueError("policy fixed needs classes whose counts sum to n_uavs")
+        cls = [(c.name, tuple(c.equipment), set(c.missions), int(k)) for c, k in classes]
+    elif policy == "full":
+        cls = [(None, ("radio", "camera"), set(SERVICE_MISSIONS), n_uavs)]
+    else:
+        cls = [(None, None, set(SERVICE_MISSIONS), n_uavs)]
+    C = len(cls)
+
+    def kit_of(c: int) -> tuple[str, ...]:
+        eq = cls[c][1]
+        return ("radio",) if eq is None else eq     # what relay candidates and ferries carry
+
+    def flies(c: int, s: Sortie) -> bool:
+        return cls[c][1] is None or tuple(s.equipment) == cls[c][1]
+
     # ---------------------------------------------------------------- distinct paths
     paths: list[Sortie] = []
+    pcls: list[int] = []
     seen: set[tuple[object, ...]] = set()
-    if policy not in ("flexible", "full"):
-        raise ValueError(f"repair supports the flexible and full policies, not {policy!r}")
-    full = policy == "full"
-    kit: tuple[str, ...] = ("radio", "camera") if full else ("radio",)
-    kit_weight = sum(inst.equipment_weight[e] for e in kit) if full else 0.0
     need: dict[tuple[object, ...], int] = defaultdict(int)
     for s in required:
-        if full and tuple(s.equipment) != kit:
-            raise ValueError("policy full: a required sortie lacks radio or camera")
         if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
             raise ValueError(f"required sortie {s.start_epoch}..{s.end_epoch} is not a sortie "
                              f"within 0..{T - 1}")
-        need[_path_key(s)] += 1
-    cand = list(required) + list(sorties) + list(hint)
-    if full:
-        cand = [s for s in cand if tuple(s.equipment) == kit]
-    if relay_columns:
-        cand += relay_sorties(inst, cand, kit)
-    for s in cand:
-        if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
-            continue
-        key = _path_key(s)
-        if key in seen:
-            continue
-        seen.add(key)
-        cov, serves = _covers(inst, s)
-        paths.append(Sortie(s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path,
-                            s.equipment, s.items, serves))
+        match = [c for c in range(C) if flies(c, s)]
+        if len(match) != 1:
+            raise ValueError(f"policy {policy}: a required sortie carrying "
+                             f"{{{', '.join(s.equipment)}}} matches {len(match)} classes")
+        need[(match[0], *_path_key(s))] += 1
+    base = list(required) + list(sorties) + list(hint)
+    for c in range(C):
+        cand = [s for s in base if flies(c, s)]
+        if relay_columns and "radio" in kit_of(c) and (RELAY in cls[c][2] or cls[c][1] is None):
+            cand += relay_sorties(inst, cand, kit_of(c))
+        for s in cand:
+            if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
+                continue
+            key = (c, *_path_key(s))
+            if key in seen:
+                continue
+            seen.add(key)
+            _cov, serves = _covers(inst, s)
+            paths.append(Sortie(s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path,
+                                s.equipment, s.items, serves))
+            pcls.append(c)
     covers = [_covers(inst, s)[0] for s in paths]
     S = len(paths)
     # best outgoing rate per location (receiver gating)
@@ -250,40 +285,43 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     def cvar(name: str, ub: float | None = None) -> Any:
         return m.addVar(name=name, vtype="C", lb=0.0, ub=ub)
 
-    keys = [_path_key(s) for s in paths]
-    x = [m.addVar(name=f"x[{i}]", vtype="I", lb=need.get(keys[i], 0), ub=n_uavs)
+    keys = [(pcls[i], *_path_key(s)) for i, s in enumerate(paths)]
+    x = [m.addVar(name=f"x[{i}]", vtype="I", lb=need.get(keys[i], 0), ub=cls[pcls[i]][3])
          for i in range(S)]
-    # ---------------------------------------------------------------- fleet flow
+    # ---------------------------------------------------------------- fleet flow, per class
     nb = len(depots)
-    u = [m.addVar(name=f"u[{b}]", vtype="I", lb=0, ub=n_uavs) for b in range(nb)]
-    stay = {(b, k): m.addVar(name=f"I[{b},{k}]", vtype="I", lb=0, ub=n_uavs)
-            for b in range(nb) for k in range(T)}
-    ferry: dict[tuple[int, int, int], Any] = {}
-    for b, lb in enumerate(depots):
-        for b2, lb2 in enumerate(depots):
-            if b != b2 and inst.can_move[lb, lb2] and \
-                    inst.move_energy(lb, lb2, kit_weight) <= inst.battery + 1e-9:
-                for k in range(T - 1):
-                    ferry[b, b2, k] = m.addVar(name=f"F[{b},{b2},{k}]", vtype="I", lb=0,
-                                               ub=n_uavs)
-    starts: dict[tuple[int, int], list[int]] = defaultdict(list)
-    ends: dict[tuple[int, int], list[int]] = defaultdict(list)
+    u = {(c, b): m.addVar(name=f"u[{c},{b}]", vtype="I", lb=0, ub=cls[c][3])
+         for c in range(C) for b in range(nb)}
+    stay = {(c, b, k): m.addVar(name=f"I[{c},{b},{k}]", vtype="I", lb=0, ub=cls[c][3])
+            for c in range(C) for b in range(nb) for k in range(T)}
+    ferry: dict[tuple[int, int, int, int], Any] = {}
+    for c in range(C):
+        w_kit = sum(inst.equipment_weight[e] for e in cls[c][1] or ())
+        for b, lb in enumerate(depots):
+            for b2, lb2 in enumerate(depots):
+                if b != b2 and inst.can_move[lb, lb2] and \
+                        inst.move_energy(lb, lb2, w_kit) <= inst.battery + 1e-9:
+                    for k in range(T - 1):
+                        ferry[c, b, b2, k] = m.addVar(name=f"F[{c},{b},{b2},{k}]", vtype="I",
+                                                      lb=0, ub=cls[c][3])
+    starts: dict[tuple[int, int, int], list[int]] = defaultdict(list)
+    ends: dict[tuple[int, int, int], list[int]] = defaultdict(list)
     for i, s in enumerate(paths):
-        starts[dep[s.start_depot], s.start_epoch].append(i)
-        ends[dep[s.end_depot], s.end_epoch].append(i)
-    for b in range(nb):
-        for k in range(T):
-            inflow = [x[i] for i in ends[b, k]] + [v for (b1, b2, kk), v in ferry.items()
-                                                   if b2 == b and kk == k - 1]
-            if k == 0:
-                inflow.append(u[b])
-            else:
-                inflow.append(stay[b, k - 1])
-            outflow = [x[i] for i in starts[b, k]] + [v for (b1, b2, kk), v in ferry.items()
-                                                      if b1 == b and kk == k]
-            outflow.append(stay[b, k])
-            m.addCons(quicksum(inflow) == quicksum(outflow), name=f"flow[{b},{k}]")
-    m.addCons(quicksum(u) <= n_uavs, name="fleet")
+        starts[pcls[i], dep[s.start_depot], s.start_epoch].append(i)
+        ends[pcls[i], dep[s.end_depot], s.end_epoch].append(i)
+    f_in: dict[tuple[int, int, int], list[Any]] = defaultdict(list)
+    f_out: dict[tuple[int, int, int], list[Any]] = defaultdict(list)
+    for (c, b1, b2, k), v in ferry.items():
+        f_out[c, b1, k].append(v)
+        f_in[c, b2, k + 1].append(v)
+    for c in range(C):
+        for b in range(nb):
+            for k in range(T):
+                inflow = [x[i] for i in ends[c, b, k]] + f_in[c, b, k]
+                inflow.append(u[c, b] if k == 0 else stay[c, b, k - 1])
+                outflow = [x[i] for i in starts[c, b, k]] + f_out[c, b, k] + [stay[c, b, k]]
+                m.addCons(quicksum(inflow) == quicksum(outflow), name=f"flow[{c},{b},{k}]")
+        m.addCons(quicksum(u[c, b] for b in range(nb)) <= cls[c][3], name=f"fleet[{c}]")
     for p in range(inst.n_deliveries):
         m.addCons(quicksum(x[i] for i in range(S) if p in covers[i]) >= 1, name=f"deliv[{p}]")
 
@@ -302,10 +340,12 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     for i, s in enumerate(paths):
         radio = "radio" in s.equipment
         camera = "camera" in s.equipment
+        allowed = cls[pcls[i]][2]
         for k in s.airborne_epochs:
             l = s.location(k)
             gen = []
-            for mi, ok in ((0, radio), (1, camera)):
+            for mi, ok in ((0, radio and "coverage" in allowed),
+                           (1, camera and "monitoring" in allowed)):
                 if not ok:
                     continue
                 for z in range(Z):
@@ -339,7 +379,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                 out.append(v)
                 usage.append(float(1.0 / ground[l]) * v)
             inc = []
-            if any(link[l1, l] > 0 for l1 in range(L)):
+            if RELAY in allowed and any(link[l1, l] > 0 for l1 in range(L)):
                 v = recv[i, k] = cvar(f"recv[{i},{k}]")
                 inc.append(v)
                 m.addCons(v <= float(that[l]) * x[i], name=f"gate[{i},{k}]")
@@ -376,8 +416,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         # skips by default when most variables are unknown
         m.setParam("heuristics/completesol/maxunknownrate", 1.0)
         start = m.createPartialSol()
-        for i, key in enumerate(keys):
-            m.setSolVal(start, x[i], float(counts.get(key, 0)))
+        for i, key in enumerate(keys):   # a hinted path goes to the first class flying it
+            m.setSolVal(start, x[i], float(counts.pop(tuple(key[1:]), 0)))
         m.addSol(start)
     m.optimize()
     status = str(m.getStatus())
@@ -389,13 +429,13 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         return float(m.getSolVal(sol, v))
 
     xv = [int(round(val(v))) for v in x]
-    plan = _extract(inst, n_uavs, paths, xv, [int(round(val(v))) for v in u],
+    plan = _extract(inst, paths, pcls, cls, xv, {a: int(round(val(v))) for a, v in u.items()},
                     {a: int(round(val(v))) for a, v in stay.items()},
                     {a: int(round(val(v))) for a, v in ferry.items()},
                     {a: val(v) for a, v in mu.items()}, {a: val(v) for a, v in rho.items()},
                     {a: val(v) for a, v in tau_node.items()},
                     {a: val(v) for a, v in tau_om.items()}, {a: val(v) for a, v in recv.items()},
-                    method, kit if full else (), policy)
+                    method, policy, tuple(c for c, _ in classes or ()))
     J = _objective(inst, plan)
     try:
         bound = float(m.getDualbound())
@@ -406,55 +446,61 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                          meta={"paths_used": sum(1 for v in xv if v > 0)})
 
 
-def _extract(inst: Instance, n_uavs: int, paths: list[Sortie], xv: list[int], uv: list[int],
-             stay: dict[tuple[int, int], int], ferry: dict[tuple[int, int, int], int],
+def _extract(inst: Instance, paths: list[Sortie], pcls: list[int],
+             cls: list[tuple[str | None, tuple[str, ...] | None, set[str], int]], xv: list[int],
+             uv: dict[tuple[int, int], int], stay: dict[tuple[int, int, int], int],
+             ferry: dict[tuple[int, int, int, int], int],
              mu: dict[tuple[int, int, int, int], float], rho: dict[tuple[int, int], float],
              tau_node: dict[tuple[int, int, int], float], tau_om: dict[tuple[int, int], float],
-             recv: dict[tuple[int, int], float], method: str, ferry_kit: tuple[str, ...],
-             policy: str) -> Plan:
+             recv: dict[tuple[int, int], float], method: str, policy: str,
+             classes: tuple[UavClass, ...]) -> Plan:
     T = inst.n_epochs
     depots = [int(b) for b in inst.depots]
     nb = len(depots)
-    # remaining arc counts out of each depot node (b, k)
-    arcs: dict[tuple[int, int], list[list[Any]]] = defaultdict(list)
+    # remaining arc counts out of each depot node (c, b, k)
+    arcs: dict[tuple[int, int, int], list[list[Any]]] = defaultdict(list)
     for i, s in enumerate(paths):
         if xv[i] > 0:
-            arcs[depots.index(s.start_depot), s.start_epoch].append(
+            arcs[pcls[i], depots.index(s.start_depot), s.start_epoch].append(
                 [xv[i], ("sortie", i, depots.index(s.end_depot), s.end_epoch)])
-    for (b, b2, k), c in ferry.items():
-        if c > 0:
-            arcs[b, k].append([c, ("ferry", b2)])
-    for (b, k), c in stay.items():
-        if c > 0 and k + 1 < T:
-            arcs[b, k].append([c, ("stay", b)])
+    for (c, b, b2, k), n_f in ferry.items():
+        if n_f > 0:
+            arcs[c, b, k].append([n_f, ("ferry", b2)])
+    for (c, b, k), n_s in stay.items():
+        if n_s > 0 and k + 1 < T:
+            arcs[c, b, k].append([n_s, ("stay", b)])
     schedules: list[UavSchedule] = []
     copies: dict[int, list[int]] = defaultdict(list)   # path -> UAVs flying it
-    for b in range(nb):
-        for _ in range(uv[b]):
-            d = len(schedules)
-            cur, k, sorties = b, 0, []
-            while k < T - 1:
-                opts = [a for a in arcs.get((cur, k), []) if a[0] > 0]
-                if not opts:
-                    break      # terminal stay (sink); cannot happen before T-1 in a valid flow
-                # prefer sorties, then ferries, then stays (any order is a valid decomposition)
-                opts.sort(key=lambda a: {"sortie": 0, "ferry": 1, "stay": 2}[a[1][0]])
-                a = opts[0]
-                a[0] -= 1
-                kind = a[1]
-                if kind[0] == "sortie":
-                    i = kind[1]
-                    sorties.append(paths[i])
-                    copies[i].append(d)
-                    cur, k = kind[2], kind[3]
-                elif kind[0] == "ferry":
-                    sorties.append(Sortie(depots[cur], k, depots[kind[1]], k + 1, (), ferry_kit))
-                    cur, k = kind[1], k + 1
-                else:
-                    k += 1
-            schedules.append(UavSchedule(depots[b], tuple(sorties)))
-    while len(schedules) < n_uavs:
-        schedules.append(UavSchedule(depots[0], ()))
+    for c, (name, eq, _missions, count) in enumerate(cls):
+        kit = eq if eq is not None and policy != "flexible" else ()
+        used = 0
+        for b in range(nb):
+            for _ in range(uv.get((c, b), 0)):
+                d = len(schedules)
+                cur, k, sorties = b, 0, []
+                while k < T - 1:
+                    opts = [a for a in arcs.get((c, cur, k), []) if a[0] > 0]
+                    if not opts:
+                        break      # terminal stay (sink)
+                    # sorties first, then ferries, then stays (any order is a decomposition)
+                    opts.sort(key=lambda a: {"sortie": 0, "ferry": 1, "stay": 2}[a[1][0]])
+                    a = opts[0]
+                    a[0] -= 1
+                    kind = a[1]
+                    if kind[0] == "sortie":
+                        i = kind[1]
+                        sorties.append(paths[i])
+                        copies[i].append(d)
+                        cur, k = kind[2], kind[3]
+                    elif kind[0] == "ferry":
+                        sorties.append(Sortie(depots[cur], k, depots[kind[1]], k + 1, (), kit))
+                        cur, k = kind[1], k + 1
+                    else:
+                        k += 1
+                schedules.append(UavSchedule(depots[b], tuple(sorties), name))
+                used += 1
+        for _ in range(count - used):      # UAVs the flow leaves unused stay grounded
+            schedules.append(UavSchedule(depots[0], (), name))
 
     service: list[Service] = []
     for (i, k, mi, z), v in mu.items():
@@ -506,7 +552,7 @@ def _extract(inst: Instance, n_uavs: int, paths: list[Sortie], xv: list[int], uv
                 for d in copies[i]:
                     service.append(Service(d, k, RELAY, -1, r / len(copies[i])))
     return Plan(inst.name, inst.content_hash, tuple(schedules), tuple(service),
-                tuple(transfers), method=method, policy=policy)
+                tuple(transfers), method=method, policy=policy, classes=classes)
 
 
 def _objective(inst: Instance, plan: Plan) -> float:

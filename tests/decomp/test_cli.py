@@ -229,8 +229,9 @@ def test_solve_cg_is_the_default_and_proves_the_tiny_optimum(
 
 
 def test_solve_cg_bad_input_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
-    code, _, err = _run(["solve", "sf-micro", "--policy", "fixed"], capsys)
-    assert code == 2 and "policy" in err and "compact" in err
+    code, _, err = _run(["solve", "sf-micro", "--policy", "fixed", "--classes", "radio=1"],
+                        capsys)
+    assert code == 2 and "sum to 1, but the fleet has 3" in err
     code, _, err = _run(["solve", "sf-micro", "--max-iterations", "0"], capsys)
     assert code == 2 and "--max-iterations" in err
     code, _, err = _run(["solve", "sf-micro", "--warm-start", "sf-small.plan"], capsys)

@@ -12,8 +12,10 @@ from decomp.result import Result
 from decomp.solve import SolveParams, solve
 from decomp.stop import MaxIterations
 from formulations.check import check
+from formulations.plan import UavClass
+from formulations.policy import parse_classes
 from instances import InputError
-from tests.formulations.optima import SF_MICRO_OPTIMUM
+from tests.formulations.optima import SF_MICRO_FIXED_OPTIMUM, SF_MICRO_OPTIMUM
 from tests.tiny import TINY, instance_doc
 
 CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n in by_n]
@@ -132,12 +134,15 @@ def test_stopping_criterion_and_statistics_table(tmp_path: Any) -> None:
     assert (tmp_path / "stats.csv").read_text().splitlines()[0].startswith("iteration,phase")
 
 
-@pytest.mark.parametrize(("kw", "field"), [({"uavs": 0}, "uavs"), ({"policy": "fixed"}, "policy"),
-                                           ({"policy": "odd"}, "policy"),
+@pytest.mark.parametrize(("kw", "field"), [({"uavs": 0}, "uavs"), ({"policy": "odd"}, "policy"),
+                                           ({"classes": [(UavClass("r", ("radio",)), 2)]},
+                                            "classes"),
                                            ({"time_limit": -1.0}, "time_limit")])
 def test_bad_input_names_the_field(kw: dict[str, Any], field: str) -> None:
     inst = instances.parse(instance_doc("tiny-hover"))
     uavs = kw.pop("uavs", 1)
+    if "classes" in kw:
+        kw["policy"] = "fixed"
     with pytest.raises(InputError) as err:
         solve(inst, uavs, **kw)
     assert err.value.field == field
@@ -152,3 +157,26 @@ def test_result_refuses_an_invalid_bound() -> None:
     with pytest.raises(ValueError, match="optimal"):
         Result("optimal", res.plan, res.objective, res.objective + 0.1, 0.2, None, True,
                "converged", "cg", res.report)
+
+
+@pytest.mark.parametrize(("classes", "optimum"), [
+    ("radio+camera=1,radio=1", 0.25025),                       # the hand-optimal plan's kit
+    ("radio+camera:monitoring=1,radio:coverage/relay=1", 0.25025),  # sends its own video
+    ("radio+camera:monitoring=1,radio:coverage=1", 0.0),       # nobody may relay: nothing out
+    ("camera=1,radio=1", 0.0),                                 # a camera alone cannot send
+])
+def test_fixed_classes_on_tiny_relay(classes: str, optimum: float) -> None:
+    inst = instances.parse(instance_doc("tiny-relay"))
+    res = solve(inst, 2, policy="fixed", classes=parse_classes(classes, 2), params=FAST)
+    _valid(res, inst, optimum)
+    assert res.objective == pytest.approx(optimum, abs=1e-6)
+    assert res.plan is not None and res.plan.policy == "fixed"
+    assert sorted(u.uav_class or "" for u in res.plan.uavs) == sorted(
+        c.name for c, k in parse_classes(classes, 2) for _ in range(k))
+
+
+def test_sf_micro_fixed_thirds() -> None:
+    inst = instances.load("sf-micro")
+    res = solve(inst, 3, policy="fixed", params=FAST)
+    _valid(res, inst, SF_MICRO_FIXED_OPTIMUM[3])
+    assert {u.uav_class for u in res.plan.uavs} == {"radio", "camera", "radio+camera"}
