@@ -74,6 +74,9 @@ class SolveParams:
         The integer master always gets at least this.
     integer_gap
         SCIP's relative gap limit on the integer master (None: 0).
+    integer_node_limit
+        A deterministic work limit on the integer master (SCIP nodes; with it and a root
+        iteration limit the result does not depend on the machine's speed).
     relay_columns
         Relay candidates in the integer master (:func:`formulations.repair.relay_sorties`).
     use_greedy
@@ -98,6 +101,7 @@ class SolveParams:
     integer_time_limit: float = 60.0
     min_integer_s: float = 2.0
     integer_gap: float | None = None
+    integer_node_limit: int | None = None
     relay_columns: bool = True
     use_greedy: bool = True
     lns_rounds: int = 2
@@ -369,7 +373,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         try:
             res = repair(inst, n, list(cand.values()) + greedy_sorties, hint=hint,
                          time_limit=limit, gap=p.integer_gap, relay_columns=p.relay_columns,
-                         verbose=verbose, method="cg", policy=policy, classes=fleet.classes)
+                         verbose=verbose, params=None if p.integer_node_limit is None else
+                         {"limits/nodes": p.integer_node_limit}, method="cg", policy=policy,
+                         classes=fleet.classes)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             interrupted, res = True, None
         timings["integer"] = elapsed() - t_int

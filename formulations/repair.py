@@ -71,6 +71,9 @@ from .scip import configure
 
 EPS = 1e-9
 
+#: SCIP parameters of the repair MILP (``params`` overrides them).
+DEFAULT_PARAMS: dict[str, Any] = {"separating/maxrounds": 0, "separating/maxroundsroot": 5}
+
 
 @dataclass
 class RepairResult:
@@ -279,7 +282,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     if aggressive_heuristics:
         from pyscipopt import SCIP_PARAMSETTING
         m.setHeuristics(SCIP_PARAMSETTING.AGGRESSIVE)
-    for pname, pval in (params or {}).items():  # after the heuristics setting: they win
+    # cut rounds at the root took most of the time on pools of ~100 paths, for little bound
+    for pname, pval in {**DEFAULT_PARAMS, **(params or {})}.items():  # after the heuristics
         m.setParam(pname, pval)
 
     def cvar(name: str, ub: float | None = None) -> Any:

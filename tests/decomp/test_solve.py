@@ -73,6 +73,16 @@ def test_sf_micro_plan_below_and_bound_above_the_compact_optimum(uavs: int) -> N
           f"optimum {SF_MICRO_OPTIMUM[uavs]:.6f}, {res.timings['total']:.1f} s")
 
 
+def test_sf_micro_three_uavs_reaches_the_compact_optimum() -> None:
+    # Deterministic: no time limit on the root or the dive, one node of the integer master. The
+    # dive ends on integral paths whose repaired plan (SCIP completes the hint) is the optimum.
+    inst = instances.load("sf-micro")
+    res = solve(inst, 3, params=SolveParams(integer_node_limit=1, lns_rounds=0))
+    _valid(res, inst, SF_MICRO_OPTIMUM[3])
+    assert res.objective == pytest.approx(SF_MICRO_OPTIMUM[3], abs=1e-6)
+    assert res.source == "integer-master" and res.counts["dive_steps"] > 0
+
+
 def test_full_policy_plan_carries_both_and_is_bounded_by_flexible() -> None:
     inst = instances.parse(instance_doc("tiny-delivery"))
     # full: the pack carrier must carry radio and camera too, so 2 UAVs cannot both deliver the
