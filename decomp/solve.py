@@ -90,9 +90,9 @@ class SolveParams:
         Progress lines at most this often.
     """
 
-    lp_share: float = 0.3
-    dive_share: float = 0.15
-    integer_share: float = 0.25
+    lp_share: float = 0.25
+    dive_share: float = 0.45
+    integer_share: float = 0.2
     lp_tol: float = 1e-4
     beta: float = 0.5
     heuristic_labels: int | None = 8
