@@ -190,3 +190,24 @@ def test_sf_micro_fixed_thirds() -> None:
     res = solve(inst, 3, policy="fixed", params=FAST)
     _valid(res, inst, SF_MICRO_FIXED_OPTIMUM[3])
     assert {u.uav_class for u in res.plan.uavs} == {"radio", "camera", "radio+camera"}
+
+
+@pytest.mark.parametrize(("name", "uavs"), CASES)
+@pytest.mark.parametrize("policy", ["full", "fixed"])
+def test_tiny_other_policies_against_the_compact_optimum(name: str, uavs: int,
+                                                         policy: str) -> None:
+    # the compact MILP proves the optimum of these tiny cases in well under a second
+    from formulations.compact import solve_compact
+    from formulations.policy import default_classes
+
+    inst = instances.parse(instance_doc(name))
+    classes = default_classes(uavs) if policy == "fixed" else None
+    ref = solve_compact(inst, uavs, policy=policy, classes=classes, time_limit=60)
+    res = solve(inst, uavs, policy=policy, classes=classes, params=FAST)
+    if ref.status == "infeasible":
+        assert res.status == "infeasible" and res.plan is None
+        return
+    assert ref.status == "optimal" and ref.objective is not None
+    _valid(res, inst, ref.objective)
+    assert res.plan is not None and res.plan.policy == policy
+    assert res.objective == pytest.approx(ref.objective, abs=1e-6)
