@@ -137,9 +137,9 @@ def _policy_setup(inst: Instance, n: int, policy: str,
     if classes is not None and policy != "fixed":
         raise InputError("classes", "only the fixed policy takes classes")
     if policy == "full":
-        kit = ("radio", "camera")
-        return _Fleet([n], [[kit]], [float(sum(inst.equipment_weight[e] for e in kit))], None,
-                      None)
+        # a depot-to-depot hop is never airborne in an epoch, so the policy does not make it
+        # carry the kit (the checker agrees): the master's ferry arcs fly empty
+        return _Fleet([n], [[("radio", "camera")]], [0.0], None, None)
     if policy == "flexible":
         return _Fleet([n], [list(ALL_EQUIPMENT_SETS)], [0.0], None, None)
     cl = list(classes) if classes is not None else default_classes(n)

@@ -195,7 +195,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         The ``method`` recorded in the plan.
     policy
         ``flexible``, ``full`` or ``fixed``. Under ``full`` candidates without radio and camera
-        are dropped, relay candidates and ferry hops carry both. Under ``fixed`` (with
+        are dropped and relay candidates carry both (a depot-to-depot hop is never airborne, so
+        it flies empty, as the checker allows). Under ``fixed`` (with
         ``classes``) a candidate is flown by the classes whose equipment it carries, each class
         has its own fleet flow and size, its UAVs serve only its missions and, without
         ``relay``, receive no data; a required sortie must match exactly one class.
@@ -300,7 +301,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             for c in range(C) for b in range(nb) for k in range(T)}
     ferry: dict[tuple[int, int, int, int], Any] = {}
     for c in range(C):
-        w_kit = sum(inst.equipment_weight[e] for e in cls[c][1] or ())
+        w_kit = sum(inst.equipment_weight[e] for e in cls[c][1] or ()) if policy == "fixed" \
+            else 0.0
         for b, lb in enumerate(depots):
             for b2, lb2 in enumerate(depots):
                 if b != b2 and inst.can_move[lb, lb2] and \
@@ -476,7 +478,7 @@ def _extract(inst: Instance, paths: list[Sortie], pcls: list[int],
     schedules: list[UavSchedule] = []
     copies: dict[int, list[int]] = defaultdict(list)   # path -> UAVs flying it
     for c, (name, eq, _missions, count) in enumerate(cls):
-        kit = eq if eq is not None and policy != "flexible" else ()
+        kit = eq if eq is not None and policy == "fixed" else ()   # fixed: kept on a hop too
         used = 0
         for b in range(nb):
             for _ in range(uv.get((c, b), 0)):
