@@ -15,7 +15,11 @@ from formulations.check import check
 from formulations.plan import UavClass
 from formulations.policy import parse_classes
 from instances import InputError
-from tests.formulations.optima import SF_MICRO_FIXED_OPTIMUM, SF_MICRO_OPTIMUM
+from tests.formulations.optima import (
+    SF_MICRO_FIXED_OPTIMUM,
+    SF_MICRO_FULL_OPTIMUM,
+    SF_MICRO_OPTIMUM,
+)
 from tests.tiny import TINY, instance_doc
 
 CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n in by_n]
@@ -211,3 +215,12 @@ def test_tiny_other_policies_against_the_compact_optimum(name: str, uavs: int,
     _valid(res, inst, ref.objective)
     assert res.plan is not None and res.plan.policy == policy
     assert res.objective == pytest.approx(ref.objective, abs=1e-6)
+
+
+@pytest.mark.parametrize("uavs", sorted(SF_MICRO_FULL_OPTIMUM))
+def test_sf_micro_full_policy(uavs: int) -> None:
+    inst = instances.load("sf-micro")
+    res = solve(inst, uavs, policy="full", params=SolveParams(integer_node_limit=1,
+                                                              lns_rounds=0))
+    _valid(res, inst, SF_MICRO_FULL_OPTIMUM[uavs])
+    assert res.plan is not None and res.plan.policy == "full"

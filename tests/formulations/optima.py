@@ -37,3 +37,13 @@ SF_MICRO_FIXED_CLASSES: list[tuple[UavClass, int]] = [
 SF_MICRO_FIXED_OPTIMUM: dict[int, float] = {
     3: 0.3078086416522931,
 }
+
+#: Full policy (radio and camera whenever airborne), by fleet size. Produced by
+#: ``solve_compact(instances.load("sf-micro"), n, policy="full")`` (default settings), in
+#: ``benchmarks/cg_vs_compact.py --case sf-micro:2,3 --policies full``: proven optimal in 14 s
+#: (n = 2) and 36 s (n = 3) wall. The same values as the flexible optima: on sf-micro the optimal
+#: flexible plans fly radio and camera anyway.
+SF_MICRO_FULL_OPTIMUM: dict[int, float] = {
+    2: 0.3467952576843096,
+    3: 0.5662157496078984,
+}

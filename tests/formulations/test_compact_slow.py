@@ -1,9 +1,10 @@
 """Slow ground truths of the compact MILP on the bundled sf-micro (run with ``-m slow``).
 
-Recomputes the stored optima of :mod:`tests.formulations.optima` (flexible 2 and 3 UAVs, fixed
-thirds with 3 UAVs) and checks every plan with the referee. About 1.5 minutes in all on the
-project's 2-core machine. Note next to the fixed numbers: sf-micro has s(monitoring) = 2 > 0, so
-the camera-only UAV cannot offload its video (MODEL 3.12) and does no monitoring.
+Recomputes the stored optima of :mod:`tests.formulations.optima` (flexible and full with 2 and
+3 UAVs, fixed thirds with 3 UAVs) and checks every plan with the referee. About 2.5 minutes in
+all on the project's 2-core machine. Note next to the fixed numbers: sf-micro has
+s(monitoring) = 2 > 0, so the camera-only UAV cannot offload its video (MODEL 3.12) and does no
+monitoring.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from instances import Instance
 from tests.formulations.optima import (
     SF_MICRO_FIXED_CLASSES,
     SF_MICRO_FIXED_OPTIMUM,
+    SF_MICRO_FULL_OPTIMUM,
     SF_MICRO_HASH,
     SF_MICRO_OPTIMUM,
 )
@@ -78,3 +80,9 @@ def test_sf_micro_flexible_at_least_fixed() -> None:
     assert fix.objective is not None
     assert fix.objective <= flex.objective + 1e-6
     assert fix.objective <= SF_MICRO_OPTIMUM[3] + 1e-6
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", sorted(SF_MICRO_FULL_OPTIMUM))
+def test_sf_micro_full_optimum(n: int) -> None:
+    assert_optimal_and_checked(solve_compact(micro(), n, policy="full"), SF_MICRO_FULL_OPTIMUM[n])
