@@ -42,6 +42,8 @@ class DiveResult:
     hint
         The sorties of the final path-integral LP (a sortie listed once per UAV), or ``()``
         when the dive stopped before that.
+    hint_classes
+        The class (``Column.uav_class``) of each hinted sortie.
     integral
         Whether the dive reached a path-integral LP.
     steps
@@ -52,6 +54,7 @@ class DiveResult:
 
     positive: set[int] = field(default_factory=set)
     hint: tuple[Sortie, ...] = ()
+    hint_classes: tuple[int, ...] = ()
     integral: bool = False
     steps: int = 0
     lp_value: float | None = None
@@ -84,11 +87,11 @@ def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int =
             for _ in range(max_inner):
                 oc = cg.iterate("dive")
                 sol = oc.solution
-                if oc.infeasible or oc.converged or deadline():
+                if oc.infeasible or oc.failed or oc.converged or deadline():
                     break
             if sol is None:
                 break
-            if sol.status != "optimal":
+            if sol.status != "optimal":       # the fixing made the master infeasible: undo
                 if last is None:
                     break
                 master.set_lower(last, previous)
@@ -98,28 +101,33 @@ def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int =
             out.lp_value = sol.objective
             x = sol.x
             by_path: dict[tuple[object, ...], float] = defaultdict(float)
+
+            def key(j: int) -> tuple[object, ...]:
+                return (master.columns[j].uav_class, *path_key(master.columns[j].sortie))
+
             for j in range(len(x)):
                 if x[j] > _FRAC:
                     out.positive.add(j)
-                    by_path[path_key(master.columns[j].sortie)] += float(x[j])
+                    by_path[key(j)] += float(x[j])
             low = master.lower_bounds
             # candidates: above their own lower bound, on a path with a fractional total
             frac = [j for j in range(len(x)) if x[j] > low.get(j, 0.0) + _FRAC and j not in tabu
-                    and abs(by_path[path_key(master.columns[j].sortie)]
-                            - round(by_path[path_key(master.columns[j].sortie)])) > _FRAC]
+                    and abs(by_path[key(j)] - round(by_path[key(j)])) > _FRAC]
             if not frac:
                 if any(abs(v - round(v)) > _FRAC for v in by_path.values()):
                     break          # only tabu columns are fractional: give up
                 out.integral = True
                 hint: list[Sortie] = []
-                first: dict[tuple[object, ...], Sortie] = {}
+                hcls: list[int] = []
+                first: dict[tuple[object, ...], int] = {}
                 for j in range(len(x)):
                     if x[j] > _FRAC:
-                        first.setdefault(path_key(master.columns[j].sortie),
-                                         master.columns[j].sortie)
-                for key, v in by_path.items():
-                    hint.extend([first[key]] * int(round(v)))
-                out.hint = tuple(hint)
+                        first.setdefault(key(j), j)
+                for kk, v in by_path.items():
+                    col = master.columns[first[kk]]
+                    hint.extend([col.sortie] * int(round(v)))
+                    hcls.extend([col.uav_class] * int(round(v)))
+                out.hint, out.hint_classes = tuple(hint), tuple(hcls)
                 break
             j = max(frac, key=lambda i: (x[i], -i))
             previous = low.get(j, 0.0)

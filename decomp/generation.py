@@ -98,6 +98,9 @@ class Outcome:
     converged: bool
     infeasible: bool
     stats: Iteration
+    failed: bool = False
+    """The LP solver returned no optimum (a restricted master made infeasible by a fixing, or
+    a numerical failure): not a proof about the instance."""
 
 
 class ColumnGeneration:
@@ -195,7 +198,7 @@ class ColumnGeneration:
         sol = self.master.solve()
         if sol.status not in ("optimal", "infeasible_deliveries"):
             stats = self._record(phase_name, sol, 0, None, "none", 0.0)
-            return Outcome(sol, 0, False, True, stats)
+            return Outcome(sol, 0, False, False, stats, failed=True)
         phase_one = sol.status == "infeasible_deliveries"
         restricted = bool(self.master.lower_bounds)
         rmp = sol.duals()

@@ -60,8 +60,8 @@ def plan_columns(inst: Instance, plan: Plan, skip: int | None = None) -> list[Co
 
 
 def improve(cg: ColumnGeneration, plan: Plan, objective: float,
-            solve_paths: Callable[[list[Sortie], list[Sortie], list[Sortie]],
-                                  tuple[Plan | None, float | None]],
+            solve_paths: Callable[[list[Sortie], list[Sortie], list[int], list[Sortie],
+                                   list[int]], tuple[Plan | None, float | None]],
             *, deadline: Callable[[], bool], rounds: int = 1,
             max_inner: int = 50) -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
@@ -73,8 +73,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     plan, objective
         The incumbent and its checked J.
     solve_paths
-        ``(candidates, required, hint) -> (plan, J)``: the integer master, returning a checked
-        plan and its J, or ``(None, None)``.
+        ``(candidates, required, required_classes, hint, hint_classes) -> (plan, J)``: the
+        integer master, returning a checked plan and its J, or ``(None, None)``.
     deadline
         True when the time share is used.
     rounds
@@ -96,7 +96,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                 for _ in range(max_inner):
                     oc = cg.iterate("lns")
                     sol = oc.solution
-                    if oc.infeasible or oc.converged or deadline():
+                    if oc.infeasible or oc.failed or oc.converged or deadline():
                         break
             finally:
                 master.clear_lower()
@@ -106,9 +106,13 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             cand = {path_key(master.columns[j].sortie): master.columns[j].sortie
                     for j, v in enumerate(sol.x) if v > 1e-9 and j not in fixed}
             required = [c.sortie for c in others]
+            req_cls = [c.uav_class for c in others]
             hint = [s for s in plan.uavs[d].sorties if s.path]
+            d_cls = {c.name: i for i, c in enumerate(plan.classes)}.get(plan.uavs[d].uav_class
+                                                                       or "", 0)
             tried += 1
-            new_plan, new_j = solve_paths(list(cand.values()) + hint, required, hint)
+            new_plan, new_j = solve_paths(list(cand.values()) + hint, required, req_cls, hint,
+                                          [d_cls] * len(hint))
             if new_plan is not None and new_j is not None and new_j > objective + 1e-9:
                 plan, objective, better = new_plan, new_j, True
                 improved += 1

@@ -419,6 +419,15 @@ class MasterLP:
         return self._last
 
     def _map_duals(self, rd: FloatArray) -> Duals:
+        # The solver's duals can carry round-off of the wrong sign (-3e-14 on a ≤ row); the
+        # Lagrangian bound needs signs exactly right, so γ, π, α, κ, ω are projected on ≥ 0
+        # here, and pricing and the bound both use the projected vector.
+        rd = np.array(rd, dtype=np.float64)
+        le = np.concatenate([self._svc[self._svc >= 0], self._win[self._win >= 0],
+                             self._fleet.ravel(), self._omega[self._omega >= 0]]).astype(np.int64)
+        rd[le] = np.maximum(rd[le], 0.0)
+        if len(self._del):
+            rd[self._del] = np.minimum(rd[self._del], 0.0)     # α = −row_dual ≥ 0
         d = Duals.zeros(self.inst, self.n_classes)
         mask = self._svc >= 0
         d.service[mask] = rd[self._svc[mask]]

@@ -45,10 +45,12 @@ class Result:
         The root master's value when column generation converged (then within the tolerance
         ``SolveParams.lp_tol`` of ``bound``), else None.
     lp_converged
-        Whether the root column generation proved that no sortie improves the master.
+        Whether the root column generation ended proven: no sortie improves the master, or the
+        least bound is within ``SolveParams.lp_tol`` of the master's value.
     stopped_by
         Why the root column generation ended: ``converged``, ``criterion`` (a stopping criterion),
-        ``time_limit`` (its share of the time limit), ``interrupt`` or ``infeasible``.
+        ``time_limit`` (its share of the time limit), ``interrupt``, ``infeasible`` or
+        ``lp_error`` (the LP solver failed; ``message`` says how).
     source
         Which step produced the plan: ``integer-master``, ``greedy`` (the constructive plan was
         better), or ``none``.

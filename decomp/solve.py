@@ -267,6 +267,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     root_positive: set[int] = set()
     last_log = -1e9
     uncovered: tuple[int, ...] = ()
+    lp_message = ""
 
     def report(it: Iteration, force: bool = False) -> None:
         nonlocal last_log
@@ -306,6 +307,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             if oc.infeasible:
                 stopped_by = "infeasible"
                 uncovered = oc.solution.uncovered
+                break
+            if oc.failed:
+                stopped_by = "lp_error"
+                lp_message = f"the master LP ended with status {oc.solution.status}"
                 break
             if oc.solution.status == "optimal":
                 root_positive = {j for j, v in enumerate(oc.solution.x) if v > 1e-9}
@@ -352,9 +357,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                  "integral" if dres.integral else "not integral", master.n_columns,
                  timings["dive"])
 
+    # the dive's first iterations (before any fixing) may have tightened the bound
+    bound = cg.upper_bound
     # ------------------------------------------------------------------ integer master
     n_paths = 0
-    message = ""
+    message = lp_message
     if not interrupted and master.phase == 2:
         cand: dict[tuple[object, ...], Sortie] = {}
         for j in sorted(root_positive | dres.positive):
@@ -362,7 +369,14 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             cand.setdefault(path_key(s), s)
         greedy_sorties = [s for u in (best_plan.uavs if best_plan is not None else ())
                           for s in u.sorties if s.path]
-        hint = list(dres.hint) if dres.hint else greedy_sorties
+        if dres.hint:
+            hint, hint_cls = list(dres.hint), list(dres.hint_classes)
+        else:
+            by_name = {c.name: i for i, (c, _) in enumerate(fleet.classes or ())}
+            hint = greedy_sorties
+            hint_cls = [by_name.get(u.uav_class or "", 0) for u in
+                        (best_plan.uavs if best_plan is not None else ()) for s in u.sorties
+                        if s.path]
         if time_limit is None:
             limit = p.integer_time_limit
         else:
@@ -372,6 +386,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         log.info("integer master: %d candidate paths, %.0f s", len(cand), limit)
         try:
             res = repair(inst, n, list(cand.values()) + greedy_sorties, hint=hint,
+                         hint_classes=hint_cls,
                          time_limit=limit, gap=p.integer_gap, relay_columns=p.relay_columns,
                          verbose=verbose, params=None if p.integer_node_limit is None else
                          {"limits/nodes": p.integer_node_limit}, method="cg", policy=policy,
@@ -406,13 +421,15 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         def lns_deadline() -> bool:
             return end is not None and elapsed() >= end - p.min_integer_s
 
-        def solve_paths(cands: list[Sortie], required: list[Sortie], hint: list[Sortie]
+        def solve_paths(cands: list[Sortie], required: list[Sortie], req_cls: list[int],
+                        hint: list[Sortie], hint_cls: list[int]
                         ) -> tuple[Plan | None, float | None]:
             lim = p.lns_repair_s if end is None else max(0.5, min(p.lns_repair_s,
                                                                    end - elapsed()))
             r = repair(inst, n, cands, required=required, hint=required + hint,
                        time_limit=lim, relay_columns=p.relay_columns, method="cg",
-                       policy=policy, classes=fleet.classes)
+                       policy=policy, classes=fleet.classes, required_classes=req_cls,
+                       hint_classes=req_cls + hint_cls)
             plan_, rep_ = _checked(inst, r.plan)
             if plan_ is None or rep_ is None or r.objective is None or \
                     abs(rep_.objective - r.objective) > 1e-6:

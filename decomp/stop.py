@@ -15,8 +15,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
-#: Bound and J closer than this are equal (the LP's round-off).
-ABS_TOL = 1e-9
+#: Bound and J closer than this are equal (LP round-off; far below ε_tb·φ, the smallest
+#: meaningful J difference when θ = 0).
+ABS_TOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -52,7 +53,7 @@ class Progress:
 
 
 def relative_gap(upper: float, lower: float) -> float:
-    """``max(0, (upper − lower) / upper)``; 0 when ``upper − lower <= 1e-9`` (LP round-off: a
+    """``max(0, (upper − lower) / upper)``; 0 when ``upper − lower <= ABS_TOL`` (LP round-off: a
     bound of 1e-17 over J = 0 is a closed gap) or ``upper <= 0`` (J is never negative)."""
     if upper <= 0.0 or upper - lower <= ABS_TOL:
         return 0.0

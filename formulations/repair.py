@@ -167,7 +167,9 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            aggressive_heuristics: bool = True,
            params: dict[str, Any] | None = None, method: str = "repair",
            policy: str = "flexible",
-           classes: Sequence[tuple[UavClass, int]] | None = None) -> RepairResult:
+           classes: Sequence[tuple[UavClass, int]] | None = None,
+           required_classes: Sequence[int] | None = None,
+           hint_classes: Sequence[int] | None = None) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -202,6 +204,10 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         ``relay``, receive no data; a required sortie must match exactly one class.
     classes
         The ``fixed`` policy's (class, count) pairs, counts summing to ``n_uavs``.
+    required_classes, hint_classes
+        ``fixed``: the class (an index into ``classes``) of each required / hinted sortie, for
+        classes that share their equipment; by default a sortie goes to the one class carrying
+        its equipment (required) or the first (hint).
 
     Raises
     ------
@@ -248,14 +254,23 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     pcls: list[int] = []
     seen: set[tuple[object, ...]] = set()
     need: dict[tuple[object, ...], int] = defaultdict(int)
+    need_list: list[int] = []
     for s in required:
         if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
             raise ValueError(f"required sortie {s.start_epoch}..{s.end_epoch} is not a sortie "
                              f"within 0..{T - 1}")
         match = [c for c in range(C) if flies(c, s)]
+        if required_classes is not None and C > 1:
+            c_req = int(required_classes[len(need_list)])
+            if c_req not in match:
+                raise ValueError(f"policy {policy}: a required sortie carrying "
+                                 f"{{{', '.join(s.equipment)}}} cannot fly in class {c_req}")
+            match = [c_req]
         if len(match) != 1:
             raise ValueError(f"policy {policy}: a required sortie carrying "
-                             f"{{{', '.join(s.equipment)}}} matches {len(match)} classes")
+                             f"{{{', '.join(s.equipment)}}} matches {len(match)} classes "
+                             "(give required_classes)")
+        need_list.append(match[0])
         need[(match[0], *_path_key(s))] += 1
     base = list(required) + list(sorties) + list(hint)
     for c in range(C):
@@ -416,14 +431,19 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                                     if mi in ycost for t in terms), sense="maximize")
     if hint:
         counts: dict[tuple[object, ...], int] = defaultdict(int)
-        for s in hint:
-            counts[_path_key(s)] += 1
+        for j, s in enumerate(hint):
+            if hint_classes is not None and C > 1:
+                counts[(int(hint_classes[j]), *_path_key(s))] += 1
+            else:
+                counts[_path_key(s)] += 1
         # the hint fixes x only; SCIP completes it (service, relay) by a sub-MIP, which it
         # skips by default when most variables are unknown
         m.setParam("heuristics/completesol/maxunknownrate", 1.0)
         start = m.createPartialSol()
-        for i, key in enumerate(keys):   # a hinted path goes to the first class flying it
-            m.setSolVal(start, x[i], float(counts.pop(tuple(key[1:]), 0)))
+        for i, key in enumerate(keys):   # without classes: the first class flying it
+            v = counts.pop(key, 0) if hint_classes is not None and C > 1 else \
+                counts.pop(tuple(key[1:]), 0)
+            m.setSolVal(start, x[i], float(v))
         m.addSol(start)
     m.optimize()
     status = str(m.getStatus())

@@ -35,6 +35,9 @@ def _valid(res: Result, inst: instances.Instance, optimum: float) -> None:
     assert res.bound is not None and res.bound >= optimum - 1e-6
     assert all(it.upper_bound is None or it.upper_bound >= optimum - 1e-6
                for it in res.iterations)
+    # the result reports the least bound recorded anywhere (the dive's first rounds included)
+    assert res.bound == min(it.upper_bound for it in res.iterations
+                            if it.upper_bound is not None)
     if res.status == "optimal":
         assert res.gap is not None and res.gap <= 1e-6
 
@@ -135,6 +138,17 @@ def test_interrupt_returns_the_best_plan_and_bound_so_far() -> None:
     assert res.bound is None or res.bound >= SF_MICRO_OPTIMUM[2] - 1e-6
 
 
+def test_bound_found_in_the_dive_is_reported() -> None:
+    # measured: after 12 root iterations the bound is 0.4786; the dive's unrestricted first
+    # rounds reach 0.40304, which the result must report
+    inst = instances.load("sf-micro")
+    res = solve(inst, 2, stop=MaxIterations(12), params=SolveParams(lns_rounds=0,
+                                                                    integer_node_limit=1))
+    _valid(res, inst, SF_MICRO_OPTIMUM[2])
+    root = [it.upper_bound for it in res.iterations if it.phase == "root" and it.upper_bound]
+    assert res.bound is not None and res.bound < min(root) - 1e-3
+
+
 def test_stopping_criterion_and_statistics_table(tmp_path: Any) -> None:
     inst = instances.load("sf-micro")
     res = solve(inst, 2, stop=MaxIterations(5), params=SolveParams(dive=False, lns_rounds=0,
@@ -178,6 +192,7 @@ def test_result_refuses_an_invalid_bound() -> None:
     ("radio+camera:monitoring=1,radio:coverage/relay=1", 0.25025),  # sends its own video
     ("radio+camera:monitoring=1,radio:coverage=1", 0.0),       # nobody may relay: nothing out
     ("camera=1,radio=1", 0.0),                                 # a camera alone cannot send
+    ("radio+camera:monitoring=1,radio+camera=1", 0.25025),     # two classes, one kit
 ])
 def test_fixed_classes_on_tiny_relay(classes: str, optimum: float) -> None:
     inst = instances.parse(instance_doc("tiny-relay"))
