@@ -29,6 +29,8 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from instances import MISSIONS, Instance
 
 from .bounds import best_schedule_value
@@ -36,6 +38,7 @@ from .columns import Column
 from .duals import Duals
 from .master import MasterLP, MasterSolution
 from .pricing.labeling import PricingResult, price
+from .pricing.node_value import TIE_BREAK
 
 log = logging.getLogger("uavdecomp")
 
@@ -185,11 +188,18 @@ class ColumnGeneration:
                 if col.reduced_cost(self.inst, duals) > self.tol and not self.master.contains(col)]
 
     def _bound(self, results: list[PricingResult], duals: Duals) -> float:
-        """L(duals): valid after exact pricing at ``duals`` in phase two."""
+        """L(duals): valid after exact pricing at ``duals`` in phase two.
+
+        The node LPs maximise value + 1e-9·work (the tie-break), so a node's value can fall
+        short of its maximum by 1e-9 times the work it gives up, at most 2·max q (two devices):
+        each UAV's F(0) gets that slack for every airborne epoch (about 1e-7 in all).
+        """
         total = self.master.lagrangian_part(duals)
+        qmax = float(np.max(self.inst.quality)) if self.inst.quality.size else 0.0
+        slack = 2.0 * qmax * TIE_BREAK * max(0, self.inst.n_epochs - 2)
         for c, r in enumerate(results):
-            total += self.master.class_sizes[c] * best_schedule_value(r.best_by_interval,
-                                                                       self.inst.n_epochs)
+            total += self.master.class_sizes[c] * (best_schedule_value(
+                r.best_by_interval, self.inst.n_epochs) + slack)
         return float(min(self.cap, total))
 
     # ------------------------------------------------------------------ one iteration

@@ -28,8 +28,9 @@ class Result:
     Attributes
     ----------
     status
-        ``optimal`` only when the plan's J meets the proven bound (gap ≤ 1e-6; price-and-branch
-        is never called optimal otherwise), ``feasible`` for a checked plan with an open gap,
+        ``optimal`` only when the plan's J meets the proven bound (relative gap ≤ 1e-6, or
+        bound − J ≤ 1e-7, the bound's precision; price-and-branch is never called optimal
+        otherwise), ``feasible`` for a checked plan with an open gap,
         ``infeasible`` when some delivery can be served by no sortie at all (proven by phase one),
         ``no_plan`` when no feasible plan was found in time.
     plan

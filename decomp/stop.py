@@ -15,9 +15,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
-#: Bound and J closer than this are equal (LP round-off; far below ε_tb·φ, the smallest
-#: meaningful J difference when θ = 0).
-ABS_TOL = 1e-12
+#: Bound and J closer than this are equal: the bound's own precision (it carries the pricing
+#: tie-break's slack, 2·max q·1e-9 per UAV and airborne epoch, about 1e-8 to 1e-7 on the bundled
+#: instances). "Optimal" thus means J ≥ bound − max(1e-6·bound, 1e-7).
+ABS_TOL = 1e-7
 
 
 @dataclass(frozen=True)

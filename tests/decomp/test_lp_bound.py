@@ -19,7 +19,9 @@ def test_tiny_bound_is_valid(name: str, uavs: int) -> None:
     res = lp_bound(inst, uavs)
     assert res.status == "converged"
     assert res.upper_bound is not None and res.lp_value is not None
-    assert res.upper_bound == pytest.approx(res.lp_value, abs=1e-9)
+    # the bound carries the tie-break slack 2·max q·1e-9·(T−2) per UAV (generation._bound)
+    assert res.upper_bound == pytest.approx(res.lp_value, abs=1e-7)
+    assert res.upper_bound >= res.lp_value
     assert res.upper_bound >= optimum - 1e-6
     # every bound along the way was valid too
     assert all(it.upper_bound is None or it.upper_bound >= optimum - 1e-6

@@ -63,3 +63,9 @@ def test_combination_with_or() -> None:
 def test_bad_parameters_are_refused(bad: object) -> None:
     with pytest.raises(ValueError):
         bad()  # type: ignore[operator]
+
+
+def test_gap_closes_at_the_bounds_precision() -> None:
+    assert relative_gap(6e-9, 0.0) == 0.0          # within the bound's 1e-7 precision
+    assert relative_gap(2e-7, 0.0) == 1.0
+    assert relative_gap(0.5, 0.5 - 4e-7) == pytest.approx(8e-7)
