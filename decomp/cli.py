@@ -95,8 +95,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--stats", help="cg: write the per-iteration statistics as CSV here")
     s.add_argument("--max-iterations", type=int,
                    help="cg: deterministic work limit on the root column generation")
-    s.add_argument("--no-stabilisation", action="store_true",
-                   help="cg: price at the master's own duals (no Wentges smoothing)")
+    s.add_argument("--beta", type=float, default=0.5,
+                   help="cg: Wentges dual smoothing weight in [0, 1); 0 is off (default 0.5)")
     return p
 
 
@@ -296,6 +296,8 @@ def _cmd_solve(a: argparse.Namespace) -> int:
 
         if a.warm_start:
             raise InputError("--warm-start", "only the compact method takes a warm start")
+        if not 0.0 <= a.beta < 1.0:
+            raise InputError("--beta", f"must be in [0, 1), got {a.beta}")
         if a.max_iterations is not None and a.max_iterations < 1:
             raise InputError("--max-iterations", f"must be >= 1, got {a.max_iterations}")
         crit: list[Any] = []
@@ -311,8 +313,7 @@ def _cmd_solve(a: argparse.Namespace) -> int:
                   "(price-and-branch)", file=sys.stderr, flush=True)
         r = solve(inst, n, policy=a.policy, classes=classes, stop=stop,
                   time_limit=a.time_limit,
-                  params=SolveParams(beta=0.0 if a.no_stabilisation else SolveParams.beta,
-                                     integer_gap=a.gap),
+                  params=SolveParams(beta=a.beta, integer_gap=a.gap),
                   callback=None if a.quiet or a.solver_log else _cg_progress_line,
                   verbose=a.solver_log > 0)
         plan, own, bound, gap = r.plan, r.objective, r.bound, r.gap

@@ -61,7 +61,8 @@ class SolveParams:
         The root column generation stops once the least bound is within this (relative) of the
         master's value: the LP is solved to that precision (the integrality gap is far larger).
     beta
-        Wentges smoothing weight (0: no stabilisation).
+        Wentges smoothing weight (0: no stabilisation). It slows the root LP (docs/benchmarks.md),
+        but changes the dive's path: the end-to-end runs measured used 0.5.
     heuristic_labels
         Labels per node of heuristic pricing (None: always exact).
     dive

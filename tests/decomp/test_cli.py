@@ -234,5 +234,7 @@ def test_solve_cg_bad_input_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
     assert code == 2 and "sum to 1, but the fleet has 3" in err
     code, _, err = _run(["solve", "sf-micro", "--max-iterations", "0"], capsys)
     assert code == 2 and "--max-iterations" in err
+    code, _, err = _run(["solve", "sf-micro", "--beta", "1"], capsys)
+    assert code == 2 and "--beta" in err
     code, _, err = _run(["solve", "sf-micro", "--warm-start", "sf-small.plan"], capsys)
     assert code == 2
