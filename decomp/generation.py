@@ -158,6 +158,8 @@ class ColumnGeneration:
         self.best_lagrangian: float | None = None
         self.upper_bound: float | None = None
         self.stats: list[Iteration] = []
+        #: Called with every iteration's statistics (root, dive and fix-and-reprice alike).
+        self.on_iteration: Callable[[Iteration], None] | None = None
         self._t0 = time.perf_counter()
         self._clock = clock or (lambda: time.perf_counter() - self._t0)
         self.cap = 1.0 + inst.tie_break
@@ -266,6 +268,8 @@ class ColumnGeneration:
         it = Iteration(len(self.stats) + 1, phase, self.master.n_columns, added, lp, lagr,
                        self.upper_bound, kind, beta, self._clock())
         self.stats.append(it)
+        if self.on_iteration is not None:
+            self.on_iteration(it)
         return it
 
 

@@ -298,13 +298,13 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                   "gap": None if ub is None or bj is None else relative_gap(ub, bj),
                   "time_s": elapsed()})
 
+    cg.on_iteration = report          # progress through the dive and fix-and-reprice too
     try:
         while True:
             if lp_deadline is not None and elapsed() >= lp_deadline:
                 stopped_by = "time_limit"
                 break
             oc = cg.iterate("root")
-            report(oc.stats)
             if oc.infeasible:
                 stopped_by = "infeasible"
                 uncovered = oc.solution.uncovered
