@@ -22,6 +22,7 @@ from pathlib import Path
 import pytest
 
 import instances
+from decomp.duals import Duals
 from decomp.lp_bound import lp_bound
 from decomp.pricing.fast import price_fast
 
@@ -45,8 +46,8 @@ def run(name: str, n: int, beta: float, labels: int | None,
 @pytest.mark.benchmark
 @pytest.mark.parametrize(("beta", "labels"), SETTINGS)
 def test_sf_micro_root(benchmark: object, beta: float, labels: int | None) -> None:
-    price_fast(instances.load("sf-micro"), __import__("decomp.duals").duals.Duals.zeros(
-        instances.load("sf-micro")))   # compile outside the timing
+    micro = instances.load("sf-micro")
+    price_fast(micro, Duals.zeros(micro))   # compile outside the timing
     res = benchmark.pedantic(run, args=("sf-micro", 3, beta, labels), rounds=3)  # type: ignore[attr-defined]
     assert res["status"] == "converged"
     assert res["bound"] == pytest.approx(0.59552342, abs=1e-6)

@@ -20,15 +20,11 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from formulations.plan import Sortie
+from formulations.repair import path_key
 
 from .generation import ColumnGeneration
 
 _FRAC = 1e-6
-
-
-def path_key(s: Sortie) -> tuple[object, ...]:
-    """A sortie's path identity: depots, epochs, path, equipment and packs."""
-    return (s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path, s.equipment, s.items)
 
 
 @dataclass
@@ -82,13 +78,7 @@ def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int =
     previous = 0.0
     try:
         while out.steps <= max_steps and not deadline():
-            # re-optimise the restricted master by column generation
-            sol = None
-            for _ in range(max_inner):
-                oc = cg.iterate("dive")
-                sol = oc.solution
-                if oc.infeasible or oc.failed or oc.converged or deadline():
-                    break
+            sol = cg.reoptimise("dive", max_inner, deadline)
             if sol is None:
                 break
             if sol.status != "optimal":       # the fixing made the master infeasible: undo
@@ -139,4 +129,4 @@ def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int =
     return out
 
 
-__all__ = ["DiveResult", "dive", "path_key"]
+__all__ = ["DiveResult", "dive"]

@@ -253,6 +253,18 @@ class ColumnGeneration:
                              kind, beta)
         return Outcome(sol, added, converged, infeasible, stats)
 
+    def reoptimise(self, phase_name: str, max_iterations: int,
+                   deadline: Callable[[], bool]) -> MasterSolution | None:
+        """Iterate until the master converges, fails, is infeasible, ``max_iterations`` pass or
+        ``deadline()`` is True; the last master solution (None without an iteration)."""
+        sol = None
+        for _ in range(max_iterations):
+            oc = self.iterate(phase_name)
+            sol = oc.solution
+            if oc.infeasible or oc.failed or oc.converged or deadline():
+                break
+        return sol
+
     def _note_bound(self, res: list[PricingResult], duals: Duals) -> float:
         lb = self._bound(res, duals)
         if self.best_lagrangian is None or lb < self.best_lagrangian:

@@ -24,10 +24,10 @@ from typing import Any
 import numpy as np
 
 from formulations.plan import RELAY, Plan, Sortie
+from formulations.repair import path_key
 from instances import MISSIONS, Instance
 
 from .columns import Column
-from .dive import path_key
 from .generation import ColumnGeneration
 
 
@@ -92,12 +92,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             try:
                 for j, c in Counter(idx).items():
                     master.set_lower(j, float(c))
-                sol = None
-                for _ in range(max_inner):
-                    oc = cg.iterate("lns")
-                    sol = oc.solution
-                    if oc.infeasible or oc.failed or oc.converged or deadline():
-                        break
+                sol = cg.reoptimise("lns", max_inner, deadline)
             finally:
                 master.clear_lower()
             if sol is None or sol.status != "optimal":

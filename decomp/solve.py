@@ -31,10 +31,10 @@ from formulations.check import CheckReport, check
 from formulations.greedy import greedy_plan
 from formulations.plan import SERVICE_MISSIONS, Plan, Sortie, UavClass
 from formulations.policy import default_classes
-from formulations.repair import repair
+from formulations.repair import path_key, repair
 from instances import InputError, Instance
 
-from .dive import DiveResult, dive, path_key
+from .dive import DiveResult, dive
 from .generation import ColumnGeneration, Iteration, Pricer
 from .lns import improve
 from .master import MasterLP

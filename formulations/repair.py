@@ -108,7 +108,8 @@ class RepairResult:
     meta: dict[str, Any] = field(default_factory=dict)
 
 
-def _path_key(s: Sortie) -> tuple[object, ...]:
+def path_key(s: Sortie) -> tuple[object, ...]:
+    """A sortie's path identity: depots, epochs, path, equipment and packs (not its claims)."""
     return (s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path, s.equipment, s.items)
 
 
@@ -271,7 +272,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                              f"{{{', '.join(s.equipment)}}} matches {len(match)} classes "
                              "(give required_classes)")
         need_list.append(match[0])
-        need[(match[0], *_path_key(s))] += 1
+        need[(match[0], *path_key(s))] += 1
     base = list(required) + list(sorties) + list(hint)
     for c in range(C):
         cand = [s for s in base if flies(c, s)]
@@ -280,7 +281,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         for s in cand:
             if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
                 continue
-            key = (c, *_path_key(s))
+            key = (c, *path_key(s))
             if key in seen:
                 continue
             seen.add(key)
@@ -305,7 +306,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     def cvar(name: str, ub: float | None = None) -> Any:
         return m.addVar(name=name, vtype="C", lb=0.0, ub=ub)
 
-    keys = [(pcls[i], *_path_key(s)) for i, s in enumerate(paths)]
+    keys = [(pcls[i], *path_key(s)) for i, s in enumerate(paths)]
     x = [m.addVar(name=f"x[{i}]", vtype="I", lb=need.get(keys[i], 0), ub=cls[pcls[i]][3])
          for i in range(S)]
     # ---------------------------------------------------------------- fleet flow, per class
@@ -433,9 +434,9 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         counts: dict[tuple[object, ...], int] = defaultdict(int)
         for j, s in enumerate(hint):
             if hint_classes is not None and C > 1:
-                counts[(int(hint_classes[j]), *_path_key(s))] += 1
+                counts[(int(hint_classes[j]), *path_key(s))] += 1
             else:
-                counts[_path_key(s)] += 1
+                counts[path_key(s)] += 1
         # the hint fixes x only; SCIP completes it (service, relay) by a sub-MIP, which it
         # skips by default when most variables are unknown
         m.setParam("heuristics/completesol/maxunknownrate", 1.0)
@@ -608,4 +609,4 @@ def _objective(inst: Instance, plan: Plan) -> float:
     return theta + (inst.tie_break * float(np.mean(phis)) if phis else 0.0)
 
 
-__all__ = ["RepairResult", "relay_sorties", "repair"]
+__all__ = ["RepairResult", "path_key", "relay_sorties", "repair"]
