@@ -72,10 +72,10 @@ def _parser() -> argparse.ArgumentParser:
         "solve", help="plan a mission (exit 0: a plan the checker accepts; 1: none)",
         description="Plan a mission with one method; every plan goes through the checker.")
     s.add_argument("instance")
-    s.add_argument("--method", choices=["cg", "greedy", "compact"], default="cg",
+    s.add_argument("--method", choices=["cg", "heuristic", "greedy", "compact"], default="cg",
                    help="cg: column generation, price-and-branch with a proven bound "
-                   "(default); greedy: the simple constructive plan; compact: the paper's MILP "
-                   "(SCIP)")
+                   "(default); heuristic: the paper's insertion heuristic (full policy); "
+                   "greedy: the simple constructive plan; compact: the paper's MILP (SCIP)")
     s.add_argument("--uavs", type=int, help="fleet size (default: the instance's)")
     s.add_argument("--policy", choices=["flexible", "fixed", "full"], default="flexible",
                    help="equipment policy (greedy always flies full)")
@@ -97,6 +97,14 @@ def _parser() -> argparse.ArgumentParser:
                    help="cg: deterministic work limit on the root column generation")
     s.add_argument("--beta", type=float, default=0.5,
                    help="cg: Wentges dual smoothing weight in [0, 1); 0 is off (default 0.5)")
+    s.add_argument("--setting", choices=["save-time", "privilege-coverage",
+                                         "privilege-monitoring"],
+                   help="heuristic: the paper's named weights (default privilege-coverage)")
+    s.add_argument("--alpha1", type=float, help="heuristic: coverage weight α1 (α1 + α2 <= 1)")
+    s.add_argument("--alpha2", type=float, help="heuristic: monitoring weight α2")
+    s.add_argument("--bound", action="store_true",
+                   help="heuristic: also compute the column generation bound (full policy, "
+                   "same fleet; --time-limit applies to it) and report the gap")
     return p
 
 
@@ -285,10 +293,55 @@ def _cmd_solve(a: argparse.Namespace) -> int:
     nodes = 0
     message = ""
     extra: dict[str, Any] = {}
-    if a.method == "greedy":
+    if a.method != "heuristic":
+        for opt, v in (("--setting", a.setting), ("--alpha1", a.alpha1),
+                       ("--alpha2", a.alpha2), ("--bound", a.bound or None)):
+            if v is not None:
+                raise InputError(opt, "only the heuristic method takes it")
+    if a.method == "heuristic":
+        from formulations.heuristic import heuristic, resolve_weights
+
+        if a.policy == "fixed":
+            raise InputError("--policy", "the heuristic flies the full policy (radio and camera "
+                             "on every UAV)")
+        if a.warm_start:
+            raise InputError("--warm-start", "only the compact method takes a warm start")
+        try:
+            resolve_weights(a.setting, a.alpha1, a.alpha2)
+        except ValueError as e:
+            raise InputError("--setting/--alpha1/--alpha2", str(e)) from None
+        h = heuristic(inst, n, setting=a.setting, alpha1=a.alpha1, alpha2=a.alpha2)
+        plan: Plan | None = h.plan
+        own = h.objective
+        status = h.status
+        message = h.message
+        extra = {"heuristic": {
+            "setting": h.setting, "alpha1": h.weights.alpha1, "alpha2": h.weights.alpha2,
+            "delivery_tours": len(h.tours), "delivery_uavs": h.delivery_uavs,
+            "sorties": sum(len(x) for x in h.schedules),
+            "heuristic_s": h.heuristic_s, "repair_s": h.repair_s,
+            "repair_status": None if h.repair is None else h.repair.status}}
+        if a.bound:
+            from decomp.lp_bound import lp_bound
+
+            if not a.quiet:
+                print(f"column generation bound on {inst.name}, {n} UAVs, policy full",
+                      file=sys.stderr, flush=True)
+            lb = lp_bound(inst, n, time_limit=a.time_limit, policy="full",
+                          heuristic_labels=8)
+            extra["heuristic"]["bound_status"] = lb.status
+            if lb.status == "infeasible":
+                message = (message + "; " if message else "") + (
+                    "the column generation LP proves the instance infeasible under the full "
+                    "policy with this fleet")
+            elif lb.upper_bound is not None:
+                bound = lb.upper_bound
+                if own is not None:
+                    gap = max(0.0, bound - own) / max(abs(bound), 1e-7)
+    elif a.method == "greedy":
         from formulations.greedy import greedy_plan
 
-        plan: Plan | None = greedy_plan(inst, n)
+        plan = greedy_plan(inst, n)
         status, own = "feasible", None
     elif a.method == "cg":
         from decomp.solve import SolveParams, solve
@@ -350,7 +403,8 @@ def _cmd_solve(a: argparse.Namespace) -> int:
         "status": status,
         "method": a.method,
         "uavs": n,
-        "policy": plan.policy if plan is not None else a.policy,
+        "policy": plan.policy if plan is not None else (
+            "full" if a.method == "heuristic" else a.policy),
         "instance": inst.name,
         "instance_hash": inst.content_hash,
         "objective": None if report is None else report.objective,

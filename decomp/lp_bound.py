@@ -48,11 +48,15 @@ class LPBound:
 
 def lp_bound(inst: Instance, n_uavs: int, *, time_limit: float | None = None,
              max_iterations: int = 500, beta: float = 0.0,
-             heuristic_labels: int | None = None, pricer: Pricer | None = None) -> LPBound:
-    """Column generation on the master LP of ``inst`` with ``n_uavs`` UAVs (flexible policy).
+             heuristic_labels: int | None = None, pricer: Pricer | None = None,
+             policy: str = "flexible") -> LPBound:
+    """Column generation on the master LP of ``inst`` with ``n_uavs`` UAVs.
 
     Parameters
     ----------
+    policy
+        ``flexible`` (any equipment per sortie) or ``full`` (radio and camera on every sortie,
+        the heuristic's policy); the bound is valid for that policy.
     time_limit
         Seconds; the loop stops before a new iteration once it is exceeded.
     max_iterations
@@ -61,9 +65,12 @@ def lp_bound(inst: Instance, n_uavs: int, *, time_limit: float | None = None,
         Stabilisation, heuristic pricing and the pricing function
         (:class:`~decomp.generation.ColumnGeneration`); by default plain exact pricing.
     """
+    if policy not in ("flexible", "full"):
+        raise ValueError(f"lp_bound takes the flexible or full policy, not {policy!r}")
     t0 = time.perf_counter()
     master = MasterLP(inst, n_uavs)
-    cg = ColumnGeneration(inst, master, [list(ALL_EQUIPMENT_SETS)], beta=beta,
+    sets = [("radio", "camera")] if policy == "full" else list(ALL_EQUIPMENT_SETS)
+    cg = ColumnGeneration(inst, master, [sets], beta=beta,
                           heuristic_labels=heuristic_labels, pricer=pricer)
     status = "iteration_limit"
     lp_value = None

@@ -1,0 +1,241 @@
+# ruff: noqa: E741  (``l`` is the location index of MODEL.md throughout)
+"""UAV schedules from the heuristic's tours: packing the delivery tours onto UAVs, then service
+tours in the time left (``docs/heuristic.md``).
+
+**Packing.** Delivery tours are taken by latest departure (then earliest, then build order);
+each goes to the UAV already in use that can depart it earliest (ties: the one that waited
+least, then the lowest index), at the UAV's landing epoch or later (a UAV lands and departs at a
+depot in the same grounded epoch), after a transit along the fastest route when the UAV stands at
+another depot; a new UAV is used only when none can. The packing does not depend on the fleet
+size, so the plan for ``N + 1`` UAVs extends the plan for ``N``.
+
+**Service tours** (an extension: the paper stops once every delivery is placed). UAVs are
+filled in index order, each free slot (before, between and after its sorties; the whole horizon
+for an unused UAV, at the depot where the first service tour is best) with tours depot → x →
+depot: the routes out and back are the three pairs of least cost under the setting's weights
+(the insertion cost ``f``), the UAV hovers at ``x`` as long as the battery and the slot allow,
+and the tour of greatest value is kept while its value is positive. The value of a UAV at ``l``
+in epoch ``k`` is the weighted :func:`~formulations.route_graph.mission_value` of the demand the
+tours so far leave open (estimated by the same fractional knapsack, for both missions, since the
+kit carries radio and camera), so that successive UAVs spread over the zones; a mission whose
+data cannot leave ``l`` (no ground link, ``s(m) > 0``) is worth nothing there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from instances import Instance
+
+from .insertion import Weights
+from .plan import Sortie
+from .route_graph import RouteGraph
+from .tour import FULL_KIT
+
+FloatArray = npt.NDArray[np.float64]
+#: Route pairs (out, back) tried per service location, the cheapest under the weights.
+SERVICE_PAIRS = 3
+#: Softmin temperature (satisfaction units) of the service value: the lowest windows dominate.
+TEMPERATURE = 0.05
+#: Weight of the served fraction φ beside the softmin, so that UAVs that cannot move the
+#: minimum still serve.
+PHI_WEIGHT = 0.02
+_TOL = 1e-9
+
+
+@dataclass
+class UavPlan:
+    """One UAV's sorties in time order, and where it stands when they end."""
+
+    sorties: list[Sortie] = field(default_factory=list)
+
+    @property
+    def free(self) -> int:
+        """The epoch its last sortie lands (0 when it has none)."""
+        return self.sorties[-1].end_epoch if self.sorties else 0
+
+    @property
+    def depot(self) -> int | None:
+        """Where its last sortie lands (None when it has none)."""
+        return self.sorties[-1].end_depot if self.sorties else None
+
+
+class Scheduler:
+    """Transits between depots and service tours (module doc).
+
+    Parameters
+    ----------
+    inst, graph, weights
+        The instance, its route graph and the setting's weights (they choose the routes of a
+        service tour; its location and length follow the objective).
+    equipment
+        The kit of every sortie (radio and camera).
+    """
+
+    def __init__(self, inst: Instance, graph: RouteGraph, weights: Weights,
+                 equipment: tuple[str, ...] = FULL_KIT) -> None:
+        self.inst = inst
+        self.graph = graph
+        self.weights = weights
+        self.equipment = equipment
+        self.kit = float(sum(inst.equipment_weight[e] for e in equipment))
+        T, H = inst.n_epochs, inst.horizon
+        self._q = np.asarray(inst.quality, dtype=float)              # (L, 2, Z)
+        self._n = np.asarray(inst.demand, dtype=float)               # (T, 2, Z)
+        s = np.asarray(inst.data_per_work, dtype=float)
+        up = np.asarray(inst.ground_rate, dtype=float) > 0
+        useful = np.ones((inst.n_locations, 2), dtype=bool)
+        useful[~up] = s <= 0
+        useful[np.asarray(inst.is_depot)] = False
+        self._q = self._q * useful[:, :, None]
+        # window membership: epoch h lies in the windows of the evaluation epochs k - H .. k
+        ev = np.asarray(list(inst.eval_epochs), dtype=np.int64)
+        self._member = np.zeros((len(ev), T))
+        for i, k in enumerate(ev):
+            self._member[i, k - H:k + 1] = 1.0
+        self._N = np.asarray(inst.window_demand, dtype=float)       # (K, 2, Z), K = eval epochs
+        total = self._n.sum(axis=(0, 2))                            # (2,)
+        self._phi = np.where(total > 0, PHI_WEIGHT / np.where(total > 0, total, 1.0), 0.0)
+        self.residual = self._n.copy()
+
+    # ------------------------------------------------------------------ transits
+    def transit(self, a: int, b: int, depart: int) -> Sortie | None:
+        """A sortie from depot ``a`` to depot ``b`` along the fastest route, or None."""
+        routes = self.graph.routes(a, b)
+        if not routes:
+            return None
+        r = routes[0]
+        path = r.path[1:-1]
+        eq = self.equipment if path else ()
+        load = self.kit if path else 0.0
+        if r.energy(load) > self.inst.battery + 1e-9 or depart + r.epochs > self.inst.n_epochs - 1:
+            return None
+        return Sortie(a, depart, b, depart + r.epochs, path, eq)
+
+    # ------------------------------------------------------------------ service estimate
+    def gradient(self) -> FloatArray:
+        """Value of one unit of work per (epoch, mission, zone), shape ``(T, 2, Z)``: the
+        gradient of a softmin of the windows' satisfaction (estimated from the open demand)
+        plus a small share of the served fraction."""
+        served = self._n - self.residual
+        ok = self._N > 0
+        sig = np.where(ok, np.einsum("kt,tmz->kmz", self._member, served)
+                       / np.where(ok, self._N, 1.0), np.inf)
+        low = float(sig[ok].min()) if ok.any() else 0.0
+        e = np.where(ok, np.exp(-(sig - low) / TEMPERATURE), 0.0)
+        e /= max(float(e.sum()), _TOL)
+        g = np.einsum("kt,kmz->tmz", self._member, e / np.where(ok, self._N, 1.0))
+        return g + self._phi[None, :, None] * (self._n > 0)
+
+    def _work(self, ks: npt.NDArray[np.int64], ls: npt.NDArray[np.int64],
+              grad: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """For UAVs at ``(ks[i], ls[i])``: the value of their best radio and camera time against
+        the open demand (a fractional knapsack per mission, by value per unit of time) and the
+        work per (mission, zone) it does, shapes ``(n,)`` and ``(n, 2, Z)``."""
+        q = self._q[ls]                                      # (n, 2, Z)
+        r = self.residual[ks]                                # (n, 2, Z)
+        g = grad[ks]
+        cap = np.where(q > 0, np.minimum(r / np.where(q > 0, q, 1.0), 1.0), 0.0)
+        rate = q * g
+        order = np.argsort(-rate, axis=2, kind="stable")
+        cs = np.take_along_axis(cap, order, axis=2)
+        mu_s = np.clip(1.0 - (np.cumsum(cs, axis=2) - cs), 0.0, cs)
+        mu = np.zeros_like(mu_s)
+        np.put_along_axis(mu, order, mu_s, axis=2)
+        return (mu * rate).sum(axis=(1, 2)), mu * q
+
+    def value(self) -> FloatArray:
+        """Value of a UAV per (epoch, location) against the open demand, shape ``(T, L)``."""
+        T, L = self.inst.n_epochs, self.inst.n_locations
+        kk, ll = np.meshgrid(np.arange(T), np.arange(L), indexing="ij")
+        v, _ = self._work(kk.ravel(), ll.ravel(), self.gradient())
+        return v.reshape(T, L)
+
+    def serve(self, s: Sortie) -> None:
+        """Take the estimated work of ``s``'s airborne epochs off the open demand."""
+        ks = np.array([k for k in s.airborne_epochs if k < self.inst.n_epochs], dtype=np.int64)
+        if not len(ks):
+            return
+        ls = np.array([s.location(int(k)) for k in ks], dtype=np.int64)
+        _, work = self._work(ks, ls, self.gradient())
+        np.subtract.at(self.residual, ks, work)
+        np.maximum(self.residual, 0.0, out=self.residual)
+
+    # ------------------------------------------------------------------ service tours
+    def service_tour(self, depot: int, start: int, end: int,
+                     val: FloatArray) -> tuple[float, Sortie] | None:
+        """The most valuable service tour from ``depot`` departing in ``start .. end - 2`` and
+        landing by ``end`` (module doc), with its value, or None."""
+        inst = self.inst
+        E = inst.battery
+        cum = np.vstack([np.zeros((1, val.shape[1])), np.cumsum(val, axis=0)])  # cum[k] = Σ_<k
+        best: tuple[float, int, Sortie] | None = None
+        for x in range(inst.n_locations):
+            if inst.is_depot[x]:
+                continue
+            outs = self.graph.routes(depot, x)
+            backs = self.graph.routes(x, depot)
+            if not outs or not backs:
+                continue
+            pairs = sorted(((self.weights.cost(g) + self.weights.cost(h), g.epochs + h.epochs,
+                             i, j) for i, g in enumerate(outs) for j, h in enumerate(backs)))
+            hover = inst.move_energy(x, x, self.kit)
+            for _, _, i, j in pairs[:SERVICE_PAIRS]:
+                g, h = outs[i], backs[j]
+                spare = E - g.energy(self.kit) - h.energy(self.kit)
+                last = end - g.epochs - h.epochs      # latest departure with no hover
+                if last < start or spare < -1e-9:
+                    continue
+                wmax = end - start if hover <= 0 else int(np.floor(spare / hover + 1e-9))
+                k0 = np.arange(start, last + 1)
+                w = np.minimum(end - k0 - g.epochs - h.epochs, wmax)
+                go = np.asarray(g.path[1:], dtype=np.int64)
+                back = np.asarray(h.path[1:-1], dtype=np.int64)
+                v = val[k0[:, None] + 1 + np.arange(len(go)), go].sum(axis=1)
+                a = k0 + g.epochs + 1                  # first hover epoch
+                v += cum[a + w, x] - cum[a, x]
+                if len(back):
+                    v += val[(a + w)[:, None] + np.arange(len(back)), back].sum(axis=1)
+                b = int(np.argmax(v))
+                if v[b] > _TOL and (best is None or v[b] > best[0] + _TOL):
+                    kb, wb = int(k0[b]), int(w[b])
+                    path = (*g.path[1:], *([x] * wb), *h.path[1:-1])
+                    best = (float(v[b]), kb, Sortie(depot, kb, depot, kb + len(path) + 1, path,
+                                                    self.equipment))
+        return None if best is None else (best[0], best[2])
+
+    def fill(self, uavs: list[UavPlan], n_uavs: int) -> list[UavPlan]:
+        """Service tours in every free slot of ``n_uavs`` UAVs, in index order (the packed
+        ones first)."""
+        T = self.inst.n_epochs
+        out = [UavPlan(list(u.sorties)) for u in uavs]
+        out += [UavPlan() for _ in range(n_uavs - len(out))]
+        for up in out:
+            slots: list[tuple[int | None, int, int]]
+            if up.sorties:
+                first = up.sorties[0]
+                slots = [(first.start_depot, 0, first.start_epoch)]
+                slots += [(a.end_depot, a.end_epoch, b.start_epoch)
+                          for a, b in zip(up.sorties[:-1], up.sorties[1:])]
+                slots.append((up.sorties[-1].end_depot, up.sorties[-1].end_epoch, T - 1))
+            else:
+                slots = [(None, 0, T - 1)]
+            new: list[Sortie] = []
+            while slots:
+                depot, f, g = slots.pop(0)
+                if g - f < 2:
+                    continue
+                val = self.value()
+                depots = [depot] if depot is not None else [int(b) for b in self.inst.depots]
+                found = [t for b in depots if (t := self.service_tour(b, f, g, val))]
+                if not found:
+                    continue
+                _, s = max(found, key=lambda vt: vt[0])
+                new.append(s)
+                self.serve(s)
+                slots[:0] = [(s.start_depot, f, s.start_epoch), (s.end_depot, s.end_epoch, g)]
+            up.sorties = sorted(up.sorties + new, key=lambda s: s.start_epoch)
+        return out
