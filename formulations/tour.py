@@ -70,8 +70,8 @@ class Tour:
         return Timing(depart, tuple(serve), land, float(energy))
 
     def latest_departure(self, inst: Instance) -> int:
-        """``hi``: the latest departure meeting every window and landing by ``T - 1``
-        (negative when none does)."""
+        """``hi``: no departure after it meets every deadline and lands by ``T - 1`` (negative
+        when none does); waits forced by later window starts are checked by :meth:`feasible`."""
         t = inst.n_epochs - 1 - self.routes[-1].epochs
         for p, r in zip(reversed(self.deliveries), reversed(self.routes[:-1])):
             t = min(t, int(inst.delivery_end[p])) - r.epochs
@@ -83,7 +83,11 @@ class Tour:
         if self.load(inst) > inst.capacity + 1e-9:
             return False
         hi = self.latest_departure(inst)
-        return hi >= 0 and self.timing(inst, hi).energy <= inst.battery + 1e-9
+        if hi < 0:
+            return False
+        tm = self.timing(inst, hi)  # a window's start can force a wait past a later deadline
+        return (tm.energy <= inst.battery + 1e-9 and tm.land <= inst.n_epochs - 1
+                and all(k <= int(inst.delivery_end[p]) for p, k in zip(self.deliveries, tm.serve)))
 
     def departures(self, inst: Instance) -> tuple[int, int] | None:
         """``(lo, hi)``: the feasible departures (windows, horizon, battery, capacity), or None."""

@@ -238,3 +238,36 @@ def test_solve_cg_bad_input_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
     assert code == 2 and "--beta" in err
     code, _, err = _run(["solve", "sf-micro", "--warm-start", "sf-small.plan"], capsys)
     assert code == 2
+
+
+def test_solve_heuristic_with_bound(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out, plan = tmp_path / "r.json", tmp_path / "p.json"
+    code, text, _ = _run(["solve", "sf-micro", "--method", "heuristic", "--uavs", "3",
+                          "--setting", "save-time", "--bound", "-q", "-o", str(out),
+                          "--plan", str(plan)], capsys)
+    assert code == 0, text
+    r = json.loads(out.read_text())
+    assert r["status"] == "feasible" and r["method"] == "heuristic" and r["policy"] == "full"
+    assert r["heuristic"]["setting"] == "save-time" and r["heuristic"]["alpha1"] == 0.0
+    assert r["bound"] >= r["objective"] and 0.0 <= r["gap"] <= 1.0
+    assert r["check"]["feasible"] and json.loads(plan.read_text())["method"] == "heuristic"
+    assert code == main(["check", "sf-micro", str(plan)])
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--method", "heuristic", "--alpha1", "0.8", "--alpha2", "0.4"], "--alpha1"),
+    (["--method", "heuristic", "--setting", "save-time", "--alpha1", "0.5"], "--setting"),
+    (["--method", "heuristic", "--policy", "fixed"], "--policy"),
+    (["--method", "cg", "--setting", "save-time"], "--setting"),
+    (["--method", "greedy", "--bound"], "--bound"),
+])
+def test_heuristic_options_are_checked(args: list[str], field: str,
+                                       capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = _run(["solve", "sf-micro", *args], capsys)
+    assert code == 2 and field in err and len(err.strip().splitlines()) == 1
+
+
+def test_heuristic_without_a_plan_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
+    code, text, _ = _run(["solve", "sf-large", "--method", "heuristic", "--uavs", "4", "-q"],
+                         capsys)
+    assert code == 1 and "no_plan" in text and "proven impossible" in text
