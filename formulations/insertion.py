@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from instances import Instance
 
@@ -59,6 +60,11 @@ class Weights:
         a1, a2 = self.alpha1, self.alpha2
         return (1.0 - a1 - a2) * r.epochs - a1 * r.coverage - a2 * r.monitoring
 
+    def costs(self, w: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """``f`` of routes given as :meth:`RouteGraph.weights` rows ``(ψ, e0, e1, c, ν)``."""
+        a1, a2 = self.alpha1, self.alpha2
+        return (1.0 - a1 - a2) * w[:, 0] - a1 * w[:, 3] - a2 * w[:, 4]
+
 
 @dataclass(frozen=True)
 class Insertion:
@@ -89,11 +95,31 @@ class Inserter:
         self.weights = weights
         self.equipment = equipment
         self._dedicated: dict[tuple[int, int], Insertion | None] = {}
+        self._rerooted: dict[tuple[Tour, int], Tour | None] = {}
 
     # ------------------------------------------------------------------ insertions
     def empty(self, depot: int) -> Tour:
         """The tour that stays at ``depot`` (no stops)."""
         return Tour(depot, (), self.graph.routes(depot, depot), self.equipment)
+
+    def costs(self, l1: int, l2: int) -> npt.NDArray[np.float64]:
+        """``f(g)`` for every route of ``routes(l1, l2)``."""
+        return self.weights.costs(self.graph.weights(l1, l2))
+
+    def _pairs(self, a: int, x: int, b: int, load: float, base_cost: float, base_epochs: int,
+               spare: float) -> tuple[npt.NDArray[np.float64], ...]:
+        """Route pairs ``a → x → b`` within ``spare`` Wh (waits excluded): their φ1, added
+        epochs, energy, and indices ``(i, j)``, as flat arrays."""
+        wo, wb = self.graph.weights(a, x), self.graph.weights(x, b)
+        if not len(wo) or not len(wb):
+            return (np.zeros(0),) * 5
+        eo = wo[:, 1] + wo[:, 2] * load
+        eb = wb[:, 1] + wb[:, 2] * load
+        energy = eo[:, None] + eb[None, :]
+        phi = self.costs(a, x)[:, None] + self.costs(x, b)[None, :] - base_cost
+        dpsi = wo[:, 0][:, None] + wb[:, 0][None, :] - base_epochs
+        i, j = np.nonzero(energy <= spare + 1e-9)
+        return phi[i, j], dpsi[i, j], energy[i, j], i.astype(float), j.astype(float)
 
     def best_insertion(self, tour: Tour, p: int) -> Insertion | None:
         """The feasible insertion of ``p`` into ``tour`` of least φ1 (ties: fewer epochs, less
@@ -102,41 +128,40 @@ class Inserter:
         target = int(inst.delivery_target[p])
         stops = [tour.depot, *(int(inst.delivery_target[d]) for d in tour.deliveries),
                  tour.depot]
-        trial = Tour(tour.depot, (*tour.deliveries, p), tour.routes, self.equipment)
-        load = trial.load(inst)
+        deliveries = (*tour.deliveries, p)
+        load = float(sum(inst.equipment_weight[e] for e in self.equipment)
+                     + sum(float(inst.delivery_weight[d]) for d in deliveries))
         if load > inst.capacity + 1e-9:
             return None
-        cands: list[tuple[float, int, float, int, Route, Route]] = []
         rest = sum(r.energy(load) for r in tour.routes)
+        parts = []
         for i in range(1, len(stops)):
             old = tour.routes[i - 1]
             outs = self.graph.routes(stops[i - 1], target)
             backs = self.graph.routes(target, stops[i])
             if not outs or not backs:
                 continue
-            # prune the position: even its fastest or most frugal routes do not fit
+            # prune the position when even its fastest routes miss a deadline
             fast = Tour(tour.depot, (*tour.deliveries[:i - 1], p, *tour.deliveries[i - 1:]),
                         (*tour.routes[:i - 1], outs[0], backs[0], *tour.routes[i:]),
                         self.equipment)
-            frugal = (rest - old.energy(load) + min(g.energy(load) for g in outs)
-                      + min(h.energy(load) for h in backs))
-            if fast.latest_departure(inst) < 0 or frugal > inst.battery + 1e-9:
+            if fast.latest_departure(inst) < 0:
                 continue
-            base = self.weights.cost(old)
-            for g in outs:
-                for h in backs:
-                    phi = self.weights.cost(g) + self.weights.cost(h) - base
-                    cands.append((phi, g.epochs + h.epochs - old.epochs,
-                                  g.energy(load) + h.energy(load), i, g, h))
-        if not cands:
+            phi, dpsi, en, gi, hj = self._pairs(stops[i - 1], target, stops[i], load,
+                                                self.weights.cost(old), old.epochs,
+                                                inst.battery - (rest - old.energy(load)))
+            parts.append(np.column_stack([phi, dpsi, en, np.full(len(phi), i), gi, hj]))
+        if not parts:
             return None
-        key = np.array([(c[0], c[1], c[2], c[3]) for c in cands])
-        for j in np.lexsort(key.T[::-1]):
-            phi, _, _, i, g, h = cands[int(j)]
+        c = np.vstack(parts)
+        for row in c[np.lexsort(c[:, :4].T[::-1])]:
+            i = int(row[3])
+            g = self.graph.routes(stops[i - 1], target)[int(row[4])]
+            h = self.graph.routes(target, stops[i])[int(row[5])]
             new = Tour(tour.depot, (*tour.deliveries[:i - 1], p, *tour.deliveries[i - 1:]),
                        (*tour.routes[:i - 1], g, h, *tour.routes[i:]), self.equipment)
             if new.feasible(inst):
-                return Insertion(p, float(phi), new)
+                return Insertion(p, float(row[0]), new)
         return None
 
     def dedicated(self, p: int, depot: int) -> Insertion | None:
@@ -148,24 +173,41 @@ class Inserter:
 
     def reroot(self, tour: Tour, depot: int) -> Tour | None:
         """``tour``'s stops in the same order from ``depot``: the routes to the first stop and
-        back from the last are the feasible pair of least cost (ties: fewer epochs), or None."""
+        back from the last are the feasible pair of least cost (ties: fewer epochs, less
+        energy), or None (cached)."""
         if depot == tour.depot:
             return tour
         if not tour.deliveries:
             return self.empty(depot)
+        key = (tour, depot)
+        if key in self._rerooted:
+            return self._rerooted[key]
         inst = self.inst
         first = int(inst.delivery_target[tour.deliveries[0]])
         last = int(inst.delivery_target[tour.deliveries[-1]])
-        pairs = sorted(((self.weights.cost(g) + self.weights.cost(h), g.epochs + h.epochs, i, j)
-                        for i, g in enumerate(self.graph.routes(depot, first))
-                        for j, h in enumerate(self.graph.routes(last, depot))))
-        outs, backs = self.graph.routes(depot, first), self.graph.routes(last, depot)
-        for _, _, i, j in pairs:
-            new = Tour(depot, tour.deliveries, (outs[i], *tour.routes[1:-1], backs[j]),
-                       tour.equipment)
-            if new.feasible(inst):
-                return new
-        return None
+        load = tour.load(inst)
+        middle = tour.routes[1:-1]
+        spare = inst.battery - sum(r.energy(load) for r in middle)
+        # a pair a → first … last → a, scored like an insertion into the empty tour
+        wo, wb = self.graph.weights(depot, first), self.graph.weights(last, depot)
+        out: Tour | None = None
+        if len(wo) and len(wb):
+            eo = wo[:, 1] + wo[:, 2] * load
+            eb = wb[:, 1] + wb[:, 2] * load
+            en = eo[:, None] + eb[None, :]
+            phi = self.costs(depot, first)[:, None] + self.costs(last, depot)[None, :]
+            psi = wo[:, 0][:, None] + wb[:, 0][None, :]
+            i, j = np.nonzero(en <= spare + 1e-9)
+            order = np.lexsort((en[i, j], psi[i, j], phi[i, j]))
+            outs, backs = self.graph.routes(depot, first), self.graph.routes(last, depot)
+            for k in order:
+                new = Tour(depot, tour.deliveries, (outs[i[k]], *middle, backs[j[k]]),
+                           tour.equipment)
+                if new.feasible(inst):
+                    out = new
+                    break
+        self._rerooted[key] = out
+        return out
 
     def fastest(self, tour: Tour, depot: int | None = None) -> Tour | None:
         """``tour``'s stops in the same order from ``depot`` (its own by default) along the

@@ -136,6 +136,8 @@ def pack(inst: Instance, tours: Sequence[Tour],
     unit = 10 * len(tours)          # one UAV outweighs every re-rooting
     big = unit * (len(depots) * max(1, len(tours)) + 1)  # one substitute outweighs every UAV
     m.setObjective(big * quicksum(subbed) + unit * n_used + quicksum(moved_cost), "minimize")
+    # stop once substitutes and UAVs are proven fewest: the re-rootings only break ties
+    m.setParam("limits/absgap", unit - 0.5)
     m.optimize()
     if m.getNSols() == 0:
         fleet = "" if n_uavs is None else f" on {n_uavs} UAVs"
@@ -143,7 +145,7 @@ def pack(inst: Instance, tours: Sequence[Tour],
                else f"none found in {time_limit:g} s")
         raise PackingError(f"no packing of the {len(tours)} delivery tours{fleet}: {why}")
     sol = m.getBestSol()
-    proven = m.getStatus() == "optimal"
+    proven = m.getStatus() in ("optimal", "gaplimit")
 
     def val(v: Any) -> int:
         return int(round(m.getSolVal(sol, v)))

@@ -112,6 +112,7 @@ class RouteGraph:
         self._dist, self._pred = shortest_path(g, method="D", directed=True,
                                                return_predecessors=True)
         self._cache: dict[tuple[int, int], tuple[Route, ...]] = {}
+        self._wcache: dict[tuple[int, int], FloatArray] = {}
 
     # ------------------------------------------------------------------ location values
     @cached_property
@@ -190,6 +191,16 @@ class RouteGraph:
         if key not in self._cache:
             self._cache[key] = self._build(*key)
         return self._cache[key]
+
+    def weights(self, l1: int, l2: int) -> FloatArray:
+        """:meth:`Route.weights` of :meth:`routes` ``(l1, l2)`` as an array ``(n, 5)`` (cached)."""
+        key = (int(l1), int(l2))
+        w = self._wcache.get(key)
+        if w is None:
+            rs = self.routes(*key)
+            w = np.array([r.weights() for r in rs]) if rs else np.zeros((0, 5))
+            self._wcache[key] = w
+        return w
 
     def _route(self, walk: tuple[int, ...]) -> Route:
         inst = self.inst

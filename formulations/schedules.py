@@ -100,6 +100,7 @@ class Scheduler:
         total = self._n.sum(axis=(0, 2))                            # (2,)
         self._phi = np.where(total > 0, PHI_WEIGHT / np.where(total > 0, total, 1.0), 0.0)
         self.residual = self._n.copy()
+        self._pairs: dict[tuple[int, int], list[tuple[int, int]]] = {}
 
     # ------------------------------------------------------------------ transits
     def transit(self, a: int, b: int, depart: int) -> Sortie | None:
@@ -165,6 +166,20 @@ class Scheduler:
         np.maximum(self.residual, 0.0, out=self.residual)
 
     # ------------------------------------------------------------------ service tours
+    def _service_pairs(self, depot: int, x: int) -> list[tuple[int, int]]:
+        """The :data:`SERVICE_PAIRS` route pairs ``depot → x → depot`` of least cost (ties:
+        fewer epochs), as indices into the route lists (cached)."""
+        key = (depot, x)
+        if key not in self._pairs:
+            wo, wb = self.graph.weights(depot, x), self.graph.weights(x, depot)
+            cost = self.weights.costs(wo)[:, None] + self.weights.costs(wb)[None, :]
+            psi = wo[:, 0][:, None] + wb[:, 0][None, :]
+            i, j = np.meshgrid(np.arange(len(wo)), np.arange(len(wb)), indexing="ij")
+            order = np.lexsort((j.ravel(), i.ravel(), psi.ravel(), cost.ravel()))
+            self._pairs[key] = [(int(i.ravel()[k]), int(j.ravel()[k]))
+                                for k in order[:SERVICE_PAIRS]]
+        return self._pairs[key]
+
     def service_tour(self, depot: int, start: int, end: int,
                      val: FloatArray) -> tuple[float, Sortie] | None:
         """The most valuable service tour from ``depot`` departing in ``start .. end - 2`` and
@@ -180,10 +195,8 @@ class Scheduler:
             backs = self.graph.routes(x, depot)
             if not outs or not backs:
                 continue
-            pairs = sorted(((self.weights.cost(g) + self.weights.cost(h), g.epochs + h.epochs,
-                             i, j) for i, g in enumerate(outs) for j, h in enumerate(backs)))
             hover = inst.move_energy(x, x, self.kit)
-            for _, _, i, j in pairs[:SERVICE_PAIRS]:
+            for i, j in self._service_pairs(depot, x):
                 g, h = outs[i], backs[j]
                 spare = E - g.energy(self.kit) - h.energy(self.kit)
                 last = end - g.epochs - h.epochs      # latest departure with no hover
