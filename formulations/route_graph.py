@@ -113,6 +113,7 @@ class RouteGraph:
                                                return_predecessors=True)
         self._cache: dict[tuple[int, int], tuple[Route, ...]] = {}
         self._wcache: dict[tuple[int, int], FloatArray] = {}
+        self._walks: dict[tuple[int, int], tuple[int, ...] | None] = {}
 
     # ------------------------------------------------------------------ location values
     @cached_property
@@ -145,6 +146,12 @@ class RouteGraph:
 
     def shortest_walk(self, l1: int, l2: int) -> tuple[int, ...] | None:
         """The shortest walk ``(l1, …, l2)`` (avoiding depots inside), or None."""
+        key = (l1, l2)
+        if key not in self._walks:
+            self._walks[key] = self._walk(l1, l2)
+        return self._walks[key]
+
+    def _walk(self, l1: int, l2: int) -> tuple[int, ...] | None:
         if l1 == l2:
             return (l1,)
         t = self._to(l2)
@@ -222,25 +229,26 @@ class RouteGraph:
         mid = np.array([l for l in range(L) if not self._depot[l] and l not in (l1, l2)],
                        dtype=np.int64)
         d, seg = self._dist, self._segments
-        stops: list[tuple[int, ...]] = [()]
-        weights = [seg[:, l1, t]]
+        vias = [np.full((1, 2), -1, dtype=np.int64)]   # intermediate stops, -1: none
+        weights = [seg[:, l1, t][None, :]]
         if len(mid):
-            one = np.flatnonzero(d[l1, mid] + d[mid, t] <= limit)
-            for i in one:
-                stops.append((int(mid[i]),))
-            weights.extend((seg[:, l1, mid[one]] + seg[:, mid[one], t]).T)
+            one = mid[d[l1, mid] + d[mid, t] <= limit]
+            vias.append(np.column_stack([one, np.full(len(one), -1)]))
+            weights.append((seg[:, l1, one] + seg[:, one, t]).T)
             two = d[l1, mid][:, None] + d[np.ix_(mid, mid)] + d[mid, t][None, :]
             np.fill_diagonal(two, np.inf)
             ii, jj = np.nonzero(two <= limit)
             a, b = mid[ii], mid[jj]
-            stops.extend((int(x), int(y)) for x, y in zip(a, b))
-            weights.extend((seg[:, l1, a] + seg[:, a, b] + seg[:, b, t]).T)
-        keep = pareto_mask(np.asarray(weights))
-        routes = {}
-        for i in np.flatnonzero(keep):
-            w = self._join(l1, *stops[i], l2)
-            if w is not None and w not in routes:
-                routes[w] = self._route(w)
+            vias.append(np.column_stack([a, b]))
+            weights.append((seg[:, l1, a] + seg[:, a, b] + seg[:, b, t]).T)
+        w = np.vstack(weights)
+        via = np.vstack(vias)
+        routes: dict[tuple[int, ...], Route] = {}
+        for i in np.flatnonzero(pareto_mask(w)):
+            walk = self._join(l1, *(int(x) for x in via[i] if x >= 0), l2)
+            if walk is not None and walk not in routes:
+                psi, e0, e1, c, nu = (float(x) for x in w[i])
+                routes[walk] = Route(walk, int(round(psi)), e0, e1, c, nu)
         return tuple(sorted(routes.values(), key=lambda r: (r.epochs, r.e0, r.e1, r.path)))
 
     def _join(self, *stops: int) -> tuple[int, ...] | None:

@@ -155,40 +155,73 @@ class Scheduler:
         v, _ = self._work(kk.ravel(), ll.ravel(), self.gradient())
         return v.reshape(T, L)
 
+    def estimate(self, residual: FloatArray | None = None) -> float:
+        """The smooth objective the service tours raise: a softmin (temperature
+        :data:`TEMPERATURE`) of the windows' estimated satisfaction plus :data:`PHI_WEIGHT`
+        times the estimated served fraction."""
+        r = self.residual if residual is None else residual
+        served = self._n - r
+        ok = self._N > 0
+        if not ok.any():
+            return 0.0
+        sig = (np.einsum("kt,tmz->kmz", self._member, served)[ok] / self._N[ok])
+        low = float(sig.min())
+        # the sum (not the mean) keeps the softmin below the minimum: one window left at zero
+        # weighs as much as it does in θ
+        soft = low - TEMPERATURE * float(np.log(np.sum(np.exp(-(sig - low) / TEMPERATURE))))
+        return soft + float((self._phi[None, :, None] * served).sum())
+
+    def _after(self, s: Sortie) -> FloatArray:
+        """The open demand once ``s``'s estimated work is done."""
+        ks = np.array([k for k in s.airborne_epochs if k < self.inst.n_epochs], dtype=np.int64)
+        r = self.residual.copy()
+        if len(ks):
+            ls = np.array([s.location(int(k)) for k in ks], dtype=np.int64)
+            _, work = self._work(ks, ls, self.gradient())
+            np.subtract.at(r, ks, work)
+            np.maximum(r, 0.0, out=r)
+        return r
+
     def serve(self, s: Sortie) -> None:
         """Take the estimated work of ``s``'s airborne epochs off the open demand."""
-        ks = np.array([k for k in s.airborne_epochs if k < self.inst.n_epochs], dtype=np.int64)
-        if not len(ks):
-            return
-        ls = np.array([s.location(int(k)) for k in ks], dtype=np.int64)
-        _, work = self._work(ks, ls, self.gradient())
-        np.subtract.at(self.residual, ks, work)
-        np.maximum(self.residual, 0.0, out=self.residual)
+        self.residual = self._after(s)
 
     # ------------------------------------------------------------------ service tours
     def _service_pairs(self, depot: int, x: int) -> list[tuple[int, int]]:
         """The :data:`SERVICE_PAIRS` route pairs ``depot → x → depot`` of least cost (ties:
-        fewer epochs), as indices into the route lists (cached)."""
+        fewer epochs, less energy) within the battery, and the one of least energy, as indices
+        into the route lists (cached)."""
         key = (depot, x)
         if key not in self._pairs:
             wo, wb = self.graph.weights(depot, x), self.graph.weights(x, depot)
-            cost = self.weights.costs(wo)[:, None] + self.weights.costs(wb)[None, :]
-            psi = wo[:, 0][:, None] + wb[:, 0][None, :]
-            i, j = np.meshgrid(np.arange(len(wo)), np.arange(len(wb)), indexing="ij")
-            order = np.lexsort((j.ravel(), i.ravel(), psi.ravel(), cost.ravel()))
-            self._pairs[key] = [(int(i.ravel()[k]), int(j.ravel()[k]))
-                                for k in order[:SERVICE_PAIRS]]
+            cost = (self.weights.costs(wo)[:, None] + self.weights.costs(wb)[None, :]).ravel()
+            psi = (wo[:, 0][:, None] + wb[:, 0][None, :]).ravel()
+            en = (wo[:, 1] + wo[:, 2] * self.kit)[:, None] + (wb[:, 1] + wb[:, 2] * self.kit)
+            en = en.ravel()
+            i, j = (a.ravel() for a in np.meshgrid(np.arange(len(wo)), np.arange(len(wb)),
+                                                   indexing="ij"))
+            fits = np.flatnonzero(en <= self.inst.battery + 1e-9)
+            order = fits[np.lexsort((j[fits], i[fits], en[fits], psi[fits], cost[fits]))]
+            pick = list(order[:SERVICE_PAIRS])
+            if len(fits):  # and the pair that leaves the most battery to hover
+                frugal = int(fits[np.lexsort((j[fits], i[fits], psi[fits], en[fits]))[0]])
+                if frugal not in pick:
+                    pick.append(frugal)
+            self._pairs[key] = [(int(i[k]), int(j[k])) for k in pick]
         return self._pairs[key]
 
     def service_tour(self, depot: int, start: int, end: int,
                      val: FloatArray) -> tuple[float, Sortie] | None:
-        """The most valuable service tour from ``depot`` departing in ``start .. end - 2`` and
-        landing by ``end`` (module doc), with its value, or None."""
+        """The best service tour from ``depot`` departing in ``start .. end - 2`` and landing by
+        ``end`` (module doc), with its gain in :meth:`estimate`, or None. Each location's tour
+        is the one of greatest value ``val``; the location is the one whose tour raises the
+        estimate most."""
         inst = self.inst
         E = inst.battery
         cum = np.vstack([np.zeros((1, val.shape[1])), np.cumsum(val, axis=0)])  # cum[k] = Σ_<k
-        best: tuple[float, int, Sortie] | None = None
+        shortlist: list[Sortie] = []
         for x in range(inst.n_locations):
+            best: tuple[float, int, Sortie] | None = None
             if inst.is_depot[x]:
                 continue
             outs = self.graph.routes(depot, x)
@@ -218,7 +251,16 @@ class Scheduler:
                     path = (*g.path[1:], *([x] * wb), *h.path[1:-1])
                     best = (float(v[b]), kb, Sortie(depot, kb, depot, kb + len(path) + 1, path,
                                                     self.equipment))
-        return None if best is None else (best[0], best[2])
+            if best is not None:
+                shortlist.append(best[2])
+        # the linear value picks each location's tour; the smooth objective picks among them,
+        # since it sees that work on zones already served is worth less and less
+        now = self.estimate()
+        scored = [(self.estimate(self._after(t)) - now, t) for t in shortlist]
+        scored = [(g, t) for g, t in scored if g > _TOL]
+        if not scored:
+            return None
+        return max(scored, key=lambda gt: gt[0])
 
     def fill(self, uavs: list[UavPlan], n_uavs: int) -> list[UavPlan]:
         """Service tours in every free slot of ``n_uavs`` UAVs, in index order (the packed
