@@ -46,7 +46,7 @@ def pack(inst: Instance, tours: Sequence[Tour],
          transit: Callable[[int, int, int], Sortie | None], *,
          n_uavs: int | None = None,
          substitute: Callable[[Tour, int], Tour | None] | None = None,
-         time_limit: float = PACK_TIME_LIMIT) -> Packing:
+         time_limit: float = PACK_TIME_LIMIT, params: dict[str, Any] | None = None) -> Packing:
     """The delivery tours on the fewest UAVs (module doc).
 
     Parameters
@@ -63,6 +63,8 @@ def pack(inst: Instance, tours: Sequence[Tour],
         ``substitute(tour, depot)``: the same stops from ``depot`` along faster routes (or
         None), used only where the fleet is too small for the tours as built (each substitute
         costs more than any number of UAVs).
+    time_limit, params
+        SCIP's time limit (s) and extra SCIP parameters, set last.
 
     Raises
     ------
@@ -138,6 +140,8 @@ def pack(inst: Instance, tours: Sequence[Tour],
     m.setObjective(big * quicksum(subbed) + unit * n_used + quicksum(moved_cost), "minimize")
     # stop once substitutes and UAVs are proven fewest: the re-rootings only break ties
     m.setParam("limits/absgap", unit - 0.5)
+    for k, v in (params or {}).items():
+        m.setParam(k, v)
     m.optimize()
     if m.getNSols() == 0:
         fleet = "" if n_uavs is None else f" on {n_uavs} UAVs"
