@@ -108,9 +108,14 @@ def extend_schedules(inst: Instance, n_uavs: int, weights: Weights,
 
 
 def build_schedules(inst: Instance, n_uavs: int, weights: Weights, *,
-                    service: bool = True, graph: RouteGraph | None = None
+                    service: bool = True, graph: RouteGraph | None = None,
+                    timings: dict[str, Any] | None = None
                     ) -> tuple[list[Tour], list[list[Sortie]], int]:
     """The heuristic's construction: delivery tours, their packing and the service tours.
+
+    timings
+        Filled with the seconds of insertion (route graph included), packing and service
+        tours, the number of substituted tours and whether the packing was proven.
 
     Returns
     -------
@@ -123,12 +128,15 @@ def build_schedules(inst: Instance, n_uavs: int, weights: Weights, *,
     PackingError
         The delivery tours need more UAVs than ``n_uavs`` (or cannot be flown).
     """
+    t = [time.perf_counter()]
     g = graph if graph is not None else RouteGraph(inst)
     ins = Inserter(inst, g, weights, FULL_KIT)
     tours = ins.build()
+    t.append(time.perf_counter())
     sch = Scheduler(inst, g, weights, FULL_KIT)
     packing = pack(inst, tours, ins.reroot, sch.transit, n_uavs=n_uavs,
                    substitute=ins.fastest)
+    t.append(time.perf_counter())
     used = len(packing.uavs)
     packed = [UavPlan(list(u)) for u in packing.uavs]
     for u in packed:
@@ -137,6 +145,11 @@ def build_schedules(inst: Instance, n_uavs: int, weights: Weights, *,
     uavs = sch.fill(packed, n_uavs) if service else packed
     out = [list(u.sorties) for u in uavs]
     out += [[] for _ in range(n_uavs - len(out))]
+    t.append(time.perf_counter())
+    if timings is not None:
+        timings.update(insertion_s=t[1] - t[0], packing_s=t[2] - t[1], service_s=t[3] - t[2],
+                       substituted=packing.substituted, packing_proven=packing.proven,
+                       packing_nodes=packing.nodes)
     return tours, out, used
 
 
@@ -178,6 +191,7 @@ def heuristic(inst: Instance, n_uavs: int, *, setting: str | None = None,
         raise ValueError(f"the fleet needs at least one UAV, got {n_uavs}")
     weights, name = resolve_weights(setting, alpha1, alpha2)
     t0 = time.perf_counter()
+    phases: dict[str, Any] = {}
     try:
         if base is not None:
             if base.status != "feasible" or len(base.schedules) > n_uavs:
@@ -186,7 +200,7 @@ def heuristic(inst: Instance, n_uavs: int, *, setting: str | None = None,
             schedules = extend_schedules(inst, n_uavs, weights, base.schedules, graph=graph)
         else:
             tours, schedules, used = build_schedules(inst, n_uavs, weights, service=service,
-                                                     graph=graph)
+                                                     graph=graph, timings=phases)
     except (Unplaceable, PackingError) as e:
         return HeuristicResult("no_plan", None, None, None, weights, name,
                                heuristic_s=time.perf_counter() - t0, message=str(e))
@@ -200,7 +214,7 @@ def heuristic(inst: Instance, n_uavs: int, *, setting: str | None = None,
     t2 = time.perf_counter()
     info: dict[str, Any] = dict(weights=weights, setting=name, tours=tours,
                                 schedules=schedules, delivery_uavs=used, heuristic_s=t1 - t0,
-                                repair_s=t2 - t1, repair=rep)
+                                repair_s=t2 - t1, repair=rep, meta=dict(phases))
     if rep.plan is None:
         return HeuristicResult("no_plan", None, None, None,
                                message=f"the repair MILP found no plan ({rep.status})", **info)

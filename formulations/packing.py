@@ -22,9 +22,11 @@ from instances import Instance
 from .plan import Sortie
 from .tour import Tour
 
-#: SCIP time limit of the packing MILP (s). Feasible packings come within a fraction of a
-#: second on sf-large; proving the fewest UAVs can take longer, and is not needed for a plan.
-PACK_TIME_LIMIT = 2.0
+#: SCIP node limit of the packing MILP: a deterministic work limit, so that the heuristic gives
+#: the same plan on every machine (sf-large takes at most a few hundred nodes).
+PACK_NODE_LIMIT = 2000
+#: A safety net only (s): reaching it makes the packing depend on the machine's speed.
+PACK_TIME_LIMIT = 60.0
 
 
 class PackingError(Exception):
@@ -39,6 +41,7 @@ class Packing:
     uavs: list[list[Sortie]]
     proven: bool
     substituted: int
+    nodes: int = 0
 
 
 def pack(inst: Instance, tours: Sequence[Tour],
@@ -46,7 +49,8 @@ def pack(inst: Instance, tours: Sequence[Tour],
          transit: Callable[[int, int, int], Sortie | None], *,
          n_uavs: int | None = None,
          substitute: Callable[[Tour, int], Tour | None] | None = None,
-         time_limit: float = PACK_TIME_LIMIT, params: dict[str, Any] | None = None) -> Packing:
+         node_limit: int = PACK_NODE_LIMIT, time_limit: float = PACK_TIME_LIMIT,
+         params: dict[str, Any] | None = None, verbose: bool = False) -> Packing:
     """The delivery tours on the fewest UAVs (module doc).
 
     Parameters
@@ -63,8 +67,11 @@ def pack(inst: Instance, tours: Sequence[Tour],
         ``substitute(tour, depot)``: the same stops from ``depot`` along faster routes (or
         None), used only where the fleet is too small for the tours as built (each substitute
         costs more than any number of UAVs).
-    time_limit, params
-        SCIP's time limit (s) and extra SCIP parameters, set last.
+    node_limit, time_limit
+        SCIP's node limit (the work limit that keeps the packing the same on every machine)
+        and a time limit (s) as a safety net.
+    params
+        Extra SCIP parameters, set last.
 
     Raises
     ------
@@ -76,7 +83,7 @@ def pack(inst: Instance, tours: Sequence[Tour],
     T = inst.n_epochs
     depots = [int(b) for b in inst.depots]
     m = Model("packing")
-    m.hideOutput()
+    m.hideOutput(not verbose)
     m.setParam("limits/time", float(time_limit))
     out_arcs: dict[tuple[int, int], list[Any]] = defaultdict(list)
     in_arcs: dict[tuple[int, int], list[Any]] = defaultdict(list)
@@ -140,13 +147,17 @@ def pack(inst: Instance, tours: Sequence[Tour],
     m.setObjective(big * quicksum(subbed) + unit * n_used + quicksum(moved_cost), "minimize")
     # stop once substitutes and UAVs are proven fewest: the re-rootings only break ties
     m.setParam("limits/absgap", unit - 0.5)
-    for k, v in (params or {}).items():
-        m.setParam(k, v)
+    m.setParam("limits/nodes", int(node_limit))
+    # cuts do not move the UAV count's bound here and cost most of the root's time
+    m.setParam("separating/maxrounds", 0)
+    m.setParam("separating/maxroundsroot", 0)
+    for name, value in (params or {}).items():
+        m.setParam(name, value)
     m.optimize()
     if m.getNSols() == 0:
         fleet = "" if n_uavs is None else f" on {n_uavs} UAVs"
         why = ("proven impossible" if m.getStatus() == "infeasible"
-               else f"none found in {time_limit:g} s")
+               else f"none found within {node_limit} nodes / {time_limit:g} s")
         raise PackingError(f"no packing of the {len(tours)} delivery tours{fleet}: {why}")
     sol = m.getBestSol()
     proven = m.getStatus() in ("optimal", "gaplimit")
@@ -179,4 +190,4 @@ def pack(inst: Instance, tours: Sequence[Tour],
     uavs = [u for u in uavs if u]
     uavs.sort(key=lambda u: (u[0].start_epoch, u[0].start_depot))
     n_sub = sum(val(v) for v in subbed)
-    return Packing(uavs, proven, n_sub)
+    return Packing(uavs, proven, n_sub, int(m.getNNodes()))

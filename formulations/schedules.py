@@ -160,27 +160,43 @@ class Scheduler:
         :data:`TEMPERATURE`) of the windows' estimated satisfaction plus :data:`PHI_WEIGHT`
         times the estimated served fraction."""
         r = self.residual if residual is None else residual
-        served = self._n - r
+        return float(self._estimates(r[None])[0])
+
+    def _estimates(self, residuals: FloatArray) -> FloatArray:
+        """:meth:`estimate` of each of a stack of open demands, shape ``(C, T, 2, Z)``."""
+        served = self._n[None] - residuals
         ok = self._N > 0
         if not ok.any():
-            return 0.0
-        sig = (np.einsum("kt,tmz->kmz", self._member, served)[ok] / self._N[ok])
-        low = float(sig.min())
+            return np.zeros(len(residuals))
+        sig = np.einsum("kt,ctmz->ckmz", self._member, served)[:, ok] / self._N[ok]
+        low = sig.min(axis=1)
         # the sum (not the mean) keeps the softmin below the minimum: one window left at zero
         # weighs as much as it does in θ
-        soft = low - TEMPERATURE * float(np.log(np.sum(np.exp(-(sig - low) / TEMPERATURE))))
-        return soft + float((self._phi[None, :, None] * served).sum())
+        soft = low - TEMPERATURE * np.log(np.exp(-(sig - low[:, None]) / TEMPERATURE).sum(axis=1))
+        return soft + (self._phi[None, None, :, None] * served).sum(axis=(1, 2, 3))
 
-    def _after(self, s: Sortie) -> FloatArray:
-        """The open demand once ``s``'s estimated work is done."""
-        ks = np.array([k for k in s.airborne_epochs if k < self.inst.n_epochs], dtype=np.int64)
-        r = self.residual.copy()
-        if len(ks):
-            ls = np.array([s.location(int(k)) for k in ks], dtype=np.int64)
-            _, work = self._work(ks, ls, self.gradient())
-            np.subtract.at(r, ks, work)
+    def _after_many(self, sorties: list[Sortie], grad: FloatArray) -> FloatArray:
+        """The open demand once each sortie's estimated work is done, shape ``(C, T, 2, Z)``
+        (zones served in the order of ``grad``)."""
+        T = self.inst.n_epochs
+        ks, ls, cs = [], [], []
+        for c, s in enumerate(sorties):
+            for k in s.airborne_epochs:
+                if k < T:
+                    ks.append(k)
+                    ls.append(s.location(k))
+                    cs.append(c)
+        r = np.repeat(self.residual[None], len(sorties), axis=0)
+        if ks:
+            k_ = np.asarray(ks, dtype=np.int64)
+            _, work = self._work(k_, np.asarray(ls, dtype=np.int64), grad)
+            np.subtract.at(r, (np.asarray(cs, dtype=np.int64), k_), work)
             np.maximum(r, 0.0, out=r)
         return r
+
+    def _after(self, s: Sortie, grad: FloatArray | None = None) -> FloatArray:
+        """The open demand once ``s``'s estimated work is done."""
+        return self._after_many([s], self.gradient() if grad is None else grad)[0]
 
     def serve(self, s: Sortie) -> None:
         """Take the estimated work of ``s``'s airborne epochs off the open demand."""
@@ -255,12 +271,11 @@ class Scheduler:
                 shortlist.append(best[2])
         # the linear value picks each location's tour; the smooth objective picks among them,
         # since it sees that work on zones already served is worth less and less
-        now = self.estimate()
-        scored = [(self.estimate(self._after(t)) - now, t) for t in shortlist]
-        scored = [(g, t) for g, t in scored if g > _TOL]
-        if not scored:
+        if not shortlist:
             return None
-        return max(scored, key=lambda gt: gt[0])
+        gain = self._estimates(self._after_many(shortlist, self.gradient())) - self.estimate()
+        b = int(np.argmax(gain))
+        return (float(gain[b]), shortlist[b]) if gain[b] > _TOL else None
 
     def fill(self, uavs: list[UavPlan], n_uavs: int) -> list[UavPlan]:
         """Service tours in every free slot of ``n_uavs`` UAVs, in index order (the packed
