@@ -9,6 +9,8 @@ finishes. Usage::
 
     python benchmarks/heuristic_vs_bound.py --case sf-small:3,6,9,12,15 \\
         --case sf-large:5,10,15 --bound-time 120 --out benchmarks/results/heuristic.csv
+
+``--bounds OLD.csv`` takes the bounds from an earlier run instead of recomputing them.
 """
 
 from __future__ import annotations
@@ -38,11 +40,26 @@ def _gap(j: float | None, b: float | None) -> float | str:
     return max(0.0, b - j) / max(abs(b), 1e-7)
 
 
+def _known_bounds(path: str | None) -> dict[tuple[str, str, int], tuple[float, str, float]]:
+    """Bounds of an earlier run of this script (same instance hash and fleet)."""
+    out: dict[tuple[str, str, int], tuple[float, str, float]] = {}
+    if path:
+        with open(path, newline="") as fh:
+            for row in csv.DictReader(fh):
+                if row["bound"]:
+                    out[(row["instance"], row["hash"], int(row["uavs"]))] = (
+                        float(row["bound"]), row["bound_status"], float(row["bound_s"]))
+    return out
+
+
 def run_case(name: str, fleets: list[int], bound_time: float, writer: csv.DictWriter,
-             fh: Any) -> None:
+             fh: Any, known: dict[tuple[str, str, int], tuple[float, str, float]]) -> None:
     inst = instances.load(name)
     bounds = {}
     for n in fleets:
+        if (name, inst.content_hash, n) in known:
+            bounds[n] = known[(name, inst.content_hash, n)]
+            continue
         t0 = time.perf_counter()
         lb = lp_bound(inst, n, policy="full", time_limit=bound_time, heuristic_labels=8)
         bounds[n] = (lb.upper_bound, lb.status, time.perf_counter() - t0)
@@ -72,7 +89,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--bound-time", type=float, default=120.0,
                    help="seconds of column generation per bound")
     p.add_argument("--out", required=True, help="CSV to append to")
+    p.add_argument("--bounds", help="reuse the bounds of an earlier run's CSV (same instance "
+                   "hash and fleet) instead of recomputing them")
     a = p.parse_args(argv)
+    known = _known_bounds(a.bounds)
     out = Path(a.out)
     new = not out.exists()
     with out.open("a", newline="") as fh:
@@ -81,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
             w.writeheader()
         for case in a.case:
             name, _, ns = case.partition(":")
-            run_case(name, [int(x) for x in ns.split(",")], a.bound_time, w, fh)
+            run_case(name, [int(x) for x in ns.split(",")], a.bound_time, w, fh, known)
     return 0
 
 

@@ -222,6 +222,9 @@ def heuristic(inst: Instance, n_uavs: int, *, setting: str | None = None,
     if not report.feasible:
         raise RuntimeError("the repaired heuristic plan fails the checker: "
                            + "; ".join(v.message for v in report.violations[:3]))
+    if rep.objective is None or abs(rep.objective - report.objective) > 1e-6:
+        raise RuntimeError(f"the repair's J {rep.objective} differs from the checker's "
+                           f"{report.objective}")
     return HeuristicResult("feasible", report.objective, rep.plan, report, **info)
 
 

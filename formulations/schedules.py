@@ -24,6 +24,7 @@ data cannot leave ``l`` (no ground link, ``s(m) > 0``) is worth nothing there.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -101,6 +102,7 @@ class Scheduler:
         self._phi = np.where(total > 0, PHI_WEIGHT / np.where(total > 0, total, 1.0), 0.0)
         self.residual = self._n.copy()
         self._pairs: dict[tuple[int, int], list[tuple[int, int]]] = {}
+        self._cands: dict[int, dict[str, npt.NDArray[Any]]] = {}
 
     # ------------------------------------------------------------------ transits
     def transit(self, a: int, b: int, depart: int) -> Sortie | None:
@@ -226,49 +228,80 @@ class Scheduler:
             self._pairs[key] = [(int(i[k]), int(j[k])) for k in pick]
         return self._pairs[key]
 
+    def _candidates(self, depot: int) -> dict[str, npt.NDArray[Any]]:
+        """Every service tour shape from ``depot`` (location, route pair) as padded arrays:
+        ``x``, ``go`` (locations after each move out, -1 padded), ``back`` (locations before
+        landing), ``psi`` (moves out and back), ``wmax`` (hover epochs the battery allows)
+        (cached)."""
+        if depot in self._cands:
+            return self._cands[depot]
+        inst = self.inst
+        rows: list[tuple[int, tuple[int, ...], tuple[int, ...], int, int, int, int]] = []
+        for x in range(inst.n_locations):
+            if inst.is_depot[x]:
+                continue
+            outs, backs = self.graph.routes(depot, x), self.graph.routes(x, depot)
+            if not outs or not backs:
+                continue
+            hover = inst.move_energy(x, x, self.kit)
+            for i, j in self._service_pairs(depot, x):
+                g, h = outs[i], backs[j]
+                spare = inst.battery - g.energy(self.kit) - h.energy(self.kit)
+                wmax = inst.n_epochs if hover <= 0 else int(np.floor(spare / hover + 1e-9))
+                rows.append((x, g.path[1:], h.path[1:-1], g.epochs, h.epochs, wmax, len(rows)))
+        n = len(rows)
+        lg = max((len(r[1]) for r in rows), default=0)
+        lb = max((len(r[2]) for r in rows), default=0)
+        go = np.full((n, max(lg, 1)), -1, dtype=np.int64)
+        back = np.full((n, max(lb, 1)), -1, dtype=np.int64)
+        for c, r in enumerate(rows):
+            go[c, :len(r[1])] = r[1]
+            back[c, :len(r[2])] = r[2]
+        out = {"x": np.array([r[0] for r in rows], dtype=np.int64), "go": go, "back": back,
+               "pg": np.array([r[3] for r in rows], dtype=np.int64),
+               "ph": np.array([r[4] for r in rows], dtype=np.int64),
+               "wmax": np.array([r[5] for r in rows], dtype=np.int64)}
+        self._cands[depot] = out
+        return out
+
     def service_tour(self, depot: int, start: int, end: int,
                      val: FloatArray) -> tuple[float, Sortie] | None:
         """The best service tour from ``depot`` departing in ``start .. end - 2`` and landing by
         ``end`` (module doc), with its gain in :meth:`estimate`, or None. Each location's tour
         is the one of greatest value ``val``; the location is the one whose tour raises the
         estimate most."""
-        inst = self.inst
-        E = inst.battery
-        cum = np.vstack([np.zeros((1, val.shape[1])), np.cumsum(val, axis=0)])  # cum[k] = Σ_<k
+        cd = self._candidates(depot)
+        if not len(cd["x"]) or end - start < 2:
+            return None
+        T, L = val.shape
+        # pad: location -1 and epochs past the horizon read a zero
+        vp = np.zeros((T + 1, L + 1))
+        vp[:T, :L] = val
+        cum = np.vstack([np.zeros((1, L)), np.cumsum(val, axis=0)])   # cum[k] = Σ_{<k}
+        x, go, back, pg, ph = cd["x"], cd["go"], cd["back"], cd["pg"], cd["ph"]
+        k0 = np.arange(start, end - 1)                                  # (S,)
+        w = np.minimum(end - k0[None, :] - (pg + ph)[:, None], cd["wmax"][:, None])  # (C, S)
+        ok = w >= 0
+        w = np.maximum(w, 0)
+        ep = np.minimum(k0[None, :, None] + 1 + np.arange(go.shape[1]), T)   # (1, S, Lg)
+        v = vp[ep, go[:, None, :]].sum(axis=2)                             # (C, S)
+        a = k0[None, :] + pg[:, None] + 1                                  # first hover epoch
+        v += cum[np.minimum(a + w, T), x[:, None]] - cum[np.minimum(a, T), x[:, None]]
+        eb = np.minimum((a + w)[:, :, None] + np.arange(back.shape[1]), T)
+        v += vp[eb, back[:, None, :]].sum(axis=2)
+        v = np.where(ok, v, -np.inf)
+        flat = v.argmax(axis=1)
+        vb = v[np.arange(len(x)), flat]
         shortlist: list[Sortie] = []
-        for x in range(inst.n_locations):
-            best: tuple[float, int, Sortie] | None = None
-            if inst.is_depot[x]:
+        for loc in np.unique(x):
+            rows = np.flatnonzero(x == loc)
+            c = int(rows[np.argmax(vb[rows])])      # first of equal values: cheapest pair
+            if vb[c] <= _TOL:
                 continue
-            outs = self.graph.routes(depot, x)
-            backs = self.graph.routes(x, depot)
-            if not outs or not backs:
-                continue
-            hover = inst.move_energy(x, x, self.kit)
-            for i, j in self._service_pairs(depot, x):
-                g, h = outs[i], backs[j]
-                spare = E - g.energy(self.kit) - h.energy(self.kit)
-                last = end - g.epochs - h.epochs      # latest departure with no hover
-                if last < start or spare < -1e-9:
-                    continue
-                wmax = end - start if hover <= 0 else int(np.floor(spare / hover + 1e-9))
-                k0 = np.arange(start, last + 1)
-                w = np.minimum(end - k0 - g.epochs - h.epochs, wmax)
-                go = np.asarray(g.path[1:], dtype=np.int64)
-                back = np.asarray(h.path[1:-1], dtype=np.int64)
-                v = val[k0[:, None] + 1 + np.arange(len(go)), go].sum(axis=1)
-                a = k0 + g.epochs + 1                  # first hover epoch
-                v += cum[a + w, x] - cum[a, x]
-                if len(back):
-                    v += val[(a + w)[:, None] + np.arange(len(back)), back].sum(axis=1)
-                b = int(np.argmax(v))
-                if v[b] > _TOL and (best is None or v[b] > best[0] + _TOL):
-                    kb, wb = int(k0[b]), int(w[b])
-                    path = (*g.path[1:], *([x] * wb), *h.path[1:-1])
-                    best = (float(v[b]), kb, Sortie(depot, kb, depot, kb + len(path) + 1, path,
-                                                    self.equipment))
-            if best is not None:
-                shortlist.append(best[2])
+            kb, wb = int(k0[flat[c]]), int(w[c, flat[c]])
+            path = (*(int(y) for y in go[c] if y >= 0), *([int(loc)] * wb),
+                    *(int(y) for y in back[c] if y >= 0))
+            shortlist.append(Sortie(depot, kb, depot, kb + len(path) + 1, path, self.equipment))
         # the linear value picks each location's tour; the smooth objective picks among them,
         # since it sees that work on zones already served is worth less and less
         if not shortlist:
