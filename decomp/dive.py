@@ -93,7 +93,7 @@ def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int =
             by_path: dict[tuple[object, ...], float] = defaultdict(float)
 
             def key(j: int) -> tuple[object, ...]:
-                return (master.columns[j].uav_class, *path_key(master.columns[j].sortie))
+                return (int(master.pool.uav_class[j]), *path_key(master.pool.sorties[j]))
 
             for j in range(len(x)):
                 if x[j] > _FRAC:
@@ -114,9 +114,9 @@ def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int =
                     if x[j] > _FRAC:
                         first.setdefault(key(j), j)
                 for kk, v in by_path.items():
-                    col = master.columns[first[kk]]
-                    hint.extend([col.sortie] * int(round(v)))
-                    hcls.extend([col.uav_class] * int(round(v)))
+                    j0 = first[kk]
+                    hint.extend([master.pool.sorties[j0]] * int(round(v)))
+                    hcls.extend([int(master.pool.uav_class[j0])] * int(round(v)))
                 out.hint, out.hint_classes = tuple(hint), tuple(hcls)
                 break
             j = max(frac, key=lambda i: (x[i], -i))

@@ -98,7 +98,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             if sol is None or sol.status != "optimal":
                 continue
             fixed = set(idx)
-            cand = {path_key(master.columns[j].sortie): master.columns[j].sortie
+            cand = {path_key(master.pool.sorties[j]): master.pool.sorties[j]
                     for j, v in enumerate(sol.x) if v > 1e-9 and j not in fixed}
             required = [c.sortie for c in others]
             req_cls = [c.uav_class for c in others]

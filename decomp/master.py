@@ -45,6 +45,7 @@ from instances import Instance
 
 from .columns import Column, omega_entries
 from .duals import Duals
+from .pool import ColumnPool
 
 FloatArray = npt.NDArray[np.float64]
 INF = highspy.kHighsInf
@@ -134,9 +135,8 @@ class MasterLP:
         self.n_uavs = int(n_uavs)
         self.n_classes = int(n_classes)
         self.class_sizes = tuple(int(c) for c in class_sizes)
-        self.columns: list[Column] = []
+        self.pool = ColumnPool(inst)
         self._col_index: list[int] = []          # highspy column of each pool column
-        self._keys: dict[tuple[object, ...], int] = {}
         self._dep = {int(b): i for i, b in enumerate(inst.depots)}
         self._phase = 1 if inst.n_deliveries > 0 else 2
         self._solved = False
@@ -265,9 +265,14 @@ class MasterLP:
 
     # ------------------------------------------------------------------ the pool
     @property
+    def columns(self) -> ColumnPool:
+        """The pool (indexable: ``columns[j]`` is column ``j``; ``pool.sorties[j]`` its sortie)."""
+        return self.pool
+
+    @property
     def n_columns(self) -> int:
         """Number of columns in the pool."""
-        return len(self.columns)
+        return len(self.pool)
 
     @property
     def phase(self) -> int:
@@ -281,7 +286,7 @@ class MasterLP:
 
     def contains(self, col: Column) -> bool:
         """Whether an equal column (:meth:`Column.key`) is in the pool already."""
-        return col.key() in self._keys
+        return self.pool.index(col) is not None
 
     def add_columns(self, cols: Sequence[Column]) -> list[int]:
         """Add columns to the pool in place; returns their pool indices.
@@ -293,9 +298,9 @@ class MasterLP:
         T = inst.n_epochs
         out: list[int] = []
         for col in cols:
-            key = col.key()
-            if key in self._keys:
-                out.append(self._keys[key])
+            known = self.pool.index(col)
+            if known is not None:
+                out.append(known)
                 continue
             s = col.sortie
             if not 0 <= col.uav_class < self.n_classes:
@@ -318,9 +323,7 @@ class MasterLP:
             e[r0] = e.get(r0, 0.0) - 1.0
             e[r1] = e.get(r1, 0.0) + 1.0
             j = self._add(0.0, 0.0, INF, e)
-            self._keys[key] = len(self.columns)
-            out.append(len(self.columns))
-            self.columns.append(col)
+            out.append(self.pool.add(col)[0])
             self._col_index.append(j)
         return out
 
@@ -454,8 +457,7 @@ class MasterLP:
 
     def reduced_costs(self, duals: Duals | None = None) -> FloatArray:
         """c̄_s of every pool column (:meth:`Column.reduced_cost`) at ``duals`` (default: last)."""
-        d = self.duals() if duals is None else duals
-        return np.array([c.reduced_cost(self.inst, d) for c in self.columns], dtype=np.float64)
+        return self.pool.reduced_costs(self.duals() if duals is None else duals)
 
     def solver_reduced_costs(self) -> FloatArray:
         """highspy's own column duals of the pool columns at the last solve."""

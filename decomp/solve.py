@@ -366,7 +366,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     if not interrupted and master.phase == 2:
         cand: dict[tuple[object, ...], Sortie] = {}
         for j in sorted(root_positive | dres.positive):
-            s = master.columns[j].sortie
+            s = master.pool.sorties[j]
             cand.setdefault(path_key(s), s)
         greedy_sorties = [s for u in (best_plan.uavs if best_plan is not None else ())
                           for s in u.sorties if s.path]

@@ -1,0 +1,163 @@
+"""The column pool: deduplicated master columns stored as numpy arrays.
+
+A :class:`ColumnPool` keeps, per column, its sortie (the plain list :attr:`ColumnPool.sorties`
+that the repair MILP reads), its class, its depots and epochs, and its sparse coefficients — the
+work it offers the service rows ``a_s(k, m, z)``, the deliveries it covers ``δ_s`` and its
+Ω-capacity entries — in CSR form (one ``indptr`` per kind). The arrays give every pool column's
+reduced cost at any duals in a few vectorised operations (:meth:`ColumnPool.reduced_costs`),
+and :meth:`ColumnPool.column` rebuilds a :class:`~decomp.columns.Column` exactly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import numpy.typing as npt
+
+from formulations.plan import Sortie
+from instances import Instance
+
+from .columns import Column, omega_entries
+from .duals import Duals
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+
+
+class _Growing:
+    """An append-only array: amortised O(1) appends, a view of the filled part."""
+
+    def __init__(self, dtype: type, width: int = 0) -> None:
+        self._shape_tail = (width,) if width else ()
+        self._a = np.zeros((16, *self._shape_tail), dtype=dtype)
+        self.n = 0
+
+    def extend(self, rows: npt.ArrayLike) -> None:
+        r = np.asarray(rows, dtype=self._a.dtype).reshape(-1, *self._shape_tail)
+        need = self.n + len(r)
+        if need > len(self._a):
+            grown = np.zeros((max(need, 2 * len(self._a)), *self._shape_tail), self._a.dtype)
+            grown[:self.n] = self._a[:self.n]
+            self._a = grown
+        self._a[self.n:need] = r
+        self.n = need
+
+    @property
+    def view(self) -> npt.NDArray[np.generic]:
+        return self._a[:self.n]
+
+
+class ColumnPool:
+    """Deduplicated columns (by :meth:`Column.key`) as arrays (module doc).
+
+    Parameters
+    ----------
+    inst
+        The instance (depot ids, the Ω-capacity entries' data).
+    """
+
+    def __init__(self, inst: Instance) -> None:
+        self.inst = inst
+        self._dep = {int(b): i for i, b in enumerate(inst.depots)}
+        self._keys: dict[tuple[object, ...], int] = {}
+        self.sorties: list[Sortie] = []
+        self._head = _Growing(np.int64, 5)        # class, depot index and epoch at both ends
+        self._energy = _Growing(np.float64)
+        self._cap_ptr = _Growing(np.int64)
+        self._cap_ptr.extend([0])
+        self._cap_kmz = _Growing(np.int64, 3)
+        self._cap_a = _Growing(np.float64)
+        self._cov_ptr = _Growing(np.int64)
+        self._cov_ptr.extend([0])
+        self._cov = _Growing(np.int64)
+        self._om_ptr = _Growing(np.int64)
+        self._om_ptr.extend([0])
+        self._om_k = _Growing(np.int64)
+        self._om_r = _Growing(np.float64)
+
+    def __len__(self) -> int:
+        return len(self.sorties)
+
+    def __iter__(self) -> Iterator[Column]:
+        return (self.column(i) for i in range(len(self)))
+
+    def __getitem__(self, i: int) -> Column:
+        return self.column(i)
+
+    def index(self, col: Column) -> int | None:
+        """The pool index of a column equal to ``col``, or None."""
+        return self._keys.get(col.key())
+
+    def add(self, col: Column) -> tuple[int, bool]:
+        """Add ``col`` unless an equal one is in the pool: its index, and whether it is new."""
+        key = col.key()
+        if key in self._keys:
+            return self._keys[key], False
+        s = col.sortie
+        i = len(self.sorties)
+        self._keys[key] = i
+        self.sorties.append(s)
+        self._head.extend([[col.uav_class, self._dep[s.start_depot], s.start_epoch,
+                            self._dep[s.end_depot], s.end_epoch]])
+        self._energy.extend([col.energy])
+        if col.capacity:
+            cap = np.array([(k, m, z) for k, m, z, _ in col.capacity], dtype=np.int64)
+            self._cap_kmz.extend(cap)
+            self._cap_a.extend([a for *_, a in col.capacity])
+        self._cap_ptr.extend([self._cap_a.n])
+        self._cov.extend(list(col.covers))
+        self._cov_ptr.extend([self._cov.n])
+        om = omega_entries(self.inst, col)
+        self._om_k.extend([k for k, _ in om])
+        self._om_r.extend([r for _, r in om])
+        self._om_ptr.extend([self._om_k.n])
+        return i, True
+
+    # ------------------------------------------------------------------ arrays
+    @property
+    def uav_class(self) -> IntArray:
+        """Class of every column, shape ``(n,)``."""
+        return self._head.view[:, 0]  # type: ignore[return-value]
+
+    @property
+    def energy(self) -> FloatArray:
+        """Energy (Wh) of every column, shape ``(n,)``."""
+        return self._energy.view  # type: ignore[return-value]
+
+    def column(self, i: int) -> Column:
+        """Column ``i`` rebuilt from the arrays (equal to the column added)."""
+        if not 0 <= i < len(self):
+            raise IndexError(f"pool column {i} of {len(self)}")
+        a, b = self._cap_ptr.view[i], self._cap_ptr.view[i + 1]
+        kmz = self._cap_kmz.view[a:b]
+        cap = tuple((int(k), int(m), int(z), float(x))
+                    for (k, m, z), x in zip(kmz, self._cap_a.view[a:b]))
+        c0, c1 = self._cov_ptr.view[i], self._cov_ptr.view[i + 1]
+        covers = tuple(int(p) for p in self._cov.view[c0:c1])
+        return Column(self.sorties[i], covers, cap, float(self._energy.view[i]),
+                      int(self._head.view[i, 0]))
+
+    def reduced_costs(self, duals: Duals) -> FloatArray:
+        """c̄_s of every column at ``duals`` (:meth:`Column.reduced_cost`, vectorised)."""
+        n = len(self)
+        if n == 0:
+            return np.zeros(0)
+        out = np.zeros(n)
+        cap_ptr = self._cap_ptr.view
+        if self._cap_a.n:
+            kmz = self._cap_kmz.view
+            g = duals.service[kmz[:, 0], kmz[:, 1], kmz[:, 2]] * self._cap_a.view
+            out += np.bincount(np.repeat(np.arange(n), np.diff(cap_ptr)), weights=g,
+                               minlength=n)
+        if self._cov.n:
+            out += np.bincount(np.repeat(np.arange(n), np.diff(self._cov_ptr.view)),
+                               weights=duals.delivery[self._cov.view], minlength=n)
+        if duals.omega is not None and self._om_k.n:
+            w = np.asarray(duals.omega)[self._om_k.view] * self._om_r.view
+            out += np.bincount(np.repeat(np.arange(n), np.diff(self._om_ptr.view)), weights=w,
+                               minlength=n)
+        h = self._head.view
+        flow = np.asarray(duals.flow)
+        out += flow[h[:, 0], h[:, 1], h[:, 2]] - flow[h[:, 0], h[:, 3], h[:, 4]]
+        return out

@@ -1,0 +1,59 @@
+"""The column pool: exact round trips, deduplication, vectorised reduced costs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import instances
+from decomp.duals import Duals
+from decomp.master import MasterLP
+from decomp.pool import ColumnPool
+from decomp.pricing.fast import price_fast
+
+
+@pytest.fixture(scope="module")
+def grown() -> MasterLP:
+    inst = instances.load("sf-micro")
+    master = MasterLP(inst, 3)
+    for _ in range(4):
+        master.add_columns(price_fast(inst, master.solve().duals()).columns)
+    return master
+
+
+def test_columns_round_trip_exactly(grown: MasterLP) -> None:
+    pool = grown.pool
+    assert len(pool) == grown.n_columns > 20
+    cols = list(pool)
+    for i, c in enumerate(cols):
+        assert pool.column(i) == c and pool.index(c) == i
+        assert pool.sorties[i] is c.sortie
+    np.testing.assert_array_equal(pool.energy, [c.energy for c in cols])
+    with pytest.raises(IndexError):
+        pool.column(len(pool))
+
+
+def test_duplicates_are_one_column(grown: MasterLP) -> None:
+    fresh = ColumnPool(grown.inst)
+    first = grown.pool.column(3)
+    assert fresh.add(first) == (0, True)
+    assert fresh.add(grown.pool.column(3)) == (0, False)
+    assert fresh.add(grown.pool.column(5)) == (1, True)
+    before = grown.n_columns
+    assert grown.add_columns([first]) == [3] and grown.n_columns == before
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_reduced_costs_match_the_column_formula(grown: MasterLP, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    z = Duals.zeros(grown.inst, grown.n_classes)
+    d = Duals(rng.random(z.service.shape), rng.random(z.window.shape),
+              rng.random(z.delivery.shape), rng.normal(size=z.flow.shape),
+              rng.random(z.fleet.shape), rng.random(z.service.shape[0]))
+    vec = grown.pool.reduced_costs(d)
+    ref = [c.reduced_cost(grown.inst, d) for c in grown.pool]
+    np.testing.assert_allclose(vec, ref, rtol=0, atol=1e-9)
+    # and at the master's own duals, as the master reports them
+    np.testing.assert_allclose(grown.reduced_costs(),
+                               [c.reduced_cost(grown.inst, grown.duals()) for c in grown.pool],
+                               atol=1e-9)
