@@ -104,7 +104,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--alpha2", type=float, help="heuristic: monitoring weight α2")
     s.add_argument("--bound", action="store_true",
                    help="heuristic: also compute the column generation bound (full policy, "
-                   "same fleet; --time-limit applies to it) and report the gap")
+                   "same fleet; --time-limit applies to it, default: to convergence) and "
+                   "report the gap")
     return p
 
 
@@ -310,6 +311,11 @@ def _cmd_solve(a: argparse.Namespace) -> int:
             resolve_weights(a.setting, a.alpha1, a.alpha2)
         except ValueError as e:
             raise InputError("--setting/--alpha1/--alpha2", str(e)) from None
+        if not a.quiet:
+            w, nm = resolve_weights(a.setting, a.alpha1, a.alpha2)
+            print(f"insertion heuristic on {inst.name}, {n} UAVs, policy full, "
+                  f"{nm or 'custom'} (α1 = {w.alpha1:g}, α2 = {w.alpha2:g})",
+                  file=sys.stderr, flush=True)
         h = heuristic(inst, n, setting=a.setting, alpha1=a.alpha1, alpha2=a.alpha2)
         plan: Plan | None = h.plan
         own = h.objective
@@ -327,8 +333,17 @@ def _cmd_solve(a: argparse.Namespace) -> int:
             if not a.quiet:
                 print(f"column generation bound on {inst.name}, {n} UAVs, policy full",
                       file=sys.stderr, flush=True)
+            last = [0.0]
+
+            def bound_line(it: Any) -> None:
+                if it.time_s - last[0] >= 1.0:   # throttled: one line a second at most
+                    last[0] = it.time_s
+                    ub = "-" if it.upper_bound is None else f"{it.upper_bound:.6f}"
+                    print(f"  bound it {it.iteration:4d} columns {it.columns:6d}  bound {ub}  "
+                          f"{it.time_s:.1f} s", file=sys.stderr, flush=True)
+
             lb = lp_bound(inst, n, time_limit=a.time_limit, policy="full",
-                          heuristic_labels=8)
+                          heuristic_labels=8, progress=None if a.quiet else bound_line)
             extra["heuristic"]["bound_status"] = lb.status
             if lb.status == "infeasible":
                 message = (message + "; " if message else "") + (

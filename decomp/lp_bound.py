@@ -9,6 +9,7 @@ at convergence it equals the master LP's value. :func:`decomp.solve` goes on fro
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from instances import Instance
@@ -49,7 +50,8 @@ class LPBound:
 def lp_bound(inst: Instance, n_uavs: int, *, time_limit: float | None = None,
              max_iterations: int = 500, beta: float = 0.0,
              heuristic_labels: int | None = None, pricer: Pricer | None = None,
-             policy: str = "flexible") -> LPBound:
+             policy: str = "flexible",
+             progress: Callable[[Iteration], None] | None = None) -> LPBound:
     """Column generation on the master LP of ``inst`` with ``n_uavs`` UAVs.
 
     Parameters
@@ -57,6 +59,8 @@ def lp_bound(inst: Instance, n_uavs: int, *, time_limit: float | None = None,
     policy
         ``flexible`` (any equipment per sortie) or ``full`` (radio and camera on every sortie,
         the heuristic's policy); the bound is valid for that policy.
+    progress
+        Called with every iteration's statistics (e.g. for progress lines).
     time_limit
         Seconds; the loop stops before a new iteration once it is exceeded.
     max_iterations
@@ -72,6 +76,7 @@ def lp_bound(inst: Instance, n_uavs: int, *, time_limit: float | None = None,
     sets = [("radio", "camera")] if policy == "full" else list(ALL_EQUIPMENT_SETS)
     cg = ColumnGeneration(inst, master, [sets], beta=beta,
                           heuristic_labels=heuristic_labels, pricer=pricer)
+    cg.on_iteration = progress
     status = "iteration_limit"
     lp_value = None
     for _ in range(max_iterations):
