@@ -80,6 +80,8 @@ def pack(inst: Instance, tours: Sequence[Tour],
     """
     from pyscipopt import Model, quicksum
 
+    if not tours:
+        return Packing([], True, 0)
     T = inst.n_epochs
     depots = [int(b) for b in inst.depots]
     m = Model("packing")

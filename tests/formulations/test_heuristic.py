@@ -177,3 +177,24 @@ def test_service_tours_add_service_and_pass_the_checker() -> None:
     assert full.objective >= lone.objective
     assert sum(len(s) for s in full.schedules) > sum(len(s) for s in lone.schedules)
     assert check(inst, full.plan).objective == pytest.approx(full.objective)  # type: ignore[arg-type]
+
+
+def test_without_deliveries_service_tours_reach_the_hand_optimum() -> None:
+    # tiny-hover (tests/tiny.py): hovering at A in epochs 1 and 2 is optimal, J = 0.5005
+    from tests.tiny import instance_doc
+
+    inst = parse(instance_doc("tiny-hover"))
+    r = heuristic(inst, 1)
+    assert r.status == "feasible" and r.tours == [] and r.delivery_uavs == 0
+    assert r.objective == pytest.approx(0.5005, abs=1e-9)
+
+
+def test_a_delivery_beyond_the_battery_with_the_kit_is_explained() -> None:
+    # tiny-delivery: with radio, camera and the pack (6.5 kg) the 4 km round trip needs
+    # 4 · 20.3125 = 81.25 Wh > 60 Wh, so the full policy has no plan (tests/tiny.py)
+    from tests.tiny import instance_doc
+
+    r = heuristic(parse(instance_doc("tiny-delivery")), 2)
+    assert r.status == "no_plan" and r.plan is None
+    assert r.message == ("delivery p0: the round trip to B needs at least 81.2 Wh, more than "
+                         "the battery 60 Wh")
