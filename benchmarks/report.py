@@ -42,11 +42,29 @@ def stabilisation(path: str) -> str:
     return "\n".join(lines)
 
 
+def heuristic(path: str) -> str:
+    df = pd.read_csv(path)
+    lines = ["| instance | UAVs | setting | J | J (sweep) | CG bound (full) | gap | gap (sweep) "
+             "| heuristic (s) | repair (s) |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for _, r in df.iterrows():
+        bound = _fmt(r["bound"]) + ("" if r["bound_status"] == "converged" else "*")
+        lines.append(
+            f"| {r['instance']} | {r['uavs']} | {r['setting']} | {_fmt(r['J'])} | "
+            f"{_fmt(r['J_sweep'])} | {bound} | {_fmt(r['gap'], True)} | "
+            f"{_fmt(r['gap_sweep'], True)} | {r['heuristic_s']:.2f} | {r['repair_s']:.2f} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str]) -> int:
     for path in argv:
         head = pd.read_csv(path, nrows=0).columns
         print(f"\n{path}\n")
-        print(stabilisation(path) if "beta" in head else cg_vs_compact(path))
+        if "beta" in head:
+            print(stabilisation(path))
+        elif "setting" in head:
+            print(heuristic(path))
+        else:
+            print(cg_vs_compact(path))
     return 0
 
 
