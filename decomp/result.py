@@ -53,7 +53,8 @@ class Result:
         ``time_limit`` (its share of the time limit), ``interrupt``, ``infeasible`` or
         ``lp_error`` (the LP solver failed; ``message`` says how).
     source
-        Which step produced the plan: ``integer-master``, ``greedy`` (the constructive plan was
+        Which step produced the plan: ``integer-master``, ``fix-and-reprice``, ``greedy`` (the
+        constructive plan was better), ``heuristic:SETTING`` (the insertion heuristic's plan was
         better), or ``none``.
     report
         The checker's report of ``plan``.

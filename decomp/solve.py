@@ -29,6 +29,8 @@ from typing import Any
 
 from formulations.check import CheckReport, check
 from formulations.greedy import greedy_plan
+from formulations.heuristic import heuristic
+from formulations.insertion import SETTINGS
 from formulations.plan import SERVICE_MISSIONS, Plan, Sortie, UavClass
 from formulations.policy import default_classes
 from formulations.repair import path_key, repair
@@ -82,6 +84,10 @@ class SolveParams:
         Relay candidates in the integer master (:func:`formulations.repair.relay_sorties`).
     use_greedy
         Start from the constructive plan.
+    use_heuristic
+        Also start from the insertion heuristic's plans (:mod:`formulations.heuristic`, its three
+        settings; flexible and full policies), keeping the best start. Its sorties then seed the
+        integer master like the constructive plan's.
     lns_rounds
         Passes of fix-and-reprice over the UAVs after the integer master (:mod:`decomp.lns`;
         0: none). It shares the integer master's time.
@@ -105,6 +111,7 @@ class SolveParams:
     integer_node_limit: int | None = None
     relay_columns: bool = True
     use_greedy: bool = True
+    use_heuristic: bool = True
     lns_rounds: int = 2
     lns_repair_s: float = 10.0
     log_every_s: float = 1.0
@@ -249,6 +256,21 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             source = "greedy"
         else:
             best_rep = None       # the constructive plan is rejected (e.g. a missed delivery)
+    if p.use_heuristic and fleet.classes is None:
+        # the insertion heuristic flies radio and camera everywhere: a plan for full, and for
+        # flexible too (any equipment is allowed there); its three settings are cheap
+        for setting in SETTINGS:
+            try:
+                h = heuristic(inst, n, setting=setting)
+            except KeyboardInterrupt:
+                interrupted = True
+                break
+            if h.plan is None:
+                continue
+            hp, hr = _checked(inst, dataclasses.replace(h.plan, policy=policy))
+            if hp is not None and hr is not None and (
+                    best_rep is None or hr.objective > best_rep.objective + 1e-12):
+                best_plan, best_rep, source = hp, hr, f"heuristic:{setting}"
     timings["start"] = elapsed()
 
     def best_j() -> float | None:
@@ -299,8 +321,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                   "time_s": elapsed()})
 
     cg.on_iteration = report          # progress through the dive and fix-and-reprice too
+    if interrupted:                   # Ctrl-C while the heuristic started the incumbent
+        stopped_by = "interrupt"
     try:
-        while True:
+        while not interrupted:
             if lp_deadline is not None and elapsed() >= lp_deadline:
                 stopped_by = "time_limit"
                 break

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import pytest
@@ -12,6 +13,7 @@ from decomp.result import Result
 from decomp.solve import SolveParams, solve
 from decomp.stop import MaxIterations
 from formulations.check import check
+from formulations.heuristic import heuristic
 from formulations.plan import UavClass
 from formulations.policy import parse_classes
 from instances import InputError
@@ -114,12 +116,20 @@ def test_infeasible_delivery_is_reported_by_name() -> None:
     assert res.status == "infeasible" and res.plan is None and "p0" in res.message
 
 
-def test_zero_time_limit_returns_the_constructive_plan() -> None:
+def test_zero_time_limit_returns_the_best_start() -> None:
     inst = instances.load("sf-micro")
-    res = solve(inst, 2, time_limit=0.0, params=FAST)
+    res = solve(inst, 2, time_limit=0.0, params=dataclasses.replace(FAST, use_heuristic=False))
     assert res.stopped_by == "time_limit" and res.source == "greedy"
     assert res.plan is not None and res.bound is None and res.status == "feasible"
     assert res.objective == pytest.approx(0.112079, abs=1e-6)
+    # with the insertion heuristic too: its best setting (privilege-monitoring, J = 0.172241,
+    # above the constructive plan's 0.112079) is the start, as a flexible plan
+    res = solve(inst, 2, time_limit=0.0, params=FAST)
+    assert res.source == "heuristic:privilege-monitoring" and res.plan is not None
+    assert res.plan.policy == "flexible"
+    assert res.objective == pytest.approx(heuristic(inst, 2, setting="privilege-monitoring")
+                                          .objective, abs=1e-12)
+    assert res.objective == pytest.approx(0.172241, abs=1e-6)
 
 
 def test_interrupt_returns_the_best_plan_and_bound_so_far() -> None:
