@@ -49,6 +49,12 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--name", help="instance name (default sf-SIZE)")
     for opt in CUSTOM_SIZES:
         g.add_argument(f"--{opt}", type=int, help=f"(custom size) {CUSTOM_SIZES[opt]}")
+    g.add_argument("--energy", choices=["paper", "rotorcraft"], default="paper",
+                   help="energy model of the e0/e1 tables: the paper's linear model (default) "
+                   "or the rotary-wing propulsion model (docs/energy.md)")
+    g.add_argument("--energy-params", help="rotorcraft: a JSON file of model constants "
+                   "(any of profile_drag, air_density, solidity, disc_area, blade_speed, "
+                   "rotor_radius, induced_correction, fuselage_drag, max_speed)")
     g.add_argument("-o", "--output", required=True, help="instance file to write")
 
     i = sub.add_parser("info", help="a readable summary of an instance")
@@ -181,11 +187,43 @@ def _write_json(path: str, obj: Any) -> None:
     Path(path).write_text(dumps(obj), encoding="utf-8")
 
 
+def _rotorcraft(path: str | None) -> Any:
+    """The rotorcraft model with the constants of a JSON parameter file (or the defaults)."""
+    import dataclasses
+
+    from instances.rotorcraft import RotorcraftEnergy
+
+    if path is None:
+        return RotorcraftEnergy()
+    try:
+        doc = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise InputError("--energy-params", f"cannot read {path}: {exc.strerror}") from None
+    except json.JSONDecodeError as exc:
+        raise InputError("--energy-params", f"{path} is not JSON: {exc.msg}") from None
+    if not isinstance(doc, dict):
+        raise InputError("--energy-params", f"{path} must hold one JSON object")
+    known = {f.name for f in dataclasses.fields(RotorcraftEnergy)}
+    for key in doc:
+        if key not in known:
+            raise InputError(f"--energy-params: {key}", f"not a rotorcraft constant (one of "
+                             f"{', '.join(sorted(known))})")
+    try:
+        return RotorcraftEnergy(**doc)
+    except (TypeError, ValueError) as exc:
+        raise InputError("--energy-params", str(exc)) from None
+
+
 def _cmd_generate(a: argparse.Namespace) -> int:
     sizes = {CUSTOM_SIZES[k]: getattr(a, k) for k in CUSTOM_SIZES if getattr(a, k) is not None}
     if sizes and a.size != "custom":
         raise InputError("--size", "explicit sizes (--cols, --zones, ...) need --size custom")
-    inst = generate(a.size, a.seed, name=a.name, **sizes)
+    physics = None
+    if a.energy == "rotorcraft":
+        physics = _rotorcraft(a.energy_params)
+    elif a.energy_params:
+        raise InputError("--energy-params", "only the rotorcraft energy model takes parameters")
+    inst = generate(a.size, a.seed, name=a.name, energy=physics, **sizes)
     save(inst, a.output)
     log.info("wrote %s (%s, hash %s)", a.output, inst, inst.content_hash)
     return 0

@@ -24,6 +24,7 @@ from .energy import PaperEnergy
 from .errors import InstanceError
 from .instance import Instance
 from .io import parse, to_dict
+from .rotorcraft import RotorcraftEnergy
 from .routes import build_routes
 
 DIGITS = 6
@@ -233,16 +234,24 @@ def _cut_area(area: _Area, cut: Cut) -> _Area:
 
 
 def _instance(name: str, area: _Area, p: ScenarioParams, T: int, H: int, uavs: int,
-              description: str) -> Instance:
+              description: str, physics: RotorcraftEnergy | None = None) -> Instance:
     L = len(area.cells)
     coords = np.array(area.coords, dtype=float)
     is_depot = np.zeros(L, dtype=bool)
     is_depot[area.depots] = True
-    energy = PaperEnergy(epsilon=p.epsilon, hover_km=p.hover_km)
     dist = np.array([[_dist(a, b) for b in area.coords] for a in area.coords])
-    e0, e1 = energy.tables(dist, is_depot, p.empty_weight)
-    e0 = np.vectorize(_r)(e0)
-    e1 = np.vectorize(_r)(e1)
+    energy: PaperEnergy | RotorcraftEnergy
+    if physics is None:
+        energy = PaperEnergy(epsilon=p.epsilon, hover_km=p.hover_km)
+        e0, e1 = energy.tables(dist, is_depot, p.empty_weight)
+        e0 = np.vectorize(_r)(e0)
+        e1 = np.vectorize(_r)(e1)
+    else:
+        energy = physics
+        e0, e1, _ = energy.tables(dist, is_depot, p.empty_weight, p.capacity, p.epoch_minutes)
+        # rounded up, so that the stored tables stay above the exact energy
+        e0 = np.ceil(e0 * 10 ** DIGITS) / 10 ** DIGITS
+        e1 = np.ceil(e1 * 10 ** DIGITS) / 10 ** DIGITS
     return Instance(
         name=name,
         n_epochs=T,
@@ -350,6 +359,7 @@ def generate(
     *,
     params: ScenarioParams | None = None,
     name: str | None = None,
+    energy: RotorcraftEnergy | None = None,
     **sizes: Any,
 ) -> Instance:
     """Generate an SF-like flood instance.
@@ -365,6 +375,9 @@ def generate(
         Scenario parameters (defaults: the reference scenario).
     name
         Instance name (default ``sf-<size>``).
+    energy
+        A physics-based energy model for the e0/e1 tables (:class:`RotorcraftEnergy`); by
+        default the paper's linear model with the scenario's ε and hover distance.
     **sizes
         For ``"custom"``: any :class:`ScenarioParams` field, e.g. ``cols``, ``rows``,
         ``n_zones``, ``n_deliveries``, ``epochs``, ``horizon``, ``default_uavs``.
@@ -400,7 +413,7 @@ def generate(
             cut.default_uavs
     desc = (f"Synthetic SF-like flood scenario, size {size}, seed {seed} "
             f"(uavdecomp generator; see docs/scenario.md)")
-    inst = _instance(label, area, p, T, H, uavs, desc)
+    inst = _instance(label, area, p, T, H, uavs, desc, energy)
     inst = _with_deliveries(inst, p, n_del, random.Random(seed * 7919 + len(area.cells)))
     # Through the loader once, so that a generated instance obeys every rule a file must.
     return parse(to_dict(inst))

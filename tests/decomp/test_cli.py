@@ -271,3 +271,24 @@ def test_heuristic_without_a_plan_exits_1(capsys: pytest.CaptureFixture[str]) ->
     code, text, _ = _run(["solve", "sf-large", "--method", "heuristic", "--uavs", "4", "-q"],
                          capsys)
     assert code == 1 and "no_plan" in text and "proven impossible" in text
+
+
+def test_generate_with_the_rotorcraft_model(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    params = tmp_path / "rotor.json"
+    params.write_text(json.dumps({"disc_area": 1.2, "rotor_radius": 0.3}))
+    out = tmp_path / "m.json"
+    code, _, err = _run(["generate", "--size", "micro", "--energy", "rotorcraft",
+                         "--energy-params", str(params), "-o", str(out)], capsys)
+    assert code == 0, err
+    inst = instances.load(out)
+    assert inst.energy_model["model"] == "rotorcraft"
+    assert inst.energy_model["parameters"]["disc_area"] == 1.2
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"disc": 1.0}))
+    for args, field in ((["--energy", "rotorcraft", "--energy-params", str(bad)], "disc"),
+                        (["--energy-params", str(params)], "--energy-params"),
+                        (["--energy", "rotorcraft", "--energy-params", str(tmp_path / "no")],
+                         "cannot read")):
+        code, _, err = _run(["generate", "--size", "micro", *args, "-o", str(out)], capsys)
+        assert code == 2 and field in err and len(err.strip().splitlines()) == 1

@@ -82,3 +82,27 @@ def test_tables_over_estimate_every_mass_in_the_range() -> None:
             assert (table >= exact - 1e-9).all()
             assert table[0] == pytest.approx(exact[0], abs=1e-6)   # tight at an empty UAV
     assert rep["nonconvex_moves"] == 0 and 0 < rep["max_over_rel"] < 0.05
+
+
+def test_a_generated_rotorcraft_instance_plans_and_its_tables_stay_conservative() -> None:
+    from formulations.heuristic import heuristic
+    from instances.scenario import generate
+
+    inst = generate("micro", energy=MODEL)
+    assert inst.energy_model["model"] == "rotorcraft"
+    assert inst.energy_model["parameters"]["disc_area"] == 0.503
+    loads = np.linspace(0.0, inst.capacity, 41)
+    for i, j in zip(*np.nonzero(inst.can_move)):
+        if i == j and inst.is_depot[i]:
+            continue
+        exact = np.array([MODEL.move_energy(float(inst.distance[i, j]), inst.empty_weight + w,
+                                            60.0 * inst.epoch_minutes) for w in loads])
+        assert (inst.e0[i, j] + inst.e1[i, j] * loads >= exact - 1e-9).all()
+    # the same layout on the paper's tables costs far less: hovering 16 Wh against 97 Wh
+    paper = instances.load("sf-micro")
+    assert inst.e0[1, 1] + inst.e1[1, 1] * 2.5 > 5 * (paper.e0[1, 1] + paper.e1[1, 1] * 2.5)
+    res = heuristic(inst, 3)
+    assert res.status == "feasible" and res.report is not None and res.report.feasible
+    # a saved instance keeps its tables and provenance
+    again = instances.parse(instances.io.to_dict(inst))
+    assert again.content_hash == inst.content_hash and again.energy_model == inst.energy_model
