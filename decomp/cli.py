@@ -49,6 +49,8 @@ def _parser() -> argparse.ArgumentParser:
     g.add_argument("--name", help="instance name (default sf-SIZE)")
     for opt in CUSTOM_SIZES:
         g.add_argument(f"--{opt}", type=int, help=f"(custom size) {CUSTOM_SIZES[opt]}")
+    g.add_argument("--battery", type=float, help="battery E of every UAV in Wh (default 200, "
+                   "the paper's; the rotorcraft model needs more for sf-small, docs/energy.md)")
     g.add_argument("--energy", choices=["paper", "rotorcraft"], default="paper",
                    help="energy model of the e0/e1 tables: the paper's linear model (default) "
                    "or the rotary-wing propulsion model (docs/energy.md)")
@@ -65,6 +67,10 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("instance")
     c.add_argument("plan", help="a plan file, or a bundled example plan (sf-small.plan)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
+    c.add_argument("--energy", choices=["rotorcraft"],
+                   help="also report each sortie's energy under the exact rotary-wing model and "
+                   "the battery it leaves (the instance's constants, or --energy-params)")
+    c.add_argument("--energy-params", help="rotorcraft constants (JSON), as for generate")
 
     mo = sub.add_parser("model", help="write the compact MILP (.lp, .mps, .cip) and its .dec")
     mo.add_argument("instance")
@@ -223,7 +229,16 @@ def _cmd_generate(a: argparse.Namespace) -> int:
         physics = _rotorcraft(a.energy_params)
     elif a.energy_params:
         raise InputError("--energy-params", "only the rotorcraft energy model takes parameters")
-    inst = generate(a.size, a.seed, name=a.name, energy=physics, **sizes)
+    params = None
+    if a.battery is not None:
+        import dataclasses
+
+        from instances.scenario import ScenarioParams
+
+        if not a.battery > 0:
+            raise InputError("--battery", f"must be > 0 Wh, got {a.battery}")
+        params = dataclasses.replace(ScenarioParams(), battery=float(a.battery))
+    inst = generate(a.size, a.seed, name=a.name, energy=physics, params=params, **sizes)
     save(inst, a.output)
     log.info("wrote %s (%s, hash %s)", a.output, inst, inst.content_hash)
     return 0
@@ -255,10 +270,37 @@ def _cmd_check(a: argparse.Namespace) -> int:
     inst = load(a.instance)
     plan = load_plan(_plan_path(a.plan), inst)
     report = check(inst, plan)
+    rows = None
+    if a.energy_params and not a.energy:
+        raise InputError("--energy-params", "needs --energy rotorcraft")
+    if a.energy:
+        from formulations.energy_report import energy_report
+
+        if a.energy_params is None and inst.energy_model.get("model") == "rotorcraft":
+            from instances.rotorcraft import RotorcraftEnergy
+
+            try:
+                model = RotorcraftEnergy(**inst.energy_model.get("parameters", {}))
+            except (TypeError, ValueError) as exc:
+                raise InputError("energy.parameters", str(exc)) from None
+        else:
+            model = _rotorcraft(a.energy_params)
+        try:
+            rows = energy_report(inst, plan, model)
+        except ValueError as exc:
+            raise InputError("--energy", str(exc)) from None
     if a.json:
-        print(json.dumps(report.to_dict()))
+        doc = report.to_dict()
+        if rows is not None:
+            doc["energy_report"] = {"model": "rotorcraft", "battery_wh": inst.battery,
+                                    "sorties": [dict(vars(r), flyable=r.flyable) for r in rows]}
+        print(json.dumps(doc))
     else:
         print(report.summary())
+        if rows is not None:
+            from formulations.energy_report import summary
+
+            print(summary(rows, inst.battery))
     return 0 if report.feasible else 1
 
 

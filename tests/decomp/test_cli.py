@@ -292,3 +292,16 @@ def test_generate_with_the_rotorcraft_model(tmp_path: Path,
                          "cannot read")):
         code, _, err = _run(["generate", "--size", "micro", *args, "-o", str(out)], capsys)
         assert code == 2 and field in err and len(err.strip().splitlines()) == 1
+
+
+def test_check_reports_the_rotorcraft_energy(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = _run(["check", "sf-small", "sf-small.plan", "--energy", "rotorcraft",
+                         "--json"], capsys)
+    doc = json.loads(out)
+    assert code == 0 and doc["feasible"]          # the tables accept it
+    rows = doc["energy_report"]["sorties"]
+    assert rows and any(not r["flyable"] for r in rows)
+    assert all(r["margin_wh"] == pytest.approx(200.0 - r["exact_wh"]) for r in rows)
+    code, _, err = _run(["check", "sf-small", "sf-small.plan", "--energy-params", "x.json"],
+                        capsys)
+    assert code == 2 and "--energy-params" in err
