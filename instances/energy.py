@@ -8,10 +8,29 @@ Every formulation reads only these two tables.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from .instance import FloatArray
+
+
+class EnergyModel(Protocol):
+    """What every energy model offers: a name and parameters for the instance file, and the
+    tables. ``capacity`` and ``epoch_minutes`` matter to models that are not linear in the load
+    or that depend on the time a move may take (the rotorcraft model); others ignore them."""
+
+    name: str
+
+    def parameters(self) -> dict[str, float]:
+        """The parameters as stored in an instance file."""
+        ...
+
+    def tables(self, distance: FloatArray, is_depot: np.ndarray, empty_weight: float,
+               capacity: float = 0.0, epoch_minutes: float = 10.0
+               ) -> tuple[FloatArray, FloatArray]:
+        """``(e0, e1)`` in Wh and Wh/kg for a distance matrix (km); zero on a depot's diagonal."""
+        ...
 
 #: The paper's consumption: 3.125 Wh per km per kg of total weight.
 PAPER_EPSILON = 3.125
@@ -41,9 +60,11 @@ class PaperEnergy:
         return {"epsilon": self.epsilon, "hover_km": self.hover_km}
 
     def tables(
-        self, distance: FloatArray, is_depot: np.ndarray, empty_weight: float
+        self, distance: FloatArray, is_depot: np.ndarray, empty_weight: float,
+        capacity: float = 0.0, epoch_minutes: float = 10.0,
     ) -> tuple[FloatArray, FloatArray]:
-        """Return ``(e0, e1)`` for the given distance matrix (km) and depot mask.
+        """Return ``(e0, e1)`` for the given distance matrix (km) and depot mask (the model is
+        linear in the load and per epoch, so ``capacity`` and ``epoch_minutes`` do not matter).
 
         Staying grounded at a depot (the diagonal entry of a depot) costs nothing.
         """

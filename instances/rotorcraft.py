@@ -144,8 +144,15 @@ class RotorcraftEnergy:
 
     # ------------------------------------------------------------------ tables
     def tables(self, distance: FloatArray, is_depot: np.ndarray, empty_weight: float,
-               capacity: float, epoch_minutes: float, samples: int = 51
-               ) -> tuple[FloatArray, FloatArray, dict[str, float]]:
+               capacity: float = 0.0, epoch_minutes: float = 10.0
+               ) -> tuple[FloatArray, FloatArray]:
+        """Conservative affine tables ``(e0, e1)`` (:meth:`bounded_tables`)."""
+        e0, e1, _ = self.bounded_tables(distance, is_depot, empty_weight, capacity, epoch_minutes)
+        return e0, e1
+
+    def bounded_tables(self, distance: FloatArray, is_depot: np.ndarray, empty_weight: float,
+                       capacity: float, epoch_minutes: float, samples: int = 51
+                       ) -> tuple[FloatArray, FloatArray, dict[str, float]]:
         """Conservative affine tables ``(e0, e1)`` and a report of how conservative they are.
 
         For every move, the exact energy ``e(w)`` of :meth:`move_energy` at load ``w`` is

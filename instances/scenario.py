@@ -20,11 +20,10 @@ from typing import Any
 
 import numpy as np
 
-from .energy import PaperEnergy
+from .energy import EnergyModel, PaperEnergy
 from .errors import InstanceError
 from .instance import Instance
 from .io import parse, to_dict
-from .rotorcraft import RotorcraftEnergy
 from .routes import build_routes
 
 DIGITS = 6
@@ -234,21 +233,18 @@ def _cut_area(area: _Area, cut: Cut) -> _Area:
 
 
 def _instance(name: str, area: _Area, p: ScenarioParams, T: int, H: int, uavs: int,
-              description: str, physics: RotorcraftEnergy | None = None) -> Instance:
+              description: str, physics: EnergyModel | None = None) -> Instance:
     L = len(area.cells)
     coords = np.array(area.coords, dtype=float)
     is_depot = np.zeros(L, dtype=bool)
     is_depot[area.depots] = True
     dist = np.array([[_dist(a, b) for b in area.coords] for a in area.coords])
-    energy: PaperEnergy | RotorcraftEnergy
+    energy: EnergyModel = physics or PaperEnergy(epsilon=p.epsilon, hover_km=p.hover_km)
+    e0, e1 = energy.tables(dist, is_depot, p.empty_weight, p.capacity, p.epoch_minutes)
     if physics is None:
-        energy = PaperEnergy(epsilon=p.epsilon, hover_km=p.hover_km)
-        e0, e1 = energy.tables(dist, is_depot, p.empty_weight)
         e0 = np.vectorize(_r)(e0)
         e1 = np.vectorize(_r)(e1)
     else:
-        energy = physics
-        e0, e1, _ = energy.tables(dist, is_depot, p.empty_weight, p.capacity, p.epoch_minutes)
         # rounded up, so that the stored tables stay above the exact energy
         e0 = np.ceil(e0 * 10 ** DIGITS) / 10 ** DIGITS
         e1 = np.ceil(e1 * 10 ** DIGITS) / 10 ** DIGITS
@@ -359,7 +355,7 @@ def generate(
     *,
     params: ScenarioParams | None = None,
     name: str | None = None,
-    energy: RotorcraftEnergy | None = None,
+    energy: EnergyModel | None = None,
     **sizes: Any,
 ) -> Instance:
     """Generate an SF-like flood instance.
@@ -376,8 +372,9 @@ def generate(
     name
         Instance name (default ``sf-<size>``).
     energy
-        A physics-based energy model for the e0/e1 tables (:class:`RotorcraftEnergy`); by
-        default the paper's linear model with the scenario's ε and hover distance.
+        The energy model of the e0/e1 tables, e.g. :class:`~instances.rotorcraft.RotorcraftEnergy`
+        (its tables are rounded up, so they stay conservative); by default the paper's linear
+        model with the scenario's ε and hover distance.
     **sizes
         For ``"custom"``: any :class:`ScenarioParams` field, e.g. ``cols``, ``rows``,
         ``n_zones``, ``n_deliveries``, ``epochs``, ``horizon``, ``default_uavs``.

@@ -56,6 +56,20 @@ def test_a_move_takes_the_cheapest_speed_that_arrives(d_km: float) -> None:
     assert MODEL.move_energy(d_km, mass, epoch) <= MODEL.move_energy(0.0, mass, epoch)
 
 
+def test_both_models_offer_the_same_interface() -> None:
+    from instances.energy import EnergyModel, PaperEnergy
+
+    inst = instances.load("sf-micro")
+    models: list[EnergyModel] = [PaperEnergy(hover_km=0.8), MODEL]
+    for m in models:
+        e0, e1 = m.tables(inst.distance, inst.is_depot, inst.empty_weight, inst.capacity,
+                          inst.epoch_minutes)
+        assert e0.shape == e1.shape == (inst.n_locations,) * 2
+        assert m.name in ("paper", "rotorcraft") and m.parameters()
+    paper = models[0].tables(inst.distance, inst.is_depot, inst.empty_weight)
+    np.testing.assert_allclose(paper[0], inst.e0, atol=1e-6)
+
+
 def test_too_fast_a_move_and_bad_parameters_are_rejected() -> None:
     with pytest.raises(ValueError, match="maximum speed"):
         MODEL.move_energy(20.0, 5.0, 600.0)
@@ -65,8 +79,8 @@ def test_too_fast_a_move_and_bad_parameters_are_rejected() -> None:
 
 def test_tables_over_estimate_every_mass_in_the_range() -> None:
     inst = instances.load("sf-micro")
-    e0, e1, rep = MODEL.tables(inst.distance, inst.is_depot, inst.empty_weight, inst.capacity,
-                               inst.epoch_minutes)
+    e0, e1, rep = MODEL.bounded_tables(inst.distance, inst.is_depot, inst.empty_weight,
+                                       inst.capacity, inst.epoch_minutes)
     loads = np.linspace(0.0, inst.capacity, 257)   # not only the 51 sample points
     L = inst.n_locations
     for i in range(L):
