@@ -17,6 +17,7 @@ Lower bounds are released after each UAV, so the master is the root master again
 
 from __future__ import annotations
 
+import time
 from collections import Counter
 from collections.abc import Callable
 from typing import Any
@@ -63,7 +64,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             solve_paths: Callable[[list[Sortie], list[Sortie], list[int], list[Sortie],
                                    list[int]], tuple[Plan | None, float | None]],
             *, deadline: Callable[[], bool], rounds: int = 1,
-            max_inner: int = 50) -> tuple[Plan, float, dict[str, Any]]:
+            max_inner: int = 50, remaining: Callable[[], float] | None = None,
+            first_step: float = 0.0) -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
 
     Parameters
@@ -77,16 +79,23 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         integer master, returning a checked plan and its J, or ``(None, None)``.
     deadline
         True when the time share is used.
+    remaining
+        Seconds left in the share: a UAV is not started when the previous one took longer
+        (one step is a column generation and an integer master, neither cut short midway).
+    first_step
+        The time expected of the first UAV (e.g. the integer master's).
     rounds
         Passes over the UAVs; a pass without improvement ends early.
     """
     master = cg.master
     tried = improved = 0
+    step = first_step              # seconds the last UAV took
     for _ in range(rounds):
         better = False
         for d in range(plan.n_uavs):
-            if deadline():
+            if deadline() or (remaining is not None and remaining() < step):
                 return plan, objective, {"tried": tried, "improved": improved}
+            t_step = time.perf_counter()
             others = plan_columns(inst=cg.inst, plan=plan, skip=d)
             idx = master.add_columns(others)
             try:
@@ -95,8 +104,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                 sol = cg.reoptimise("lns", max_inner, deadline)
             finally:
                 master.clear_lower()
-            if sol is None or sol.status != "optimal":
-                continue
+            if sol is None or sol.status != "optimal" or deadline():
+                continue          # (past the deadline the loop ends at the next UAV)
             fixed = set(idx)
             cand = {path_key(master.pool.sorties[j]): master.pool.sorties[j]
                     for j, v in enumerate(sol.x) if v > 1e-9 and j not in fixed}
@@ -111,6 +120,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             if new_plan is not None and new_j is not None and new_j > objective + 1e-9:
                 plan, objective, better = new_plan, new_j, True
                 improved += 1
+            step = time.perf_counter() - t_step
         if not better:
             break
     return plan, objective, {"tried": tried, "improved": improved}

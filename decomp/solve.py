@@ -462,8 +462,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             return plan_, rep_.objective
 
         try:
-            new_plan, new_j, info = improve(cg, best_plan, best_rep.objective, solve_paths,
-                                            deadline=lns_deadline, rounds=p.lns_rounds)
+            new_plan, new_j, info = improve(
+                cg, best_plan, best_rep.objective, solve_paths, deadline=lns_deadline,
+                rounds=p.lns_rounds,
+                remaining=None if end is None else lambda: end - p.min_integer_s - elapsed(),
+                first_step=min(p.lns_repair_s, timings.get("integer", 0.0)))
             if new_j > best_rep.objective + 1e-12:
                 best_plan, best_rep = _checked(inst, new_plan)
                 source = "fix-and-reprice"

@@ -187,7 +187,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         A plan's sorties (with repetition for several UAVs on one path) passed to SCIP as a
         partial start: SCIP completes and uses it when it is feasible.
     time_limit, gap
-        SCIP's ``limits/time`` (s) and ``limits/gap``.
+        Wall-clock seconds for the whole call (model building included: SCIP gets what is left,
+        and at least a quarter of it) and SCIP's ``limits/gap``.
     relay_columns
         Add radio-only relay candidates (see the module doc).
     aggressive_heuristics
@@ -446,6 +447,11 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                 counts.pop(tuple(key[1:]), 0)
             m.setSolVal(start, x[i], float(v))
         m.addSol(start)
+    if time_limit is not None:
+        # the limit is on the whole call: building the model took part of it; SCIP keeps at
+        # least a quarter of it, so that a slow build still leaves the search some time
+        left = float(time_limit) - (time.perf_counter() - t0)
+        m.setParam("limits/time", max(0.25 * float(time_limit), left))
     m.optimize()
     status = str(m.getStatus())
     if m.getNSols() == 0:
