@@ -72,6 +72,17 @@ def _parser() -> argparse.ArgumentParser:
                    "the battery it leaves (the instance's constants, or --energy-params)")
     c.add_argument("--energy-params", help="rotorcraft constants (JSON), as for generate")
 
+    pl = sub.add_parser("plot", help="draw a plan: the map and the timeline (PNG, SVG, PDF)")
+    pl.add_argument("instance")
+    pl.add_argument("plan", help="a plan file, or a bundled example plan (sf-small.plan)")
+    pl.add_argument("-o", "--output", required=True, help="image file (.png, .svg or .pdf)")
+    pl.add_argument("--dpi", type=int, default=100, help="resolution (default 100)")
+
+    ex = sub.add_parser("export", help="write a plan for GIS tools (GeoJSON, latitude/longitude)")
+    ex.add_argument("instance")
+    ex.add_argument("plan", help="a plan file, or a bundled example plan (sf-small.plan)")
+    ex.add_argument("--geojson", required=True, help="GeoJSON file to write")
+
     mo = sub.add_parser("model", help="write the compact MILP (.lp, .mps, .cip) and its .dec")
     mo.add_argument("instance")
     mo.add_argument("--uavs", type=int, help="fleet size (default: the instance's)")
@@ -302,6 +313,37 @@ def _cmd_check(a: argparse.Namespace) -> int:
 
             print(summary(rows, inst.battery))
     return 0 if report.feasible else 1
+
+
+def _cmd_plot(a: argparse.Namespace) -> int:
+    from experiments.plot import plot_plan
+    from formulations.check import check
+    from formulations.plan import load_plan
+
+    if Path(a.output).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise InputError("-o", f"{a.output}: the image must end in .png, .svg or .pdf")
+    if not 10 <= a.dpi <= 1200:
+        raise InputError("--dpi", f"must be in 10..1200, got {a.dpi}")
+    inst = load(a.instance)
+    plan = load_plan(_plan_path(a.plan), inst)
+    report = check(inst, plan)
+    out = plot_plan(inst, plan, report, a.output, dpi=a.dpi)
+    print(f"wrote {out} ({'feasible' if report.feasible else 'INFEASIBLE'} plan, "
+          f"J = {report.objective:.6f})")
+    return 0
+
+
+def _cmd_export(a: argparse.Namespace) -> int:
+    from experiments.geojson import plan_geojson
+    from formulations.check import check
+    from formulations.plan import load_plan
+
+    inst = load(a.instance)
+    plan = load_plan(_plan_path(a.plan), inst)
+    doc = plan_geojson(inst, plan, check(inst, plan))
+    Path(a.geojson).write_text(json.dumps(doc, indent=1))
+    print(f"wrote {a.geojson}: {len(doc['features'])} features")
+    return 0
 
 
 def _progress_line(info: dict[str, Any]) -> None:
@@ -542,7 +584,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     log.setLevel(logging.DEBUG if a.verbose > 1 else logging.INFO if a.verbose else
                  logging.WARNING)
     commands = {"generate": _cmd_generate, "info": _cmd_info, "check": _cmd_check,
-                "model": _cmd_model, "solve": _cmd_solve}
+                "plot": _cmd_plot, "export": _cmd_export, "model": _cmd_model,
+                "solve": _cmd_solve}
     try:
         return commands[a.command](a)
     except InputError as exc:

@@ -1,0 +1,1 @@
+"""The top layer: looking at plans (figures, GIS export) and reproducible experiments."""
