@@ -83,6 +83,21 @@ def _parser() -> argparse.ArgumentParser:
     ex.add_argument("plan", help="a plan file, or a bundled example plan (sf-small.plan)")
     ex.add_argument("--geojson", required=True, help="GeoJSON file to write")
 
+    xp = sub.add_parser("experiment", help="run one of the paper's experiments: a results "
+                        "table (Parquet and CSV) and its figure (PNG and SVG)")
+    xp.add_argument("name", choices=["heuristic-settings", "heuristic-vs-optimum",
+                                     "flexible-vs-fixed"])
+    xp.add_argument("--out", default="results", help="directory (default ./results/NAME)")
+    xp.add_argument("--jobs", type=int, help="processes (default: the number of cores)")
+    xp.add_argument("--time-limit", type=float, help="seconds per column generation solve "
+                    "(default 60 unless --work-limit)")
+    xp.add_argument("--work-limit", type=int, help="root iterations per column generation "
+                    "solve: the same table on any machine, timings aside")
+    xp.add_argument("--seeds", type=int, default=1, help="generator seeds (default 1: the "
+                    "bundled instances)")
+    xp.add_argument("--fleets", help="fleet sizes, e.g. 3,5,7 (default: the experiment's)")
+    xp.add_argument("--resume", action="store_true", help="skip the solves already stored")
+
     mo = sub.add_parser("model", help="write the compact MILP (.lp, .mps, .cip) and its .dec")
     mo.add_argument("instance")
     mo.add_argument("--uavs", type=int, help="fleet size (default: the instance's)")
@@ -346,6 +361,44 @@ def _cmd_export(a: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_experiment(a: argparse.Namespace) -> int:
+    import os
+
+    from experiments.catalog import tasks
+    from experiments.figure import experiment_figure
+    from experiments.runner import run_tasks
+    from experiments.store import ResultStore
+
+    fleets = None
+    if a.fleets:
+        try:
+            fleets = [int(x) for x in a.fleets.split(",")]
+        except ValueError:
+            raise InputError("--fleets", f"expected sizes like 3,5,7, got {a.fleets!r}") from None
+    for opt, v in (("--jobs", a.jobs), ("--seeds", a.seeds), ("--work-limit", a.work_limit)):
+        if v is not None and v < 1:
+            raise InputError(opt, f"must be >= 1, got {v}")
+    if a.time_limit is not None and a.time_limit <= 0:
+        raise InputError("--time-limit", f"must be > 0, got {a.time_limit}")
+    try:
+        todo = tasks(a.name, fleets=fleets, seeds=a.seeds, time_limit=a.time_limit,
+                     work_limit=a.work_limit)
+    except ValueError as exc:
+        raise InputError("--fleets", str(exc)) from None
+    store = ResultStore(Path(a.out) / a.name)
+    if store.rows_path.exists() and not a.resume:
+        raise InputError("--out", f"{store.rows_path} exists: add --resume to go on with it, "
+                         "or choose another --out")
+    jobs = a.jobs or (os.cpu_count() or 1)
+    print(f"experiment {a.name}: {len(todo)} solves, {jobs} processes, into {store.directory}",
+          file=sys.stderr, flush=True)
+    run_tasks(todo, store, jobs=jobs, resume=a.resume)
+    pq, cs = store.write_tables(a.name)
+    figs = experiment_figure(store.frame(), a.name, store.directory / a.name)
+    print(f"wrote {pq}, {cs}, " + ", ".join(str(f) for f in figs))
+    return 0
+
+
 def _progress_line(info: dict[str, Any]) -> None:
     def f(x: float | None) -> str:
         return "-" if x is None else f"{x:.6f}"
@@ -584,7 +637,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     log.setLevel(logging.DEBUG if a.verbose > 1 else logging.INFO if a.verbose else
                  logging.WARNING)
     commands = {"generate": _cmd_generate, "info": _cmd_info, "check": _cmd_check,
-                "plot": _cmd_plot, "export": _cmd_export, "model": _cmd_model,
+                "plot": _cmd_plot, "export": _cmd_export, "experiment": _cmd_experiment,
+                "model": _cmd_model,
                 "solve": _cmd_solve}
     try:
         return commands[a.command](a)
