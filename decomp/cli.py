@@ -97,6 +97,8 @@ def _parser() -> argparse.ArgumentParser:
                     "bundled instances)")
     xp.add_argument("--fleets", help="fleet sizes, e.g. 3,5,7 (default: the experiment's)")
     xp.add_argument("--resume", action="store_true", help="skip the solves already stored")
+    xp.add_argument("--scheduler", help="a Dask distributed scheduler, e.g. tcp://host:8786 "
+                    "(the optional extra dask): the solves run on its workers")
 
     mo = sub.add_parser("model", help="write the compact MILP (.lp, .mps, .cip) and its .dec")
     mo.add_argument("instance")
@@ -390,9 +392,20 @@ def _cmd_experiment(a: argparse.Namespace) -> int:
         raise InputError("--out", f"{store.rows_path} exists: add --resume to go on with it, "
                          "or choose another --out")
     jobs = a.jobs or (os.cpu_count() or 1)
-    print(f"experiment {a.name}: {len(todo)} solves, {jobs} processes, into {store.directory}",
+    where = f"Dask at {a.scheduler}" if a.scheduler else f"{jobs} processes"
+    print(f"experiment {a.name}: {len(todo)} solves, {where}, into {store.directory}",
           file=sys.stderr, flush=True)
-    run_tasks(todo, store, jobs=jobs, resume=a.resume)
+    if a.scheduler:
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise InputError("--scheduler", "needs Dask: pip install 'uavdecomp[dask]'") from None
+    try:
+        run_tasks(todo, store, jobs=jobs, resume=a.resume, scheduler=a.scheduler)
+    except OSError as exc:   # e.g. no scheduler at that address
+        if a.scheduler:
+            raise InputError("--scheduler", f"cannot reach {a.scheduler}: {exc}") from None
+        raise
     pq, cs = store.write_tables(a.name)
     figs = experiment_figure(store.frame(), a.name, store.directory / a.name)
     print(f"wrote {pq}, {cs}, " + ", ".join(str(f) for f in figs))

@@ -22,13 +22,18 @@ def _progress(done: int, total: int, t0: float, out: TextIO) -> None:
 
 def run_tasks(tasks: Sequence[Task], store: ResultStore, *, jobs: int = 1,
               resume: bool = False, progress: TextIO | None = sys.stderr,
-              solve: Callable[[Task], dict[str, Any]] = run_task) -> int:
+              solve: Callable[[Task], dict[str, Any]] = run_task,
+              scheduler: str | Any | None = None) -> int:
     """Run ``tasks`` and store each row as it finishes; returns the number run now.
 
     Parameters
     ----------
     jobs
-        Processes (1: in this process, in task order).
+        Processes (1: in this process, in task order); ignored with ``scheduler``.
+    scheduler
+        A Dask distributed scheduler (its address, e.g. ``tcp://host:8786``, or a
+        ``distributed.Client``/``LocalCluster``): the solves go to its workers (the optional
+        extra ``dask``).
     resume
         Skip tasks whose key is stored already.
     solve
@@ -39,7 +44,9 @@ def run_tasks(tasks: Sequence[Task], store: ResultStore, *, jobs: int = 1,
     n = 0
     if progress is not None:
         _progress(0, len(todo), t0, progress)
-    if jobs <= 1:
+    if scheduler is not None:
+        n = _run_dask(todo, store, scheduler, solve, progress, t0)
+    elif jobs <= 1:
         for t in todo:
             store.append(solve(t))
             n += 1
@@ -62,4 +69,31 @@ def run_tasks(tasks: Sequence[Task], store: ResultStore, *, jobs: int = 1,
                 raise
     if progress is not None:
         progress.write("\n")
+    return n
+
+
+def _run_dask(todo: Sequence[Task], store: ResultStore, scheduler: Any,
+              solve: Callable[[Task], dict[str, Any]], progress: TextIO | None,
+              t0: float) -> int:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise RuntimeError("--scheduler needs Dask: pip install 'uavdecomp[dask]'") from None
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler) if own else scheduler
+    n = 0
+    try:
+        futures = client.map(solve, list(todo), pure=False)
+        try:
+            for f in as_completed(futures):
+                store.append(f.result())
+                n += 1
+                if progress is not None:
+                    _progress(n, len(todo), t0, progress)
+        except BaseException:
+            client.cancel(futures)
+            raise
+    finally:
+        if own:
+            client.close()
     return n

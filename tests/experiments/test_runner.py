@@ -100,3 +100,16 @@ def test_experiment_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert main([*args, "--resume"]) == 0
     assert len(pd.read_csv(d / "heuristic-settings.csv")) == 3
     assert main(["experiment", "heuristic-settings", "--fleets", "x"]) == 2
+
+
+def test_a_dask_cluster_gives_the_same_table(tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed")
+    local, dask = ResultStore(tmp_path / "l"), ResultStore(tmp_path / "d")
+    # the heuristic runs under work limits only (the packing's node limit, the repair to
+    # optimality), so its table does not depend on the machine or the worker
+    run_tasks(GRID, local, progress=None)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            assert run_tasks(GRID, dask, scheduler=client, progress=None) == 4
+    pd.testing.assert_frame_equal(_table(dask), _table(local))
