@@ -86,7 +86,7 @@ def _parser() -> argparse.ArgumentParser:
     xp = sub.add_parser("experiment", help="run one of the paper's experiments: a results "
                         "table (Parquet and CSV) and its figure (PNG and SVG)")
     xp.add_argument("name", choices=["heuristic-settings", "heuristic-vs-optimum",
-                                     "flexible-vs-fixed"])
+                                     "flexible-vs-fixed", "fleet-size"])
     xp.add_argument("--out", default="results", help="directory (default ./results/NAME)")
     xp.add_argument("--jobs", type=int, help="processes (default: the number of cores)")
     xp.add_argument("--time-limit", type=float, help="seconds per column generation solve "
@@ -97,6 +97,8 @@ def _parser() -> argparse.ArgumentParser:
                     "bundled instances)")
     xp.add_argument("--fleets", help="fleet sizes, e.g. 3,5,7 (default: the experiment's)")
     xp.add_argument("--resume", action="store_true", help="skip the solves already stored")
+    xp.add_argument("--targets", default="0.3,0.5",
+                    help="fleet-size: target satisfactions θ* (default 0.3,0.5)")
     xp.add_argument("--scheduler", help="a Dask distributed scheduler, e.g. tcp://host:8786 "
                     "(the optional extra dask): the solves run on its workers")
 
@@ -387,6 +389,13 @@ def _cmd_experiment(a: argparse.Namespace) -> int:
                      work_limit=a.work_limit)
     except ValueError as exc:
         raise InputError("--fleets", str(exc)) from None
+    try:
+        targets = [float(x) for x in a.targets.split(",")]
+    except ValueError:
+        raise InputError("--targets", f"expected numbers like 0.3,0.5, got {a.targets!r}") \
+            from None
+    if not targets or any(not 0 < t <= 1 for t in targets):
+        raise InputError("--targets", "targets must be in (0, 1]")
     store = ResultStore(Path(a.out) / a.name)
     if store.rows_path.exists() and not a.resume:
         raise InputError("--out", f"{store.rows_path} exists: add --resume to go on with it, "
@@ -407,7 +416,23 @@ def _cmd_experiment(a: argparse.Namespace) -> int:
             raise InputError("--scheduler", f"cannot reach {a.scheduler}: {exc}") from None
         raise
     pq, cs = store.write_tables(a.name)
-    figs = experiment_figure(store.frame(), a.name, store.directory / a.name)
+    if a.name == "fleet-size":
+        import pandas as pd
+
+        from experiments.fleet_size import decide, fleet_figure, smallest_sufficient
+
+        dec = pd.concat([decide(store.frame(), t) for t in targets], ignore_index=True)
+        dpath = store.directory / "fleet-size-decisions"
+        dec.to_csv(f"{dpath}.csv", index=False)
+        dec.to_parquet(f"{dpath}.parquet", index=False)
+        figs = [Path(f) for f in fleet_figure(dec, a.name, str(store.directory / a.name))]
+        for t in targets:
+            best = smallest_sufficient(dec[dec["target"] == t])
+            for (seed, kind), nmin in sorted(best.items()):
+                print(f"  θ* = {t:g}, seed {seed}, {kind}: smallest proven sufficient fleet "
+                      f"{nmin if nmin is not None else '- (none in the sizes tried)'}")
+    else:
+        figs = experiment_figure(store.frame(), a.name, store.directory / a.name)
     print(f"wrote {pq}, {cs}, " + ", ".join(str(f) for f in figs))
     return 0
 

@@ -7,6 +7,8 @@
 - ``flexible-vs-fixed`` — the paper's Fig. "onethird": sf-small, fleets 3..9, column generation
   under the flexible and the fixed (thirds) policy, with the scenario's ``s(monitoring)`` and with
   ``s(monitoring) = 0`` (MODEL.md 3.12: a camera-only UAV cannot send its video otherwise).
+- ``fleet-size`` — beyond the paper: sf-small, the smallest multiservice and single-service fleets
+  that reach target satisfactions, decided by proofs only (:mod:`experiments.fleet_size`).
 """
 
 from __future__ import annotations
@@ -16,12 +18,14 @@ from collections.abc import Sequence
 from formulations.insertion import SETTINGS
 from instances.scenario import DEFAULT_SEED
 
+from .fleet_size import fleet_tasks
 from .tasks import Task
 
-EXPERIMENTS = ("heuristic-settings", "heuristic-vs-optimum", "flexible-vs-fixed")
+EXPERIMENTS = ("heuristic-settings", "heuristic-vs-optimum", "flexible-vs-fixed", "fleet-size")
 DEFAULT_FLEETS = {"heuristic-settings": list(range(5, 16)),
                   "heuristic-vs-optimum": list(range(3, 10)),
-                  "flexible-vs-fixed": list(range(3, 10))}
+                  "flexible-vs-fixed": list(range(3, 10)),
+                  "fleet-size": list(range(1, 13))}
 #: Time limit of one column generation solve when none is given (s).
 DEFAULT_TIME_LIMIT = 60.0
 
@@ -43,6 +47,8 @@ def tasks(name: str, *, fleets: Sequence[int] | None = None, seeds: int = 1,
     if seeds < 1:
         raise ValueError("need at least one seed")
     tl = DEFAULT_TIME_LIMIT if time_limit is None and work_limit is None else time_limit
+    if name == "fleet-size":
+        return fleet_tasks("sf-small", fl, seeds=seeds, time_limit=tl, work_limit=work_limit)
     out: list[Task] = []
     for seed in range(DEFAULT_SEED, DEFAULT_SEED + seeds):
         if name == "heuristic-settings":

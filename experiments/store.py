@@ -39,7 +39,8 @@ class ResultStore:
         for r in self.frame().to_dict("records"):
             seed = int(r["seed"])
             t = Task(str(r["experiment"]), str(r["instance"]), int(r["uavs"]), str(r["method"]),
-                     str(r["policy"]), str(r["setting"] or ""), seed, str(r["variant"] or ""))
+                     str(r["policy"]), str(r["setting"] or ""), seed, str(r["variant"] or ""),
+                     classes=str(r["classes"] or ""))
             out.add(t.key())
         return out
 
@@ -56,11 +57,12 @@ class ResultStore:
     def frame(self) -> pd.DataFrame:
         """The stored rows, in a stable order (by task key), strings empty rather than NaN."""
         df = pd.read_csv(self.rows_path, keep_default_na=False, na_values={
-            c: [""] for c in COLUMNS if c not in ("setting", "variant", "policy", "limit")})
-        for c in ("setting", "variant"):
+            c: [""] for c in COLUMNS
+            if c not in ("setting", "variant", "policy", "limit", "classes")})
+        for c in ("setting", "variant", "classes"):
             df[c] = df[c].astype(str)
         return df.sort_values(["experiment", "instance", "seed", "variant", "method", "policy",
-                               "setting", "uavs"], kind="stable").reset_index(drop=True)
+                               "setting", "classes", "uavs"], kind="stable").reset_index(drop=True)
 
     def write_tables(self, name: str) -> tuple[Path, Path]:
         """``NAME.parquet`` and ``NAME.csv`` from the stored rows."""

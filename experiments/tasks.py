@@ -13,7 +13,7 @@ from instances.scenario import DEFAULT_SEED, generate
 
 #: Columns every row has, in this order (MODEL.md 5 metrics, provenance, limits).
 COLUMNS = [
-    "experiment", "instance", "seed", "variant", "uavs", "method", "policy", "setting",
+    "experiment", "instance", "seed", "variant", "uavs", "method", "policy", "setting", "classes",
     "time_limit_s", "work_limit", "instance_hash", "status", "feasible", "J", "theta",
     "sigma_coverage", "sigma_monitoring", "phi_coverage", "phi_monitoring", "payload_radio",
     "payload_camera", "payload_deliveries", "energy_wh", "energy_charges", "deliveries_served",
@@ -25,7 +25,8 @@ COLUMNS = [
 @dataclass(frozen=True)
 class Task:
     """One solve: which instance (bundled size and generator seed; ``variant`` names a change
-    such as ``s_monitoring=0``), fleet, method and its options, and the limits."""
+    such as ``s_monitoring=0``), fleet, method and its options (``classes``: the ``fixed``
+    policy's classes in the ``--classes`` syntax, default the paper's thirds), and the limits."""
 
     experiment: str
     instance: str
@@ -37,11 +38,12 @@ class Task:
     variant: str = ""
     time_limit_s: float | None = None
     work_limit: int | None = None
+    classes: str = ""
 
     def key(self) -> tuple[Any, ...]:
         """What identifies the solve in the results store (for ``--resume``)."""
         return (self.experiment, self.instance, self.seed, self.variant, self.uavs, self.method,
-                self.policy, self.setting)
+                self.policy, self.setting, self.classes)
 
 
 def _version(pkg: str) -> str:
@@ -96,8 +98,11 @@ def run_task(task: Task) -> dict[str, Any]:
     elif task.method == "cg":
         from decomp.solve import solve
         from decomp.stop import MaxIterations
+        from formulations.policy import parse_classes
 
-        r = solve(inst, task.uavs, policy=task.policy, time_limit=task.time_limit_s,
+        classes = parse_classes(task.classes, task.uavs) if task.classes else None
+        r = solve(inst, task.uavs, policy=task.policy, classes=classes,
+                  time_limit=task.time_limit_s,
                   stop=MaxIterations(task.work_limit) if task.work_limit else None)
         plan, bound, gap, status = r.plan, r.bound, r.gap, r.status
         limit = {"time_limit": "time", "criterion": "work"}.get(r.stopped_by, r.stopped_by)
