@@ -5,8 +5,9 @@
 - ``heuristic-vs-optimum`` — the paper's Fig. "small": sf-small, the privilege-coverage heuristic
   beside column generation (its plan and its bound) over fleets 3..9.
 - ``flexible-vs-fixed`` — the paper's Fig. "onethird": sf-small, fleets 3..9, column generation
-  under the flexible and the fixed (thirds) policy, with the scenario's ``s(monitoring)`` and with
-  ``s(monitoring) = 0`` (MODEL.md 3.12: a camera-only UAV cannot send its video otherwise).
+  and the compact MILP under the flexible and the fixed (thirds) policy, with the scenario's
+  ``s(monitoring)`` and with ``s(monitoring) = 0`` (MODEL.md 3.12: a camera-only UAV cannot send
+  its video otherwise).
 - ``fleet-size`` — beyond the paper: sf-small, the smallest multiservice and single-service fleets
   that reach target satisfactions, decided by proofs only (:mod:`experiments.fleet_size`).
 """
@@ -60,7 +61,9 @@ def tasks(name: str, *, fleets: Sequence[int] | None = None, seeds: int = 1,
             out += [Task(name, "sf-small", n, "cg", "full", "", seed, "", tl, work_limit)
                     for n in fl]
         else:
-            out += [Task(name, "sf-small", n, "cg", pol, "", seed, var, tl, work_limit)
-                    for var in ("", "s_monitoring=0") for pol in ("flexible", "fixed")
-                    for n in fl]
+            # column generation, and the compact MILP beside it (the table's status says where
+            # it proved optimality within the limit)
+            out += [Task(name, "sf-small", n, method, pol, "", seed, var, tl, work_limit)
+                    for method in ("cg", "compact") for var in ("", "s_monitoring=0")
+                    for pol in ("flexible", "fixed") for n in fl]
     return out

@@ -108,9 +108,14 @@ def run_task(task: Task) -> dict[str, Any]:
         limit = {"time_limit": "time", "criterion": "work"}.get(r.stopped_by, r.stopped_by)
     elif task.method == "compact":
         from formulations.compact import solve_compact
+        from formulations.policy import default_classes, parse_classes
 
-        c = solve_compact(inst, task.uavs, policy=task.policy, time_limit=task.time_limit_s,
-                          node_limit=task.work_limit)
+        cls = None
+        if task.policy == "fixed":
+            cls = parse_classes(task.classes, task.uavs) if task.classes else \
+                default_classes(task.uavs)
+        c = solve_compact(inst, task.uavs, policy=task.policy, classes=cls,
+                          time_limit=task.time_limit_s, node_limit=task.work_limit)
         plan, bound, gap, status = c.plan, c.bound, c.gap, c.status
         limit = ("none" if c.status == "optimal" else "time" if c.status == "time_limit"
                  else "work" if task.work_limit else "none")

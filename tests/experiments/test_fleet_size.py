@@ -56,3 +56,11 @@ def test_a_single_service_solve_respects_its_classes() -> None:
              classes=single_service_classes(1, 1))
     row = run_task(t)
     assert row["feasible"] and row["classes"] == t.classes and row["bound"] >= row["J"] - 1e-9
+
+
+def test_a_compact_row_under_the_fixed_thirds() -> None:
+    # the compact MILP takes the paper's thirds when no classes are given
+    row = run_task(Task("flexible-vs-fixed", "sf-micro", 3, "compact", "fixed",
+                        time_limit_s=5.0))
+    assert row["method"] == "compact" and row["limit"] in ("time", "none")
+    assert row["bound"] is not None and (row["J"] is None or row["J"] <= row["bound"] + 1e-9)

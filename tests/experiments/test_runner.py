@@ -79,6 +79,7 @@ def test_catalog() -> None:
     assert {(t.policy, t.variant) for t in fvf} == {("flexible", ""), ("fixed", ""),
                                                    ("flexible", "s_monitoring=0"),
                                                    ("fixed", "s_monitoring=0")}
+    assert len(fvf) == 2 * 4 * 2 and {t.method for t in fvf} == {"cg", "compact"}
     assert all(t.work_limit == 20 and t.time_limit_s is None for t in fvf)
     assert len(tasks("heuristic-vs-optimum", seeds=2)) == 2 * 2 * 7
     with pytest.raises(ValueError, match="unknown experiment"):
