@@ -1,4 +1,5 @@
-"""The paper's three-panel figure of an experiment's table: performance (θ, φ per mission),
+"""The paper's three-panel figure of an experiment's table: performance (θ, φ per mission, and
+the bound on J where the method proves one),
 payload (radio, camera, deliveries as fractions of C) and energy (battery charges) against the
 fleet size, one series per method, policy, setting and variant."""
 
@@ -32,6 +33,9 @@ def experiment_figure(df: pd.DataFrame, title: str, stem: str | Path) -> list[Pa
         g = d[d["series"] == s].sort_values("uavs")
         col = cmap(i % 10)
         a.plot(g["uavs"], g["theta"], "o-", color=col, label=f"{s}: θ")
+        if g["bound"].notna().any():   # a proven bound on J (≥ θ) where the method gives one
+            a.plot(g["uavs"], g["bound"], "s-", color=col, alpha=0.35, lw=2.5,
+                   label=f"{s}: bound on J")
         a.plot(g["uavs"], g["phi_coverage"], "^:", color=col, alpha=0.7)
         a.plot(g["uavs"], g["phi_monitoring"], "v--", color=col, alpha=0.7)
         x = g["uavs"] + (i - (len(names) - 1) / 2) * width
