@@ -920,9 +920,12 @@ def solve_compact(
     nsols = m.getNSols()
     nodes = int(m.getNNodes())
     sc = cm.scale
-    bound = float(m.getDualbound()) / sc if st != "infeasible" else None
+    raw = float(m.getDualbound())
+    # SCIP's infinity (no LP solved within the limit) is no bound
+    bound = raw / sc if st != "infeasible" and not m.isInfinity(abs(raw)) else None
     try:
-        root = float(m.getDualboundRoot()) / sc
+        raw_root = float(m.getDualboundRoot())
+        root = None if m.isInfinity(abs(raw_root)) else raw_root / sc
     except Exception:  # pragma: no cover
         root = None
     status = {"optimal": "optimal", "gaplimit": "feasible", "infeasible": "infeasible",

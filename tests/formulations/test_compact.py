@@ -180,3 +180,12 @@ def test_fixed_policy() -> None:
     res = solve_compact(inst, 1, policy="fixed", classes=[(cam, 1)])
     assert res.objective == pytest.approx(0.0, abs=1e-9)
     assert_checked(inst, res)
+
+
+def test_no_bound_when_scip_solved_no_lp() -> None:
+    # half a second on sf-small: SCIP has solved no LP, its dual bound is infinite — no bound
+    import instances as _inst
+    from formulations.compact import solve_compact
+
+    res = solve_compact(_inst.load("sf-small"), 6, time_limit=0.5)
+    assert res.bound is None or res.bound < 10.0
