@@ -34,6 +34,7 @@ from formulations.insertion import SETTINGS
 from formulations.plan import SERVICE_MISSIONS, Plan, Sortie, UavClass
 from formulations.policy import default_classes
 from formulations.repair import path_key, repair
+from formulations.route_graph import RouteGraph
 from instances import InputError, Instance
 
 from .dive import DiveResult, dive
@@ -259,9 +260,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     if p.use_heuristic and fleet.classes is None:
         # the insertion heuristic flies radio and camera everywhere: a plan for full, and for
         # flexible too (any equipment is allowed there); its three settings are cheap
+        graph = RouteGraph(inst)      # the three settings share the routes
         for setting in SETTINGS:
             try:
-                h = heuristic(inst, n, setting=setting)
+                h = heuristic(inst, n, setting=setting, graph=graph)
             except KeyboardInterrupt:
                 interrupted = True
                 break

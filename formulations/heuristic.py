@@ -22,7 +22,7 @@ from .packing import PackingError, pack
 from .plan import Plan, Sortie
 from .repair import RepairResult, repair
 from .route_graph import RouteGraph
-from .schedules import Scheduler, UavPlan
+from .schedules import Scheduler
 from .tour import FULL_KIT, Tour
 
 log = logging.getLogger("uavdecomp")
@@ -103,8 +103,7 @@ def extend_schedules(inst: Instance, n_uavs: int, weights: Weights,
     for ss in base:
         for s in ss:
             sch.serve(s)
-    added = sch.fill([], n_uavs - len(base))
-    return [list(ss) for ss in base] + [list(u.sorties) for u in added]
+    return [list(ss) for ss in base] + sch.fill([], n_uavs - len(base))
 
 
 def build_schedules(inst: Instance, n_uavs: int, weights: Weights, *,
@@ -138,12 +137,10 @@ def build_schedules(inst: Instance, n_uavs: int, weights: Weights, *,
                    substitute=ins.fastest)
     t.append(time.perf_counter())
     used = len(packing.uavs)
-    packed = [UavPlan(list(u)) for u in packing.uavs]
-    for u in packed:
-        for s in u.sorties:
+    for u in packing.uavs:
+        for s in u:
             sch.serve(s)
-    uavs = sch.fill(packed, n_uavs) if service else packed
-    out = [list(u.sorties) for u in uavs]
+    out = sch.fill(packing.uavs, n_uavs) if service else [list(u) for u in packing.uavs]
     out += [[] for _ in range(n_uavs - len(out))]
     t.append(time.perf_counter())
     if timings is not None:

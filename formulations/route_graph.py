@@ -299,11 +299,3 @@ def pareto_mask(weights: FloatArray) -> npt.NDArray[np.bool_]:
     keep = np.zeros(len(w), dtype=bool)
     keep[order[_sweep(np.ascontiguousarray(w[order]))]] = True
     return keep
-
-
-def pareto(routes: list[Route]) -> list[Route]:
-    """The routes :func:`pareto_mask` keeps, in their order."""
-    if not routes:
-        return []
-    keep = pareto_mask(np.array([r.weights() for r in routes]))
-    return [r for r, k in zip(routes, keep) if k]

@@ -1,29 +1,22 @@
 # ruff: noqa: E741  (``l`` is the location index of MODEL.md throughout)
-"""UAV schedules from the heuristic's tours: packing the delivery tours onto UAVs, then service
-tours in the time left (``docs/heuristic.md``).
-
-**Packing.** Delivery tours are taken by latest departure (then earliest, then build order);
-each goes to the UAV already in use that can depart it earliest (ties: the one that waited
-least, then the lowest index), at the UAV's landing epoch or later (a UAV lands and departs at a
-depot in the same grounded epoch), after a transit along the fastest route when the UAV stands at
-another depot; a new UAV is used only when none can. The packing does not depend on the fleet
-size, so the plan for ``N + 1`` UAVs extends the plan for ``N``.
+"""Service tours in the time the heuristic's delivery tours leave, and transits between depots
+(``docs/heuristic.md``; the packing of the delivery tours is :mod:`formulations.packing`).
 
 **Service tours** (an extension: the paper stops once every delivery is placed). UAVs are
 filled in index order, each free slot (before, between and after its sorties; the whole horizon
 for an unused UAV, at the depot where the first service tour is best) with tours depot → x →
-depot: the routes out and back are the three pairs of least cost under the setting's weights
-(the insertion cost ``f``), the UAV hovers at ``x`` as long as the battery and the slot allow,
-and the tour of greatest value is kept while its value is positive. The value of a UAV at ``l``
-in epoch ``k`` is the weighted :func:`~formulations.route_graph.mission_value` of the demand the
-tours so far leave open (estimated by the same fractional knapsack, for both missions, since the
-kit carries radio and camera), so that successive UAVs spread over the zones; a mission whose
-data cannot leave ``l`` (no ground link, ``s(m) > 0``) is worth nothing there.
+depot. For each location ``x`` the routes out and back are the :data:`SERVICE_PAIRS` pairs of
+least insertion cost ``f`` within the battery plus the one of least energy; the UAV may depart at
+any epoch of the slot and hovers at ``x`` as long as the battery and the slot allow. Each
+location's tour of greatest linear value (the best radio and camera time of a UAV at ``(k, l)``
+against the open demand, at the gradient of a softmin of the windows' estimated satisfaction) is
+then scored by the gain it brings to that smooth objective (:meth:`Scheduler.estimate`), and the
+best is kept while the gain is positive. A mission whose data cannot leave ``l`` (no ground link,
+``s(m) > 0``) is worth nothing there.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -45,23 +38,6 @@ TEMPERATURE = 0.05
 #: minimum still serve.
 PHI_WEIGHT = 0.02
 _TOL = 1e-9
-
-
-@dataclass
-class UavPlan:
-    """One UAV's sorties in time order, and where it stands when they end."""
-
-    sorties: list[Sortie] = field(default_factory=list)
-
-    @property
-    def free(self) -> int:
-        """The epoch its last sortie lands (0 when it has none)."""
-        return self.sorties[-1].end_epoch if self.sorties else 0
-
-    @property
-    def depot(self) -> int | None:
-        """Where its last sortie lands (None when it has none)."""
-        return self.sorties[-1].end_depot if self.sorties else None
 
 
 class Scheduler:
@@ -310,20 +286,18 @@ class Scheduler:
         b = int(np.argmax(gain))
         return (float(gain[b]), shortlist[b]) if gain[b] > _TOL else None
 
-    def fill(self, uavs: list[UavPlan], n_uavs: int) -> list[UavPlan]:
-        """Service tours in every free slot of ``n_uavs`` UAVs, in index order (the packed
-        ones first)."""
+    def fill(self, schedules: list[list[Sortie]], n_uavs: int) -> list[list[Sortie]]:
+        """Service tours in every free slot of ``n_uavs`` UAVs, in index order (the UAVs of
+        ``schedules``, each a list of sorties in time order, first); returns new lists."""
         T = self.inst.n_epochs
-        out = [UavPlan(list(u.sorties)) for u in uavs]
-        out += [UavPlan() for _ in range(n_uavs - len(out))]
-        for up in out:
+        out = [list(u) for u in schedules] + [[] for _ in range(n_uavs - len(schedules))]
+        for d, sorties in enumerate(out):
             slots: list[tuple[int | None, int, int]]
-            if up.sorties:
-                first = up.sorties[0]
-                slots = [(first.start_depot, 0, first.start_epoch)]
+            if sorties:
+                slots = [(sorties[0].start_depot, 0, sorties[0].start_epoch)]
                 slots += [(a.end_depot, a.end_epoch, b.start_epoch)
-                          for a, b in zip(up.sorties[:-1], up.sorties[1:])]
-                slots.append((up.sorties[-1].end_depot, up.sorties[-1].end_epoch, T - 1))
+                          for a, b in zip(sorties[:-1], sorties[1:])]
+                slots.append((sorties[-1].end_depot, sorties[-1].end_epoch, T - 1))
             else:
                 slots = [(None, 0, T - 1)]
             new: list[Sortie] = []
@@ -340,5 +314,5 @@ class Scheduler:
                 new.append(s)
                 self.serve(s)
                 slots[:0] = [(s.start_depot, f, s.start_epoch), (s.end_depot, s.end_epoch, g)]
-            up.sorties = sorted(up.sorties + new, key=lambda s: s.start_epoch)
+            out[d] = sorted(sorties + new, key=lambda s: s.start_epoch)
         return out
