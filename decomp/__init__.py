@@ -1,4 +1,4 @@
-"""Column generation for multiservice UAV missions (price-and-branch with a proven bound).
+"""Column generation for multiservice UAV missions (branch-and-price with a proven bound).
 
 The entry point is :func:`solve`::
 

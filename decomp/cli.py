@@ -115,7 +115,7 @@ def _parser() -> argparse.ArgumentParser:
         description="Plan a mission with one method; every plan goes through the checker.")
     s.add_argument("instance")
     s.add_argument("--method", choices=["cg", "heuristic", "greedy", "compact"], default="cg",
-                   help="cg: column generation, price-and-branch with a proven bound "
+                   help="cg: column generation and branch-and-price with a proven bound "
                    "(default); heuristic: the paper's insertion heuristic (full policy); "
                    "greedy: the simple constructive plan; compact: the paper's MILP (SCIP)")
     s.add_argument("--uavs", type=int, help="fleet size (default: the instance's)")
@@ -126,7 +126,10 @@ def _parser() -> argparse.ArgumentParser:
                    "then radio)")
     s.add_argument("--time-limit", type=float, help="seconds")
     s.add_argument("--gap", type=float, help="relative gap limit on J")
-    s.add_argument("--node-limit", type=int, help="deterministic work limit: B&B nodes")
+    s.add_argument("--node-limit", type=int, help="deterministic work limit: B&B nodes "
+                   "(compact), branch-and-price nodes (cg)")
+    s.add_argument("--no-branching", action="store_true",
+                   help="cg: price-and-branch only (no branch-and-price tree)")
     s.add_argument("--threads", type=int, default=1, help="LP threads")
     s.add_argument("--warm-start", help="a plan file to start from (same fleet size)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
@@ -591,16 +594,18 @@ def _cmd_solve(a: argparse.Namespace) -> int:
             stop = c_ if stop is None else stop | c_
         if not a.quiet:
             print(f"column generation on {inst.name}, {n} UAVs, policy {a.policy} "
-                  "(price-and-branch)", file=sys.stderr, flush=True)
+                  "(branch-and-price)", file=sys.stderr, flush=True)
         r = solve(inst, n, policy=a.policy, classes=classes, stop=stop,
                   time_limit=a.time_limit,
-                  params=SolveParams(beta=a.beta, integer_gap=a.gap),
+                  params=SolveParams(beta=a.beta, integer_gap=a.gap,
+                                     branching=not a.no_branching,
+                                     bp_node_limit=a.node_limit),
                   callback=None if a.quiet or a.solver_log else _cg_progress_line,
                   verbose=a.solver_log > 0)
         plan, own, bound, gap = r.plan, r.objective, r.bound, r.gap
         status = {"no_plan": "no_plan"}.get(r.status, r.status)
-        message = r.message or ("price-and-branch: the gap is proven against the column "
-                                "generation bound; optimal only when it closes")
+        message = r.message or ("the gap is proven against the column generation and "
+                                "branch-and-price bound; optimal only when it closes")
         nodes = 0
         extra = {"cg": r.summary()}
         if a.stats:

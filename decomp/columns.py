@@ -65,13 +65,22 @@ class Column:
                 s.equipment, s.items, self.covers, self.capacity)
 
     def reduced_cost(self, inst: Instance, duals: Duals) -> float:
-        """c̄_s = Σ γ·a_s + Σ_p α_p·δ_s(p) + ψ(b0, k0) − ψ(b1, k1) (improving when > 0)."""
+        """c̄_s = Σ γ·a_s + Σ_p α_p·δ_s(p) + Σ ω·(c_s − g_s) + Σ_k v(k, l_s(k)) + ψ(b0, k0)
+        − ψ(b1, k1) + σ(b0, k0) + η(b1, k1) (improving when > 0; v, σ and η are the branching
+        rows' rewards of visits, departures and landings)."""
         s = self.sortie
         dep = {int(b): i for i, b in enumerate(inst.depots)}
         value = sum(duals.service[k, m, z] * a for k, m, z, a in self.capacity)
         value += sum(duals.delivery[p] for p in self.covers)
         if duals.omega is not None:
             value += sum(float(duals.omega[k]) * r for k, r in omega_entries(inst, self))
+        if duals.visit is not None:
+            vis = duals.visit[self.uav_class]
+            value += sum(float(vis[k, s.location(k)]) for k in s.airborne_epochs)
         flow = duals.flow[self.uav_class]
-        return float(value + flow[dep[s.start_depot], s.start_epoch]
-                     - flow[dep[s.end_depot], s.end_epoch])
+        b0, b1 = dep[s.start_depot], dep[s.end_depot]
+        if duals.start is not None:
+            value += float(duals.start[self.uav_class, b0, s.start_epoch])
+        if duals.end is not None:
+            value += float(duals.end[self.uav_class, b1, s.end_epoch])
+        return float(value + flow[b0, s.start_epoch] - flow[b1, s.end_epoch])

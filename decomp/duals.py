@@ -33,6 +33,14 @@ class Duals:
     omega
         ω(k) >= 0 of the Ω-capacity rows ``Σ_s (g_s(k) − c_s(k)) x_s <= 0`` (all data made in
         epoch k must reach Ω in k), shape ``(T,)``; None means all 0 (a master without them).
+    visit
+        The reward per airborne visit of ``(k, l)`` by a sortie of class ``c``, shape
+        ``(n_classes, T, L)``: minus the duals of the branching rows on the number of UAVs at a
+        node (:meth:`decomp.master.MasterLP.branch_row`); None means all 0 (no branching).
+    start, end
+        The reward of a sortie of class ``c`` departing from (landing at) depot ``b`` in epoch
+        ``k``, shape ``(n_classes, n_depots, T)``: minus the duals of the branching rows on the
+        departures (landings) there; None means all 0.
     """
 
     service: FloatArray
@@ -41,6 +49,9 @@ class Duals:
     flow: FloatArray
     fleet: FloatArray
     omega: FloatArray | None = None
+    visit: FloatArray | None = None
+    start: FloatArray | None = None
+    end: FloatArray | None = None
 
     @classmethod
     def zeros(cls, inst: Instance, n_classes: int = 1) -> Duals:
@@ -58,11 +69,14 @@ class Duals:
         def mix(a: FloatArray, b: FloatArray) -> FloatArray:
             return beta * b + (1.0 - beta) * a
 
-        om = None
-        if self.omega is not None or center.omega is not None:
-            zero = np.zeros(self.service.shape[0])
-            om = mix(self.omega if self.omega is not None else zero,
-                     center.omega if center.omega is not None else zero)
+        def mix_optional(a: FloatArray | None, b: FloatArray | None) -> FloatArray | None:
+            if a is None and b is None:
+                return None
+            zero = np.zeros_like(a if a is not None else b)
+            return mix(a if a is not None else zero, b if b is not None else zero)
+
         return Duals(mix(self.service, center.service), mix(self.window, center.window),
                      mix(self.delivery, center.delivery), mix(self.flow, center.flow),
-                     mix(self.fleet, center.fleet), om)
+                     mix(self.fleet, center.fleet), mix_optional(self.omega, center.omega),
+                     mix_optional(self.visit, center.visit),
+                     mix_optional(self.start, center.start), mix_optional(self.end, center.end))

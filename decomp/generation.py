@@ -63,7 +63,9 @@ class Iteration:
     iteration
         Counter over the whole solve (root and dive).
     phase
-        ``"phase-one"`` (deliveries not all covered yet), ``"root"`` or ``"dive"``.
+        ``"phase-one"`` (deliveries not all covered yet), ``"root"``, ``"dive"``, ``"node"``
+        (a branch-and-price node), ``"tree"`` (the tree's bound fell; no master solve) or
+        ``"reprice"``.
     columns, new_columns
         Pool size after the iteration, columns added by it.
     lp_value
@@ -73,7 +75,8 @@ class Iteration:
     upper_bound
         The least valid upper bound on J so far, or None.
     pricing
-        ``"heuristic"``, ``"exact-smoothed"`` or ``"exact"``: the last pricing of the iteration.
+        ``"heuristic"``, ``"exact-smoothed"`` or ``"exact"``: the last pricing of the iteration
+        (``"none"`` without pricing).
     beta
         The smoothing weight used.
     time_s
@@ -157,6 +160,10 @@ class ColumnGeneration:
         self.center: Duals | None = None
         self.best_lagrangian: float | None = None
         self.upper_bound: float | None = None
+        #: Branch-and-price: the master carries a node's branching rows, so a Lagrangian bound
+        #: bounds that node's subtree only; it goes to ``node_bound``, never to ``upper_bound``.
+        self.node_mode = False
+        self.node_bound: float | None = None
         self.stats: list[Iteration] = []
         #: Called with every iteration's statistics (root, dive and fix-and-reprice alike).
         self.on_iteration: Callable[[Iteration], None] | None = None
@@ -245,13 +252,41 @@ class ColumnGeneration:
         # over all sorties, and the bound just noted (z_RMP plus what the columns within the
         # tolerance could add) is the LP bound
         converged = not cols and not phase_one
-        if bounds_ok and self.upper_bound is not None and \
-                self.upper_bound - sol.objective <= self.lp_tol * max(1.0, abs(self.upper_bound)):
+        ref = self.node_bound if self.node_mode else self.upper_bound
+        if bounds_ok and ref is not None and \
+                ref - sol.objective <= self.lp_tol * max(1.0, abs(ref)):
             converged = True        # the bound meets the master's value: the LP is solved
         infeasible = phase_one and not cols
         stats = self._record(phase_name if not phase_one else "phase-one", sol, added, lagr,
                              kind, beta)
         return Outcome(sol, added, converged, infeasible, stats)
+
+    def note_upper_bound(self, bound: float, phase_name: str) -> None:
+        """Lower the valid upper bound to ``bound`` (one proven elsewhere, e.g. by the
+        branch-and-price tree) and record it as an iteration without a master solve."""
+        if self.upper_bound is not None and bound >= self.upper_bound:
+            return
+        self.upper_bound = float(bound)
+        it = Iteration(len(self.stats) + 1, phase_name, self.master.n_columns, 0, None, None,
+                       self.upper_bound, "none", 0.0, self._clock())
+        self.stats.append(it)
+        if self.on_iteration is not None:
+            self.on_iteration(it)
+
+    def begin_node(self) -> None:
+        """Start a branch-and-price node: its bound and its stabilisation center are its own."""
+        self.node_mode = True
+        self.node_bound = None
+        self.center = None
+        self.best_lagrangian = None
+        self._since_exact = 0
+
+    def end_nodes(self) -> None:
+        """Back to the root master's bookkeeping (after branch-and-price)."""
+        self.node_mode = False
+        self.node_bound = None
+        self.center = None
+        self.best_lagrangian = None
 
     def reoptimise(self, phase_name: str, max_iterations: int,
                    deadline: Callable[[], bool]) -> MasterSolution | None:
@@ -270,7 +305,10 @@ class ColumnGeneration:
         if self.best_lagrangian is None or lb < self.best_lagrangian:
             self.best_lagrangian = lb
             self.center = duals           # Wentges: the center is the best dual point
-        if self.upper_bound is None or lb < self.upper_bound:
+        if self.node_mode:
+            if self.node_bound is None or lb < self.node_bound:
+                self.node_bound = lb
+        elif self.upper_bound is None or lb < self.upper_bound:
             self.upper_bound = lb
         return lb
 

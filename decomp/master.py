@@ -34,6 +34,7 @@ good, the true objective is restored and the LP is re-solved warm in the same ca
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -50,6 +51,9 @@ from .pool import ColumnPool
 FloatArray = npt.NDArray[np.float64]
 INF = highspy.kHighsInf
 TOL = 1e-9
+#: Kinds of branching rows (:meth:`MasterLP.branch_row`).
+VISIT, START, END = "visit", "start", "end"
+BRANCH_KINDS = (VISIT, START, END)
 
 
 @dataclass(frozen=True)
@@ -142,6 +146,12 @@ class MasterLP:
         self._solved = False
         self._last: MasterSolution | None = None
         self._lower: dict[int, float] = {}
+        # branching rows: (kind, class, i, k) -> row (a visit keyed by (k·L + l, 0)), and
+        # each row's two penalised slacks
+        self._branch_rows: dict[tuple[str, int, int, int], int] = {}
+        self._branch_slacks: dict[int, tuple[int, int]] = {}
+        self._penalty: float | None = None
+        self._dual_next = False
 
         h = highspy.Highs()
         h.setOptionValue("output_flag", False)
@@ -318,6 +328,15 @@ class MasterLP:
                 if self._omega[k] >= 0:
                     e[int(self._omega[k])] = -spare
             c = col.uav_class
+            if self._branch_rows:
+                L = inst.n_locations
+                hits = [(VISIT, c, k * L + loc, 0) for k, loc in zip(s.airborne_epochs, s.path)]
+                hits += [(START, c, self._dep[s.start_depot], s.start_epoch),
+                         (END, c, self._dep[s.end_depot], s.end_epoch)]
+                for hit in hits:
+                    br = self._branch_rows.get(hit)
+                    if br is not None:
+                        e[br] = 1.0
             r0 = int(self._flow[c, self._dep[s.start_depot], s.start_epoch])
             r1 = int(self._flow[c, self._dep[s.end_depot], s.end_epoch])
             e[r0] = e.get(r0, 0.0) - 1.0
@@ -326,6 +345,120 @@ class MasterLP:
             out.append(self.pool.add(col)[0])
             self._col_index.append(j)
         return out
+
+    # ------------------------------------------------------------------ branching
+    def enable_penalties(self, penalty: float = 10.0) -> None:
+        """Let the delivery rows and every branching row be violated at ``penalty`` per unit.
+
+        Branching can make a restricted master infeasible (a node asks for a UAV at a node no
+        pool column visits, or forbids every column covering a delivery). With a penalised slack
+        the master stays feasible, and it is still a relaxation of the node: every solution of the
+        node is a solution with slack 0 and the same value, so the master's value and its
+        Lagrangian bound still bound the node's J from above. J is at most ``1 + ε_tb``, so a
+        penalty of 10 only loosens the bound when a dual would exceed it (a node with no plan,
+        which the bound then prunes once the slack exceeds about 0.1). Phase two only.
+        """
+        if self._phase != 2:
+            raise RuntimeError("penalties are for phase two (after every delivery is covered)")
+        if penalty <= 1.0 + self.inst.tie_break:
+            raise ValueError("the penalty must exceed the largest J, 1 + ε_tb")
+        self._penalty = float(penalty)
+        if self._slack:
+            s = np.array(self._slack, np.int32)
+            self._h.changeColsBounds(len(s), s, np.zeros(len(s)), np.ones(len(s)))
+            self._h.changeColsCost(len(s), s, np.full(len(s), -self._penalty))
+            known = {t[0] for t in self._struct}
+            for j, r in zip(self._slack, self._del):
+                self._cost[j] = -self._penalty
+                if j not in known:
+                    self._struct.append((j, 1.0, np.array([int(r)], np.int32), np.ones(1)))
+        for j0, j1 in self._branch_slacks.values():
+            self._h.changeColsCost(2, np.array([j0, j1], np.int32),
+                                   np.full(2, -self._penalty))
+            self._cost[j0] = self._cost[j1] = -self._penalty
+
+    def _hits(self, kind: str, j: int) -> list[tuple[int, int]]:
+        """The ``(i, j)`` keys of branching rows of ``kind`` that pool column ``j`` enters."""
+        if kind == VISIT:
+            return [(int(kl), 0) for kl in self.pool.visits(j)]
+        s = self.pool.sorties[j]
+        if kind == START:
+            return [(self._dep[s.start_depot], s.start_epoch)]
+        return [(self._dep[s.end_depot], s.end_epoch)]
+
+    def branch_row(self, kind: str, uav_class: int, i: int, k: int) -> int:
+        """A branching row over the sortie columns (created free on first use, with
+        coefficients for every pool column and every column added later):
+
+        - ``"visit"``, ``(i, k) = (epoch, location)``: sorties of class ``c`` airborne at
+          location ``k`` in epoch ``i``;
+        - ``"start"`` / ``"end"``, ``(i, k) = (depot index, epoch)``: sorties of class ``c``
+          departing from (landing at) the ``i``-th depot in epoch ``k``.
+
+        Its bounds are set by :meth:`set_branch_bounds`; its dual enters pricing as a reward
+        (:attr:`Duals.visit`, :attr:`Duals.start`, :attr:`Duals.end`). Two slacks, penalised by
+        :meth:`enable_penalties`, keep the master feasible when the bounds cannot be met.
+        """
+        if kind not in BRANCH_KINDS:
+            raise ValueError(f"unknown branching row kind {kind!r}")
+        if self._penalty is None:
+            raise RuntimeError("enable_penalties() before adding branching rows")
+        L = self.inst.n_locations
+        sub = (int(i) * L + int(k), 0) if kind == VISIT else (int(i), int(k))
+        key = (kind, int(uav_class), *sub)
+        r = self._branch_rows.get(key)
+        if r is not None:
+            return r
+        cls = self.pool.uav_class
+        idx = [self._col_index[j] for j in range(len(self.pool))
+               if int(cls[j]) == key[1] and sub in self._hits(kind, j)]
+        self._h.addRow(-INF, INF, len(idx), np.array(idx, np.int32), np.ones(len(idx)))
+        r = self._h.getNumRow() - 1
+        self._row_lo = np.append(self._row_lo, -INF)
+        self._row_up = np.append(self._row_up, INF)
+        self._branch_rows[key] = r
+        cap = float(self.class_sizes[key[1]])
+        # +s lets the row fall short of its lower bound, −s exceed its upper bound
+        j0 = self._add(-self._penalty, 0.0, cap, {r: 1.0}, cap)
+        j1 = self._add(-self._penalty, 0.0, cap, {r: -1.0}, cap)
+        self._cost[j0] = self._cost[j1] = -self._penalty
+        self._branch_slacks[r] = (j0, j1)
+        return r
+
+    def set_branch_bounds(self, kind: str, uav_class: int, i: int, k: int, lower: float,
+                          upper: float) -> None:
+        """Bound a branching row (:meth:`branch_row`; -inf/inf: no bound)."""
+        r = self.branch_row(kind, uav_class, i, k)
+        self._h.changeRowBounds(r, float(lower), float(upper))
+        self._row_lo[r], self._row_up[r] = float(lower), float(upper)
+        self._dual_next = True
+
+    def clear_branch_bounds(self) -> None:
+        """Make every branching row free again (the root master)."""
+        for r in self._branch_rows.values():
+            if self._row_lo[r] != -INF or self._row_up[r] != INF:
+                self._h.changeRowBounds(r, -INF, INF)
+                self._row_lo[r], self._row_up[r] = -INF, INF
+                self._dual_next = True
+
+    @property
+    def branch_bounds(self) -> dict[tuple[str, int, int, int], tuple[float, float]]:
+        """The bounded branching rows: ``(kind, class, i, k) -> (lower, upper)``."""
+        L = self.inst.n_locations
+        out = {}
+        for (kind, c, a, b), r in self._branch_rows.items():
+            if self._row_lo[r] != -INF or self._row_up[r] != INF:
+                key = (kind, c, a // L, a % L) if kind == VISIT else (kind, c, a, b)
+                out[key] = (float(self._row_lo[r]), float(self._row_up[r]))
+        return out
+
+    def slack_violation(self) -> float:
+        """The penalised slack of the last solve (delivery and branching rows; 0: the master
+        meets every row)."""
+        self._require()
+        cv = np.asarray(self._h.getSolution().col_value)
+        js = list(self._slack) + [j for pair in self._branch_slacks.values() for j in pair]
+        return float(cv[js].sum()) if js else 0.0
 
     def set_lower(self, index: int, lower: float) -> None:
         """Fix ``x ≥ lower`` on pool column ``index`` (a dive; 0 releases it).
@@ -363,6 +496,13 @@ class MasterLP:
         mask1 = self._omega >= 0
         if duals.omega is not None:
             rd[self._omega[mask1]] = duals.omega[mask1]
+        flat = {VISIT: None if duals.visit is None else
+                duals.visit.reshape(duals.visit.shape[0], -1),
+                START: duals.start, END: duals.end}
+        for (kind, c, a, b), r in self._branch_rows.items():
+            arr = flat[kind]
+            if arr is not None:
+                rd[r] = -(arr[c, a] if kind == VISIT else arr[c, a, b])
         return rd
 
     def lagrangian_part(self, duals: Duals) -> float:
@@ -387,7 +527,10 @@ class MasterLP:
     # ------------------------------------------------------------------ solving
     def _run(self) -> int:
         if self._solved:
-            self._h.setOptionValue("simplex_strategy", 4)   # primal simplex, warm basis
+            # primal simplex from the warm basis after new columns; dual simplex after bounds
+            # changed by branching (the basis stays dual feasible then)
+            self._h.setOptionValue("simplex_strategy", 1 if self._dual_next else 4)
+            self._dual_next = False
         self._h.run()
         self._solved = True
         return int(self._h.getInfo().simplex_iteration_count)
@@ -431,6 +574,12 @@ class MasterLP:
         rd[le] = np.maximum(rd[le], 0.0)
         if len(self._del):
             rd[self._del] = np.minimum(rd[self._del], 0.0)     # α = −row_dual ≥ 0
+        for r in self._branch_rows.values():
+            # a branching row's dual takes the sign its finite bounds allow (0 when free)
+            if self._row_up[r] == INF:
+                rd[r] = min(rd[r], 0.0)
+            if self._row_lo[r] == -INF:
+                rd[r] = max(rd[r], 0.0)
         d = Duals.zeros(self.inst, self.n_classes)
         mask = self._svc >= 0
         d.service[mask] = rd[self._svc[mask]]
@@ -443,6 +592,20 @@ class MasterLP:
         assert d.omega is not None
         mask1 = self._omega >= 0
         d.omega[mask1] = rd[self._omega[mask1]]
+        if self._branch_rows:
+            T, L, nb = self.inst.n_epochs, self.inst.n_locations, len(self.inst.depots)
+            vis = np.zeros((self.n_classes, T * L))
+            start = np.zeros((self.n_classes, nb, T))
+            end = np.zeros((self.n_classes, nb, T))
+            for (kind, c, a, b), r in self._branch_rows.items():
+                if kind == VISIT:
+                    vis[c, a] = -rd[r]
+                elif kind == START:
+                    start[c, a, b] = -rd[r]
+                else:
+                    end[c, a, b] = -rd[r]
+            d = dataclasses.replace(d, visit=vis.reshape(self.n_classes, T, L), start=start,
+                                    end=end)
         return d
 
     # ------------------------------------------------------------------ after a solve
@@ -450,6 +613,11 @@ class MasterLP:
         if self._last is None:
             raise RuntimeError("solve() the master first")
         return self._last
+
+    @property
+    def solution(self) -> MasterSolution:
+        """The last solve's result."""
+        return self._require()
 
     def duals(self) -> Duals:
         """Duals of the last solve, with the signs of :class:`Duals`."""

@@ -75,6 +75,10 @@ class ColumnPool:
         self._om_ptr.extend([0])
         self._om_k = _Growing(np.int64)
         self._om_r = _Growing(np.float64)
+        # the airborne nodes (k, l) of every column, flattened as k·L + l (branching rows)
+        self._vis_ptr = _Growing(np.int64)
+        self._vis_ptr.extend([0])
+        self._vis = _Growing(np.int64)
 
     def __len__(self) -> int:
         return len(self.sorties)
@@ -112,6 +116,9 @@ class ColumnPool:
         self._om_k.extend([k for k, _ in om])
         self._om_r.extend([r for _, r in om])
         self._om_ptr.extend([self._om_k.n])
+        L = self.inst.n_locations
+        self._vis.extend([k * L + loc for k, loc in zip(s.airborne_epochs, s.path)])
+        self._vis_ptr.extend([self._vis.n])
         return i, True
 
     # ------------------------------------------------------------------ arrays
@@ -158,6 +165,43 @@ class ColumnPool:
             out += np.bincount(np.repeat(np.arange(n), np.diff(self._om_ptr.view)), weights=w,
                                minlength=n)
         h = self._head.view
+        if duals.visit is not None and self._vis.n:
+            rows = np.repeat(np.arange(n), np.diff(self._vis_ptr.view))
+            vis = np.asarray(duals.visit).reshape(duals.visit.shape[0], -1)
+            out += np.bincount(rows, weights=vis[h[rows, 0], self._vis.view], minlength=n)
         flow = np.asarray(duals.flow)
         out += flow[h[:, 0], h[:, 1], h[:, 2]] - flow[h[:, 0], h[:, 3], h[:, 4]]
+        if duals.start is not None:
+            out += np.asarray(duals.start)[h[:, 0], h[:, 1], h[:, 2]]
+        if duals.end is not None:
+            out += np.asarray(duals.end)[h[:, 0], h[:, 3], h[:, 4]]
         return out
+
+    def departures(self, x: FloatArray, n_classes: int = 1) -> tuple[FloatArray, FloatArray]:
+        """Sorties departing from and landing at every depot epoch under column values ``x``:
+        ``Σ_s x_s·[s leaves b at k]`` and ``Σ_s x_s·[s lands at b at k]`` per class, each of
+        shape ``(n_classes, n_depots, T)``."""
+        shape = (n_classes, len(self._dep), self.inst.n_epochs)
+        out, land = np.zeros(shape), np.zeros(shape)
+        h = np.asarray(self._head.view, dtype=np.int64)
+        xv = np.asarray(x, np.float64)[:len(self)]
+        np.add.at(out, (h[:, 0], h[:, 1], h[:, 2]), xv)
+        np.add.at(land, (h[:, 0], h[:, 3], h[:, 4]), xv)
+        return out, land
+
+    def visits(self, i: int) -> IntArray:
+        """The airborne nodes of column ``i``, each as ``k·L + l``."""
+        return self._vis.view[self._vis_ptr.view[i]:self._vis_ptr.view[i + 1]]  # type: ignore
+
+    def occupancy(self, x: FloatArray, n_classes: int = 1) -> FloatArray:
+        """UAVs at every airborne node under column values ``x``: ``Σ_s x_s·[s at (k, l)]``
+        per class, shape ``(n_classes, T, L)``."""
+        T, L = self.inst.n_epochs, self.inst.n_locations
+        out = np.zeros((n_classes, T * L))
+        n = len(self)
+        if n and self._vis.n:
+            rows = np.repeat(np.arange(n), np.diff(self._vis_ptr.view))
+            cls = np.asarray(self._head.view[rows, 0], dtype=np.int64)
+            vis = np.asarray(self._vis.view, dtype=np.int64)
+            np.add.at(out, (cls, vis), np.asarray(x, np.float64)[rows])
+        return out.reshape(n_classes, T, L)

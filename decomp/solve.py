@@ -1,4 +1,5 @@
-"""One call from an instance to a checked plan and a proven bound: price-and-branch.
+"""One call from an instance to a checked plan and a proven bound: column generation, an
+integer master over its pool, then branch-and-price.
 
 :func:`solve` runs, each phase with its own share of the time limit:
 
@@ -10,11 +11,14 @@
    every exact pricing round gives a valid upper bound on J;
 3. **dive** (:func:`decomp.dive.dive`): integer-friendly columns;
 4. **integer master** (:func:`formulations.repair.repair`): integer sortie paths from the pool
-   with service, offload and relay re-optimised exactly (MODEL 3.8-3.12).
+   with service, offload and relay re-optimised exactly (MODEL 3.8-3.12);
+5. **branch-and-price** (:class:`~decomp.branching.BranchAndPrice`): a best-bound tree over the
+   master whose bound replaces the root's, with the integer master at its nodes;
+6. **fix-and-reprice** (:func:`decomp.lns.improve`) in the time left.
 
 The plan is run through the checker; J is the checker's. The gap is proven against the least
-upper bound; this is price-and-branch (no branching on the master), so the result is called
-``optimal`` only when that gap closes. Ctrl-C stops the current phase and returns the best plan
+upper bound (the root's, then the tree's), and the result is called ``optimal`` only when that
+gap closes. Ctrl-C stops the current phase and returns the best plan
 and bound so far.
 """
 
@@ -37,6 +41,7 @@ from formulations.repair import path_key, repair
 from formulations.route_graph import RouteGraph
 from instances import InputError, Instance
 
+from .branching import BranchAndPrice, TreeResult
 from .dive import DiveResult, dive
 from .generation import ColumnGeneration, Iteration, Pricer
 from .lns import improve
@@ -57,9 +62,10 @@ class SolveParams:
 
     Attributes
     ----------
-    lp_share, dive_share, integer_share
-        Fractions of ``time_limit`` for the root column generation, the dive and the integer
-        master (at least ``min_integer_s``); fix-and-reprice gets the rest.
+    lp_share, dive_share, integer_share, bp_share
+        Fractions of ``time_limit`` for the root column generation, the dive, the integer
+        master (at least ``min_integer_s``) and branch-and-price; fix-and-reprice gets the
+        rest.
     lp_tol
         The root column generation stops once the least bound is within this (relative) of the
         master's value: the LP is solved to that precision (the integrality gap is far larger).
@@ -89,6 +95,15 @@ class SolveParams:
         Also start from the insertion heuristic's plans (:mod:`formulations.heuristic`, its three
         settings; flexible and full policies), keeping the best start. Its sorties then seed the
         integer master like the constructive plan's.
+    branching
+        Run branch-and-price (:mod:`decomp.branching`) after the integer master: its tree bound
+        replaces the root's, and its nodes' integer masters may improve the plan.
+    bp_time_limit
+        Seconds for branch-and-price when the solve has no ``time_limit``.
+    bp_node_limit
+        At most this many branch-and-price nodes (a deterministic work limit).
+    node_repair_s
+        Time limit of the integer master at each branch-and-price node.
     lns_rounds
         Passes of fix-and-reprice over the UAVs after the integer master (:mod:`decomp.lns`;
         0: none). It shares the integer master's time.
@@ -99,8 +114,9 @@ class SolveParams:
     """
 
     lp_share: float = 0.25
-    dive_share: float = 0.45
-    integer_share: float = 0.2
+    dive_share: float = 0.25
+    integer_share: float = 0.15
+    bp_share: float = 0.25
     lp_tol: float = 1e-4
     beta: float = 0.5
     heuristic_labels: int | None = 8
@@ -113,15 +129,19 @@ class SolveParams:
     relay_columns: bool = True
     use_greedy: bool = True
     use_heuristic: bool = True
+    branching: bool = True
+    bp_time_limit: float = 60.0
+    bp_node_limit: int | None = None
+    node_repair_s: float = 2.0
     lns_rounds: int = 2
     lns_repair_s: float = 10.0
     log_every_s: float = 1.0
 
     def __post_init__(self) -> None:
-        shares = (self.lp_share, self.dive_share, self.integer_share)
+        shares = (self.lp_share, self.dive_share, self.integer_share, self.bp_share)
         if min(shares) < 0 or sum(shares) > 1:
-            raise ValueError("lp_share, dive_share and integer_share must be >= 0 with a sum "
-                             "of at most 1")
+            raise ValueError("lp_share, dive_share, integer_share and bp_share must be >= 0 "
+                             "with a sum of at most 1")
         if not 0 <= self.beta < 1:
             raise ValueError(f"beta must be in [0, 1), got {self.beta}")
         if self.heuristic_labels is not None and self.heuristic_labels < 1:
@@ -194,7 +214,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
           params: SolveParams | None = None, pricer: Pricer | None = None,
           callback: Callable[[dict[str, Any]], None] | None = None,
           verbose: bool = False) -> Result:
-    """Plan a mission by column generation (price-and-branch; module doc).
+    """Plan a mission by column generation and branch-and-price (module doc).
 
     Parameters
     ----------
@@ -438,6 +458,71 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             log.info("integer master: %s, J %s, %d paths, %.1f s", res.status,
                      "-" if res.objective is None else f"{res.objective:.6f}", res.n_paths,
                      timings["integer"])
+    # ------------------------------------------------------------------ branch-and-price
+    tree: TreeResult | None = None
+    if p.branching and not interrupted and master.phase == 2 and \
+            bound is not None and not (best_rep is not None and relative_gap(
+                bound, best_rep.objective) <= GAP_CLOSED):
+        t_bp = elapsed()
+        if time_limit is None:
+            bp_end = t_bp + p.bp_time_limit
+        else:
+            bp_end = (p.lp_share + p.dive_share + p.integer_share + p.bp_share) * time_limit
+
+        def bp_deadline() -> bool:
+            return elapsed() >= bp_end
+
+        def try_plan(pos: Sequence[int]) -> float | None:
+            nonlocal best_plan, best_rep, source
+            cands: dict[tuple[object, ...], Sortie] = {}
+            for j in pos:
+                s_ = master.pool.sorties[j]
+                cands.setdefault(path_key(s_), s_)
+            inc = [s_ for u in (best_plan.uavs if best_plan is not None else ())
+                   for s_ in u.sorties if s_.path]
+            by_name = {c.name: i for i, (c, _) in enumerate(fleet.classes or ())}
+            inc_cls = [by_name.get(u.uav_class or "", 0) for u in
+                       (best_plan.uavs if best_plan is not None else ()) for s_ in u.sorties
+                       if s_.path]
+            lim = min(p.node_repair_s, max(0.5, bp_end - elapsed()))
+            r = repair(inst, n, list(cands.values()) + inc, hint=inc, hint_classes=inc_cls,
+                       time_limit=lim, relay_columns=p.relay_columns, method="cg",
+                       policy=policy, classes=fleet.classes)
+            plan_, rep_ = _checked(inst, r.plan)
+            if plan_ is None or rep_ is None or r.objective is None or \
+                    abs(rep_.objective - r.objective) > 1e-6:
+                return None
+            if best_rep is None or rep_.objective > best_rep.objective + 1e-12:
+                best_plan, best_rep, source = plan_, rep_, "branch-and-price"
+            return rep_.objective
+
+        last_bp = -1e9
+
+        def on_node(tr: TreeResult) -> None:
+            nonlocal last_bp
+            if elapsed() - last_bp < p.log_every_s:
+                return
+            last_bp = elapsed()
+            bj = best_j()
+            log.info("b&p nodes %5d  open %5d  bound %.6f  best %s  gap %s  %.1f s", tr.nodes,
+                     tr.open_nodes, tr.bound, "-" if bj is None else f"{bj:.6f}",
+                     "-" if bj is None or tr.bound is None else
+                     f"{100 * relative_gap(tr.bound, bj):.3f}%", elapsed())
+
+        bp = BranchAndPrice(cg, bound, best_j, try_plan)
+        try:
+            tree = bp.run(bp_deadline, max_nodes=p.bp_node_limit, on_node=on_node)
+        except KeyboardInterrupt:
+            interrupted = True
+            tree = bp.result
+            tree.bound = bp.bound()
+        if tree.bound is not None and tree.bound > -1e300:
+            bound = min(bound, tree.bound)
+        timings["branch"] = elapsed() - t_bp
+        phase_event("branch")
+        log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f, %s, %.1f s",
+                 tree.nodes, tree.open_nodes, tree.unresolved, bound, tree.stopped_by,
+                 timings["branch"])
     # ------------------------------------------------------------------ fix-and-reprice
     if p.lns_rounds > 0 and not interrupted and master.phase == 2 and best_plan is not None \
             and best_rep is not None and not (bound is not None and relative_gap(
@@ -478,7 +563,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         except KeyboardInterrupt:
             interrupted = True
         timings["lns"] = elapsed() - t_lns
-        bound = cg.upper_bound if bound is None else min(bound, cg.upper_bound or bound)
+        if cg.upper_bound is not None:
+            bound = cg.upper_bound if bound is None else min(bound, cg.upper_bound)
     if interrupted:
         message = (message + "; " if message else "") + "interrupted: best plan and bound so far"
     timings["total"] = elapsed()
@@ -496,7 +582,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     return Result(status, best_plan, objective, bound, gap, lp_value if converged else None,
                   converged, stopped_by, source, best_rep if best_plan is not None else None,
                   cg.stats, timings,
-                  {"columns": master.n_columns, "paths": n_paths, "dive_steps": dres.steps},
+                  {"columns": master.n_columns, "paths": n_paths, "dive_steps": dres.steps,
+                   **({} if tree is None else {
+                       "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
+                       "bp_unresolved": tree.unresolved, "bp_complete": tree.complete})},
                   message)
 
 

@@ -193,7 +193,8 @@ def _sort_labels(idx: Any, c: int, F: Any, buf: Any) -> None:
 
 
 @numba.njit(cache=True)
-def _price_q(T: int, depots: Any, dep_of: Any, is_depot: Any, psi: Any, e0: Any, e1: Any,
+def _price_q(T: int, depots: Any, dep_of: Any, is_depot: Any, psi: Any, psi_end: Any,
+             e0: Any, e1: Any,
              can_move: Any, battery: float, capacity: float, succ_ptr: Any, succ_idx: Any,
              close_ptr: Any, close_idx: Any, hops: Any, nval: Any, nwork: Any, pk_ptr: Any,
              pk_bit: Any, pk_w: Any, pk_a: Any, wQ: float, max_labels: int, min_rc: float,
@@ -287,7 +288,7 @@ def _price_q(T: int, depots: Any, dep_of: Any, is_depot: Any, psi: Any, e0: Any,
                                 if energy > battery + _BATTERY_TOL:
                                     continue
                                 b1i = dep_of[b1]
-                                val = F[a, _R] - psi[b1i, k1]
+                                val = F[a, _R] - psi_end[b1i, k1]
                                 if val > by_int[k0, k1]:
                                     by_int[k0, k1] = val
                                     if by_int_st[k0, k1] < 0:
@@ -486,7 +487,8 @@ def price_fast(inst: Instance, duals: Duals, *,
     dep_of = np.full(L, -1, np.int64)
     dep_of[depots] = np.arange(nD)
     is_depot = np.asarray(inst.is_depot, bool)
-    psi = np.ascontiguousarray(pr.psi, np.float64)
+    psi = np.ascontiguousarray(pr.psi_start, np.float64)
+    psi_end = np.ascontiguousarray(pr.psi_end, np.float64)
     e0 = np.ascontiguousarray(inst.e0, np.float64)
     e1 = np.ascontiguousarray(inst.e1, np.float64)
     can_move = np.ascontiguousarray(inst.can_move, bool)
@@ -536,7 +538,7 @@ def price_fast(inst: Instance, duals: Duals, *,
             best_path = np.full((nD, T, T, T), -1, np.int64)
             best_C = np.zeros((nD, T, T, T), np.int64)
             status = int(_price_q(
-                T, depots, dep_of, is_depot, psi, e0, e1, can_move, float(inst.battery),
+                T, depots, dep_of, is_depot, psi, psi_end, e0, e1, can_move, float(inst.battery),
                 float(inst.capacity), succ_ptr, succ_idx, close_ptr, close_idx, hops, nval,
                 nwork, pk_ptr, pk_bit, pk_w, pk_a, float(wQ), ml, float(min_reduced_cost),
                 use_e1, caps[0], caps[1], caps[2], acc[0], acc[1], acc[2], acc[3], acc[4],

@@ -12,6 +12,7 @@ energy is paid retroactively, since a label's energy is always ``E0 + E1·w``. L
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
@@ -94,6 +95,9 @@ class _Pricer:
         self.depots = [int(b) for b in inst.depots]
         self.dep_idx = {b: i for i, b in enumerate(self.depots)}
         self.psi = duals.flow[uav_class]
+        # branching rows on departures and landings: rewards of the start and of the end
+        self.psi_start = self.psi if duals.start is None else self.psi + duals.start[uav_class]
+        self.psi_end = self.psi if duals.end is None else self.psi - duals.end[uav_class]
         self.air = [loc for loc in range(L) if not inst.is_depot[loc]]
         mv = inst.can_move
         self.succ = {loc: [m for m in self.air if mv[loc, m]] for loc in range(L)}
@@ -145,6 +149,12 @@ class _Pricer:
         if v is None:
             v = node_value(self.inst, k, loc, Q, self.duals.service[k],
                            omega_k=self.duals.omega_at(k))
+            if self.duals.visit is not None:
+                # a branching row's reward per visit is a constant of the node: μ is unchanged
+                bonus = float(self.duals.visit[self.uav_class, k, loc])
+                if bonus != 0.0:
+                    v = dataclasses.replace(v, value=v.value + bonus,
+                                            objective=v.objective + bonus)
             self._nv[key] = v
         return v
 
@@ -185,7 +195,7 @@ class _Pricer:
             by_arc: dict[tuple[int, int, int, int], float]) -> int:
         inst, T = self.inst, self.T
         wQ = sum(inst.equipment_weight[e] for e in Q)
-        psi0 = float(self.psi[self.dep_idx[b0], k0])
+        psi0 = float(self.psi_start[self.dep_idx[b0], k0])
         e0, e1 = inst.e0, inst.e1
         k = k0 + 1
         buckets: dict[int, list[Label]] = {}
@@ -213,7 +223,7 @@ class _Pricer:
                         energy = lab.E0 + e0[loc, b1] + (lab.E1 + e1[loc, b1]) * lab.w
                         if energy > inst.battery + 1e-9:
                             continue
-                        val = lab.R - float(self.psi[self.dep_idx[b1], k1])
+                        val = lab.R - float(self.psi_end[self.dep_idx[b1], k1])
                         if val > by_interval.get((k0, k1), -np.inf):
                             by_interval[(k0, k1)] = val
                         if val > by_arc.get((b0, k0, b1, k1), -np.inf):

@@ -217,7 +217,7 @@ def test_solve_cg_is_the_default_and_proves_the_tiny_optimum(
     assert code == 0 and r["method"] == "cg" and r["status"] == "optimal"
     assert r["objective"] == pytest.approx(0.5005, abs=1e-6)
     assert r["bound"] == pytest.approx(0.5005, abs=1e-6) and r["gap"] == pytest.approx(0, abs=1e-6)
-    assert r["cg"]["lp_converged"] and "price-and-branch" in r["message"]
+    assert r["cg"]["lp_converged"] and "branch-and-price" in r["message"]
     assert "column generation on tiny-hover" in err and " it " in err
     assert stats.read_text().startswith("iteration,phase,columns")
     code, out, _ = _run(["check", str(ipath), str(plan), "--json"], capsys)

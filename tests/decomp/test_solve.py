@@ -25,7 +25,7 @@ from tests.formulations.optima import (
 from tests.tiny import TINY, instance_doc
 
 CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n in by_n]
-FAST = SolveParams(integer_time_limit=20, lns_repair_s=5)
+FAST = SolveParams(integer_time_limit=20, lns_repair_s=5, bp_node_limit=10)
 
 
 def _valid(res: Result, inst: instances.Instance, optimum: float) -> None:
@@ -52,8 +52,26 @@ def test_tiny_reaches_the_hand_optimum_with_a_closed_gap(name: str, uavs: int) -
     _valid(res, inst, optimum)
     assert res.objective == pytest.approx(optimum, abs=1e-6)
     assert res.lp_converged
-    # optimal exactly when the bound meets the plan; the LP bound is weak where relaying needs
-    # partners (t̂ is optimistic): measured 0.25025 (tiny-relay, 1 UAV) and 0.5005 (the others)
+    # branch-and-price closes the gaps price-and-branch leaves on tiny-relay (below); on
+    # tiny-relay2 its leaves have integral visits but a relay chain the master relaxes (t̂):
+    # they stay unresolved, measured bounds 0.25025 (2 UAVs) and 0.5005 (3)
+    tight = res.bound is not None and res.bound - optimum <= 1e-6 * max(1.0, optimum)
+    assert res.status == ("optimal" if tight else "feasible")
+    assert tight == (name != "tiny-relay2")
+    if name == "tiny-relay2":
+        assert res.counts["bp_unresolved"] >= 1
+
+
+@pytest.mark.parametrize(("name", "uavs"), CASES)
+def test_tiny_price_and_branch_alone(name: str, uavs: int) -> None:
+    """Without branching the root LP bound stays: it is weak where relaying needs partners
+    (t̂ is optimistic and the Ω rows see fractional UAVs): measured 0.16683 (tiny-relay, 1 UAV,
+    optimum 0) and 0.33367 (2 UAVs, optimum 0.25025); tight on the others."""
+    inst = instances.parse(instance_doc(name))
+    optimum = TINY[name][1][uavs][2]
+    res = solve(inst, uavs, params=dataclasses.replace(FAST, branching=False))
+    _valid(res, inst, optimum)
+    assert res.objective == pytest.approx(optimum, abs=1e-6)
     tight = res.bound is not None and res.bound - optimum <= 1e-6 * max(1.0, optimum)
     assert res.status == ("optimal" if tight else "feasible")
     assert tight == (not name.startswith("tiny-relay"))
@@ -76,7 +94,10 @@ def test_sf_micro_plan_below_and_bound_above_the_compact_optimum(uavs: int) -> N
     inst = instances.load("sf-micro")
     res = solve(inst, uavs, params=FAST)
     _valid(res, inst, SF_MICRO_OPTIMUM[uavs])
-    assert res.lp_converged and res.lp_value == pytest.approx(res.bound, abs=1e-4)  # lp_tol
+    # the root LP's value (within lp_tol of its bound) and the tree's bound below it
+    assert res.lp_converged and res.lp_value is not None
+    assert res.lp_value >= SF_MICRO_OPTIMUM[uavs] - 1e-6
+    assert res.bound <= res.lp_value + 1e-4
     assert res.status == "feasible"          # price-and-branch leaves a gap here (measured)
     print(f"sf-micro {uavs} UAVs: J {res.objective:.6f}, bound {res.bound:.6f}, "
           f"optimum {SF_MICRO_OPTIMUM[uavs]:.6f}, {res.timings['total']:.1f} s")
@@ -86,7 +107,8 @@ def test_sf_micro_three_uavs_reaches_the_compact_optimum() -> None:
     # Deterministic: no time limit on the root or the dive, one node of the integer master. The
     # dive ends on integral paths whose repaired plan (SCIP completes the hint) is the optimum.
     inst = instances.load("sf-micro")
-    res = solve(inst, 3, params=SolveParams(integer_node_limit=1, lns_rounds=0))
+    res = solve(inst, 3, params=SolveParams(integer_node_limit=1, lns_rounds=0,
+                                                 bp_node_limit=10))
     _valid(res, inst, SF_MICRO_OPTIMUM[3])
     assert res.objective == pytest.approx(SF_MICRO_OPTIMUM[3], abs=1e-6)
     assert res.source == "integer-master" and res.counts["dive_steps"] > 0
@@ -152,8 +174,8 @@ def test_bound_found_in_the_dive_is_reported() -> None:
     # measured: after 12 root iterations the bound is 0.4786; the dive's unrestricted first
     # rounds reach 0.40304, which the result must report
     inst = instances.load("sf-micro")
-    res = solve(inst, 2, stop=MaxIterations(12), params=SolveParams(lns_rounds=0,
-                                                                    integer_node_limit=1))
+    res = solve(inst, 2, stop=MaxIterations(12),
+                params=SolveParams(lns_rounds=0, bp_node_limit=10, integer_node_limit=1))
     _valid(res, inst, SF_MICRO_OPTIMUM[2])
     root = [it.upper_bound for it in res.iterations if it.phase == "root" and it.upper_bound]
     assert res.bound is not None and res.bound < min(root) - 1e-3
@@ -161,8 +183,9 @@ def test_bound_found_in_the_dive_is_reported() -> None:
 
 def test_stopping_criterion_and_statistics_table(tmp_path: Any) -> None:
     inst = instances.load("sf-micro")
-    res = solve(inst, 2, stop=MaxIterations(5), params=SolveParams(dive=False, lns_rounds=0,
-                                                                   integer_time_limit=10))
+    res = solve(inst, 2, stop=MaxIterations(5),
+                params=SolveParams(dive=False, lns_rounds=0, bp_node_limit=10,
+                                   integer_time_limit=10))
     assert res.stopped_by == "criterion" and not res.lp_converged and res.lp_value is None
     root = [it for it in res.iterations if it.phase in ("root", "phase-one")]
     assert len(root) == 5
@@ -245,7 +268,7 @@ def test_tiny_other_policies_against_the_compact_optimum(name: str, uavs: int,
 @pytest.mark.parametrize("uavs", sorted(SF_MICRO_FULL_OPTIMUM))
 def test_sf_micro_full_policy(uavs: int) -> None:
     inst = instances.load("sf-micro")
-    res = solve(inst, uavs, policy="full", params=SolveParams(integer_node_limit=1,
-                                                              lns_rounds=0))
+    res = solve(inst, uavs, policy="full",
+                params=SolveParams(integer_node_limit=1, bp_node_limit=10, lns_rounds=0))
     _valid(res, inst, SF_MICRO_FULL_OPTIMUM[uavs])
     assert res.plan is not None and res.plan.policy == "full"

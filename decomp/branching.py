@@ -1,0 +1,330 @@
+"""Branch-and-price over the master: branching on the number of UAVs at an airborne node.
+
+Price-and-branch cannot close more than the root LP's integrality gap. :class:`BranchAndPrice`
+searches a tree of restricted masters instead, each node solved by column generation to its own
+Lagrangian bound:
+
+- **Branching object**: ``v(c, k, l) = Σ_s [s of class c airborne at (k, l)]·x_s``, the UAVs of
+  class ``c`` at location ``l`` in epoch ``k``. Every plan has integral ``v``, so the children
+  ``v ≤ ⌊v*⌋`` and ``v ≥ ⌈v*⌉`` split the plans of a node between them. The rows are robust: their
+  dual is a reward per visit of ``(k, l)`` (:attr:`Duals.visit`), a constant of the node that the
+  labeling adds to the node value, so pricing, dominance and the bound are unchanged.
+- **Why this object**: with ``v`` integral the service a node's columns offer is achievable by
+  that many UAVs there (the node LP's polytope is convex, so a fractional mix of ``c`` UAVs'
+  service is ``c`` UAVs' service); what the LP still relaxes is the split of the visits into
+  battery-feasible sorties and the relay, which the integer master settles.
+- **Bounds**: a node's Lagrangian bound (any exact pricing round of its column generation, with
+  its branching rows dualised) bounds J over the node's plans. The branching rows and the
+  delivery rows carry penalised slacks (:meth:`MasterLP.enable_penalties`), so a node's master is
+  never infeasible and stays a relaxation. The tree's bound is the largest bound of the open nodes,
+  of the *unresolved* leaves (integral ``v`` but no plan reaching their bound: no object is left
+  to branch on) and of the incumbent; it only falls.
+- **Search**: best bound first (ties: deeper first), pruning a node once its bound is within
+  :data:`~decomp.result.GAP_CLOSED` of the incumbent, during its column generation as well.
+- **Plans**: at every node whose positive paths were not tried yet, ``try_plan`` (the integer
+  master on those paths, in :func:`decomp.solve.solve`) may find a better incumbent; a node whose
+  plan reaches its bound is closed.
+
+The plan is proven optimal only when the tree's bound meets the incumbent.
+"""
+
+from __future__ import annotations
+
+import heapq
+import logging
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from formulations.repair import path_key
+
+from .generation import ColumnGeneration
+from .master import END, START, VISIT
+from .result import GAP_CLOSED
+
+log = logging.getLogger("uavdecomp")
+
+_FRAC = 1e-6
+
+#: A branching decision: the row (:meth:`MasterLP.branch_row`: kind, class, i, k) and the
+#: lower and upper bound it gets.
+Decision = tuple[str, int, int, int, float, float]
+
+
+@dataclass
+class Node:
+    """An open node of the tree.
+
+    Attributes
+    ----------
+    bound
+        A valid upper bound on J over the node's plans (its parent's until it is solved).
+    depth
+        Decisions from the root.
+    decisions
+        The branching decisions on the path from the root.
+    ident
+        Creation order (the heap's last tie-break).
+    """
+
+    bound: float
+    depth: int
+    decisions: tuple[Decision, ...]
+    ident: int
+
+    def sort_key(self) -> tuple[float, int, int]:
+        return (-self.bound, -self.depth, self.ident)
+
+    def limits(self) -> dict[tuple[str, int, int, int], tuple[float, float]]:
+        """The bounds on each branched row (the tightest along the path)."""
+        out: dict[tuple[str, int, int, int], tuple[float, float]] = {}
+        for kind, c, i, k, lo, up in self.decisions:
+            a, b = out.get((kind, c, i, k), (-math.inf, math.inf))
+            out[(kind, c, i, k)] = (max(a, lo), min(b, up))
+        return out
+
+
+@dataclass
+class TreeResult:
+    """What :meth:`BranchAndPrice.run` did.
+
+    Attributes
+    ----------
+    bound
+        The tree's upper bound on J (valid; None when not even the root node was solved).
+    complete
+        The tree was searched to the end: ``bound`` is the incumbent's J unless unresolved
+        leaves remain.
+    nodes, pruned, branched, unresolved
+        Nodes solved, pruned by bound, branched on, and leaves left unresolved.
+    open_nodes
+        Nodes still open when the search stopped.
+    stopped_by
+        ``"complete"``, ``"time_limit"``, ``"node_limit"`` or ``"gap"``.
+    positive
+        Pool indices positive in some node LP (candidates for a later integer master).
+    """
+
+    bound: float | None = None
+    complete: bool = False
+    nodes: int = 0
+    pruned: int = 0
+    branched: int = 0
+    unresolved: int = 0
+    open_nodes: int = 0
+    stopped_by: str = "complete"
+    positive: set[int] = field(default_factory=set)
+
+
+class BranchAndPrice:
+    """Best-first branch-and-price on the master of ``cg`` (module doc).
+
+    Parameters
+    ----------
+    cg
+        The column generation whose root master has converged (phase two).
+    root_bound
+        The root's valid bound (the tree's starting bound).
+    incumbent
+        Returns the best J found so far (None without a plan).
+    try_plan
+        Called with the pool indices positive in a node LP; runs the integer master on them and
+        returns the J of the plan it found (or None). It updates the incumbent itself.
+    penalty
+        The slack penalty of the branching and delivery rows (:meth:`MasterLP.enable_penalties`).
+    max_node_iterations
+        Column generation iterations per node (a node stopped by it stays open with the least
+        bound it reached, and is not solved again: it is left unresolved).
+    plan_every
+        ``try_plan`` runs at every node whose visits are integral, and at every
+        ``plan_every``-th node solved (the first included; None: only the integral ones).
+    node_beta
+        Wentges smoothing weight inside the nodes (a node starts near its parent's optimum, so
+        smoothing mostly adds iterations there; measured in docs/benchmarks.md).
+    """
+
+    def __init__(self, cg: ColumnGeneration, root_bound: float,
+                 incumbent: Callable[[], float | None],
+                 try_plan: Callable[[Sequence[int]], float | None], *,
+                 penalty: float = 10.0, max_node_iterations: int = 200,
+                 plan_every: int | None = 10, node_beta: float = 0.0) -> None:
+        if cg.master.phase != 2:
+            raise ValueError("branch-and-price starts from a phase-two master")
+        self.cg, self.master = cg, cg.master
+        self.incumbent, self.try_plan = incumbent, try_plan
+        self.max_node_iterations = max_node_iterations
+        self.plan_every = plan_every
+        self.master.enable_penalties(penalty)
+        self._root_beta = cg.beta
+        cg.beta = node_beta
+        self._heap: list[tuple[tuple[float, int, int], Node]] = []
+        self._next = 0
+        self._unresolved: list[float] = []
+        self._tried: set[frozenset[tuple[object, ...]]] = set()
+        self._push(Node(root_bound, 0, (), self._new_id()))
+        self.result = TreeResult(bound=root_bound)
+
+    # ------------------------------------------------------------------ the tree
+    def _new_id(self) -> int:
+        self._next += 1
+        return self._next - 1
+
+    def _push(self, node: Node) -> None:
+        heapq.heappush(self._heap, (node.sort_key(), node))
+
+    def _closed(self, bound: float) -> bool:
+        inc = self.incumbent()
+        return inc is not None and bound - inc <= GAP_CLOSED * max(1.0, abs(bound))
+
+    def bound(self) -> float:
+        """The tree's bound now: the largest of the open nodes, unresolved leaves, incumbent."""
+        vals = [n.bound for _, n in self._heap] + self._unresolved
+        inc = self.incumbent()
+        if inc is not None:
+            vals.append(inc)
+        return max(vals) if vals else -math.inf
+
+    # ------------------------------------------------------------------ one node
+    def _solve_node(self, node: Node, deadline: Callable[[], bool]) -> tuple[str, float]:
+        """Column generation at ``node``: ("pruned" | "solved" | "stopped", bound)."""
+        m, cg = self.master, self.cg
+        m.clear_branch_bounds()
+        for (kind, c, i, k), (lo, up) in node.limits().items():
+            m.set_branch_bounds(kind, c, i, k, lo, up)
+        cg.begin_node()
+        bound = node.bound
+        for _ in range(self.max_node_iterations):
+            oc = cg.iterate("node")
+            if cg.node_bound is not None:
+                bound = min(bound, cg.node_bound)
+            if oc.failed:
+                # the penalised master cannot be infeasible: a numerical failure; keep the bound
+                return "stopped", bound
+            if self._closed(bound):
+                return "pruned", bound
+            if oc.converged:
+                return "solved", bound
+            if deadline():
+                return "stopped", bound
+        return "stopped", bound
+
+    def _branch_candidate(self, x: np.ndarray) -> tuple[str, int, int, int, float] | None:
+        """The row to branch on, or None when every departure, landing and visit count is
+        integral: the most fractional departure or landing count first (the coarsest decision:
+        when a UAV takes off or lands), then the most fractional visit count (ties: earliest
+        epoch)."""
+        m = self.master
+        dep, land = m.pool.departures(x, m.n_classes)
+        for kind, arr in (("flow", np.stack([dep, land])), (VISIT, None)):
+            if arr is None:
+                arr = m.pool.occupancy(x, m.n_classes)
+            frac = np.abs(arr - np.round(arr))
+            if float(frac.max(initial=0.0)) <= _FRAC:
+                continue
+            score = np.where(frac > _FRAC, 0.5 - np.abs(arr - np.floor(arr) - 0.5), -1.0)
+            if kind == VISIT:
+                # (class, epoch, location) scanned epoch-major: the earliest of equal scores
+                c, k, loc = np.unravel_index(int(np.argmax(score)), score.shape)
+                return VISIT, int(c), int(k), int(loc), float(arr[c, k, loc])
+            # (start|end, class, depot, epoch): order epoch-major for the tie-break
+            order = np.moveaxis(score, 3, 0)
+            k, side, c, b = np.unravel_index(int(np.argmax(order)), order.shape)
+            return (START if side == 0 else END), int(c), int(b), int(k), \
+                float(arr[side, c, b, k])
+        return None
+
+    def _plan(self, x: np.ndarray) -> float | None:
+        pos = [j for j in range(len(x)) if x[j] > _FRAC]
+        self.result.positive.update(pos)
+        key = frozenset((int(self.master.pool.uav_class[j]),
+                         *path_key(self.master.pool.sorties[j])) for j in pos)
+        if key in self._tried:
+            return None
+        self._tried.add(key)
+        return self.try_plan(pos)
+
+    # ------------------------------------------------------------------ the search
+    def run(self, deadline: Callable[[], bool], max_nodes: int | None = None,
+            on_node: Callable[[TreeResult], None] | None = None) -> TreeResult:
+        """Search until the tree is done, ``deadline()`` or ``max_nodes`` nodes.
+
+        The master is left with its branching rows free (the root master, with more columns)."""
+        res = self.result
+        try:
+            while self._heap:
+                if deadline():
+                    res.stopped_by = "time_limit"
+                    break
+                if max_nodes is not None and res.nodes >= max_nodes:
+                    res.stopped_by = "node_limit"
+                    break
+                _, node = heapq.heappop(self._heap)
+                if self._closed(node.bound):
+                    res.pruned += 1
+                    continue
+                state, bound = self._solve_node(node, deadline)
+                res.nodes += 1
+                if state == "pruned":
+                    res.pruned += 1
+                elif state == "stopped":
+                    # out of time (or iterations) inside the node: it stays open with its bound
+                    node.bound = bound
+                    if deadline():
+                        self._push(node)
+                        res.stopped_by = "time_limit"
+                        break
+                    self._unresolved.append(bound)
+                    res.unresolved += 1
+                else:
+                    self._expand(node, bound)
+                res.bound = self.bound()
+                res.open_nodes = len(self._heap)
+                if math.isfinite(res.bound):
+                    self.cg.note_upper_bound(res.bound, "tree")
+                if on_node is not None:
+                    on_node(res)
+                if res.bound is not None and self._closed(res.bound):
+                    res.stopped_by = "gap" if self._heap or self._unresolved else "complete"
+                    break
+        finally:
+            self.master.clear_branch_bounds()
+            self.cg.end_nodes()
+            self.cg.beta = self._root_beta
+        res.bound = self.bound()
+        if math.isfinite(res.bound):
+            self.cg.note_upper_bound(res.bound, "tree")
+        res.open_nodes = len(self._heap)
+        res.complete = not self._heap
+        if res.complete and res.stopped_by not in ("gap",):
+            res.stopped_by = "complete"
+        return res
+
+    def _expand(self, node: Node, bound: float) -> None:
+        sol = self.master.solution            # the node's last (converged) master solution
+        x = np.zeros(len(self.master.pool))   # columns priced after that solve are at 0
+        x[:len(sol.x)] = sol.x
+        cand = self._branch_candidate(x)
+        j = self._plan(x) if cand is None or self.plan_every and \
+            self.result.nodes % self.plan_every == 1 else None
+        if j is not None and bound - j <= GAP_CLOSED * max(1.0, abs(bound)):
+            self.result.pruned += 1           # its plan reaches its bound: the node is closed
+            return
+        if self._closed(bound):
+            self.result.pruned += 1
+            return
+        if cand is None:
+            # integral visits and no plan reaching the bound: nothing left to branch on
+            self._unresolved.append(bound)
+            self.result.unresolved += 1
+            log.debug("b&p node %d unresolved at %.6f", node.ident, bound)
+            return
+        kind, c, i, k, v = cand
+        self.result.branched += 1
+        lo, up = math.floor(v), math.ceil(v)
+        for dec in ((kind, c, i, k, -math.inf, float(lo)), (kind, c, i, k, float(up), math.inf)):
+            self._push(Node(bound, node.depth + 1, (*node.decisions, dec), self._new_id()))
+
+
+__all__ = ["BranchAndPrice", "Node", "TreeResult"]

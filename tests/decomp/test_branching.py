@@ -1,0 +1,187 @@
+"""Branch-and-price: branching rows, their duals in pricing, the tree's bound and its proofs.
+
+The hand-made instance ``tiny-split`` has a root LP that price-and-branch cannot close: one UAV
+whose battery lasts two airborne epochs, and demand of one unit in epochs 1, 2 and 3 with
+one-epoch windows (H = 0). Epoch costs with the radio (5 kg): D→A 1 km 15.625 Wh, a hover
+7.8125 Wh, so a sortie with two airborne epochs needs 39.06 Wh ≤ 40 and one with three
+46.875 Wh > 40. A UAV landing in epoch k is grounded in k, so no plan covers all three epochs:
+θ* = 0, and the best plan serves two of the three units, J* = ε_tb · 2/3.
+
+The root LP flies a third of the UAV on each of [0,3], [0,2]+[2,4] and [1,4]: every epoch gets
+2/3, J_LP = 2/3 + ε_tb · 2/3. Branching on the departures in epoch 0:
+
+- none (≤ 0): nothing is airborne in epoch 1, so θ = 0 and the child's bound is J*;
+- one (≥ 1): with ``a`` the weight of [0,3] (the rest lands in 2 and may fly again from 2),
+  epoch 2 gets ``a`` and epoch 3 at most ``1 − a``, so θ ≤ 1/2, reached at a = 1/2 with
+  epochs 1, 2, 3 served 1, 1/2, 1/2: the child's bound is 1/2 + ε_tb · 2/3, and the tree goes on
+  until it proves J*.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import instances
+from decomp import solve
+from decomp.branching import BranchAndPrice
+from decomp.duals import Duals
+from decomp.generation import ColumnGeneration
+from decomp.master import END, START, VISIT, MasterLP
+from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
+from decomp.solve import SolveParams
+from formulations.check import check
+from tests.decomp.test_pricing_fast import _assert_same, _random_duals
+from tests.formulations.optima import SF_MICRO_OPTIMUM
+from tests.tiny import _base
+
+SF_MICRO_2 = SF_MICRO_OPTIMUM[2]
+J_SPLIT = 0.001 * 2.0 / 3.0
+
+
+def _split_doc() -> dict[str, object]:
+    T = 6
+    doc = _base("tiny-split", T, 0, [("D", 0.0, 0.0), ("A", 1.0, 0.0)], 1, battery=40.0)
+    doc["demand"]["coverage"] = [[0.0, 1.0, 1.0, 1.0, 0.0, 0.0]]            # type: ignore
+    doc["quality"]["coverage"] = [[0.0], [1.0]]                             # type: ignore
+    return doc
+
+
+@pytest.fixture(scope="module")
+def split() -> instances.Instance:
+    return instances.parse(_split_doc())
+
+
+def _converged(inst: instances.Instance, n: int) -> ColumnGeneration:
+    master = MasterLP(inst, n)
+    cg = ColumnGeneration(inst, master, [list(ALL_EQUIPMENT_SETS)], beta=0.0)
+    for _ in range(500):
+        if cg.iterate().converged:
+            return cg
+    raise AssertionError("root column generation did not converge")
+
+
+# ----------------------------------------------------------------------------- the rows
+@pytest.fixture(scope="module")
+def micro_branched(sf_micro: instances.Instance) -> ColumnGeneration:
+    """sf-micro with 2 UAVs at convergence, then one bound on each kind of branching row."""
+    cg = _converged(sf_micro, 2)
+    m = cg.master
+    m.enable_penalties()
+    x = m.solution.x
+    occ = m.pool.occupancy(x)
+    dep, land = m.pool.departures(x)
+    k, loc = np.unravel_index(int(np.argmax(np.abs(occ[0] - np.round(occ[0])))), occ[0].shape)
+    m.set_branch_bounds(VISIT, 0, int(k), int(loc), -math.inf, math.floor(occ[0, k, loc]))
+    b, k0 = np.unravel_index(int(np.argmax(dep[0] * (dep[0] < 1 - 1e-6))), dep[0].shape)
+    m.set_branch_bounds(START, 0, int(b), int(k0), math.ceil(dep[0, b, k0] - 1e-9), math.inf)
+    b1, k1 = np.unravel_index(int(np.argmax(land[0])), land[0].shape)
+    m.set_branch_bounds(END, 0, int(b1), int(k1), -math.inf, math.floor(land[0, b1, k1]))
+    cg.begin_node()
+    for _ in range(300):
+        if cg.iterate("node").converged:
+            break
+    return cg
+
+
+def test_branch_rows_enter_the_reduced_costs(micro_branched: ColumnGeneration,
+                                              sf_micro: instances.Instance) -> None:
+    m = micro_branched.master
+    sol = m.solve()
+    d = sol.duals()
+    assert d.visit is not None and d.start is not None and d.end is not None
+    assert len(m.branch_bounds) == 3
+    rc = m.pool.reduced_costs(d)
+    # highspy's own column duals, and the rows' duals rebuilt by Column.reduced_cost
+    assert rc == pytest.approx(m.solver_reduced_costs(), abs=1e-7)
+    for j in range(0, len(m.pool), max(1, len(m.pool) // 50)):
+        assert m.pool.column(j).reduced_cost(sf_micro, d) == pytest.approx(rc[j], abs=1e-9)
+    basic = m.basic()
+    assert np.all(np.abs(rc[basic]) <= 1e-7)
+    assert np.all(rc[~basic] <= 1e-7)
+
+
+def test_lagrangian_at_the_rmp_duals_is_its_value(micro_branched: ColumnGeneration) -> None:
+    m = micro_branched.master
+    sol = m.solve()
+    assert m.lagrangian_part(sol.duals()) == pytest.approx(sol.objective, abs=1e-7)
+
+
+def test_node_bound_is_the_node_lp(micro_branched: ColumnGeneration) -> None:
+    cg = micro_branched
+    assert cg.node_bound is not None
+    assert cg.node_bound >= cg.master.solution.objective - 1e-9
+    assert cg.node_bound <= cg.upper_bound + 1e-9     # a child never beats its root
+
+
+def test_compiled_pricing_with_branching_duals(sf_micro: instances.Instance) -> None:
+    rng = np.random.default_rng(5)
+    T, L, nb = sf_micro.n_epochs, sf_micro.n_locations, len(sf_micro.depots)
+    for _ in range(4):
+        d = _random_duals(sf_micro, rng)
+        d = Duals(d.service, d.window, d.delivery, d.flow, d.fleet, d.omega,
+                  rng.normal(0.0, 0.3, (1, T, L)) * (rng.random((1, T, L)) < 0.3),
+                  rng.normal(0.0, 0.3, (1, nb, T)), rng.normal(0.0, 0.3, (1, nb, T)))
+        _assert_same(sf_micro, d)
+        _assert_same(sf_micro, d, max_labels=4)
+
+
+# ----------------------------------------------------------------------------- the tree
+def test_split_root_gap_is_not_closed_by_price_and_branch(split: instances.Instance) -> None:
+    res = solve(split, 1, params=SolveParams(branching=False))
+    assert res.objective == pytest.approx(J_SPLIT, abs=1e-9)
+    assert res.bound is not None and res.bound >= 0.5 - 1e-6
+    assert res.status == "feasible"
+
+
+def test_split_branch_and_price_proves_the_optimum(split: instances.Instance) -> None:
+    res = solve(split, 1)
+    assert res.status == "optimal"
+    assert res.objective == pytest.approx(J_SPLIT, abs=1e-9)
+    assert res.bound == pytest.approx(J_SPLIT, abs=1e-6)
+    assert res.counts["bp_complete"] == 1
+    assert res.counts["bp_nodes"] >= 3        # the root and both children at least
+    assert res.plan is not None and check(split, res.plan).objective == pytest.approx(J_SPLIT)
+
+
+def test_split_children_bounds_by_hand(split: instances.Instance) -> None:
+    """The root and its two children on the departures in epoch 0 (module doc)."""
+    root = _converged(split, 1)
+    assert root.master.solution.objective == pytest.approx(2 / 3 + J_SPLIT, abs=1e-9)
+    for lo, up, want in ((1.0, math.inf, 0.5 + J_SPLIT), (-math.inf, 0.0, J_SPLIT)):
+        cg = _converged(split, 1)
+        m = cg.master
+        m.enable_penalties()
+        m.set_branch_bounds(START, 0, 0, 0, lo, up)
+        cg.begin_node()
+        for _ in range(100):
+            if cg.iterate("node").converged:
+                break
+        assert cg.master.solution.objective == pytest.approx(want, abs=1e-9)
+        assert cg.node_bound == pytest.approx(want, abs=1e-6)
+        assert cg.master.slack_violation() == 0.0
+
+
+def test_tree_bound_valid_and_falling_on_sf_micro(sf_micro: instances.Instance) -> None:
+    cg = _converged(sf_micro, 2)
+    root = cg.upper_bound
+    assert root is not None
+    seen: list[float] = []
+    bp = BranchAndPrice(cg, root, lambda: None, lambda pos: None)
+    res = bp.run(lambda: False, max_nodes=12, on_node=lambda tr: seen.append(tr.bound))
+    assert res.nodes == 12 and res.stopped_by == "node_limit"
+    assert res.branched >= 1
+    assert all(b >= SF_MICRO_2 - 1e-6 for b in seen)
+    assert all(b2 <= b1 + 1e-12 for b1, b2 in zip(seen, seen[1:]))
+    assert res.bound is not None and SF_MICRO_2 - 1e-6 <= res.bound <= root + 1e-12
+    assert not cg.master.branch_bounds          # the master is the root master again
+
+
+def test_solve_with_branch_and_price_on_sf_micro(sf_micro: instances.Instance) -> None:
+    res = solve(sf_micro, 2, params=SolveParams(bp_node_limit=10, integer_time_limit=10))
+    assert res.plan is not None and res.objective is not None and res.bound is not None
+    assert res.objective <= SF_MICRO_2 + 1e-6 <= res.bound + 2e-6
+    assert check(sf_micro, res.plan).objective == pytest.approx(res.objective, abs=1e-9)
+    assert res.counts["bp_nodes"] <= 10
