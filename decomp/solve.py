@@ -35,7 +35,7 @@ from formulations.check import CheckReport, check
 from formulations.greedy import greedy_plan
 from formulations.heuristic import heuristic
 from formulations.insertion import SETTINGS
-from formulations.plan import SERVICE_MISSIONS, Plan, Sortie, UavClass
+from formulations.plan import SERVICE_MISSIONS, Plan, Sortie, UavClass, UavSchedule
 from formulations.policy import default_classes
 from formulations.repair import path_key, repair
 from formulations.route_graph import RouteGraph
@@ -93,8 +93,9 @@ class SolveParams:
         Start from the constructive plan.
     use_heuristic
         Also start from the insertion heuristic's plans (:mod:`formulations.heuristic`, its three
-        settings; flexible and full policies), keeping the best start. Its sorties then seed the
-        integer master like the constructive plan's.
+        settings), keeping the best start; under ``fixed``, a plan of the radio+camera class
+        alone with the other classes idle. Its sorties then seed the integer master like the
+        constructive plan's.
     branching
         Run branch-and-price (:mod:`decomp.branching`) after the integer master: its tree bound
         replaces the root's, and its nodes' integer masters may improve the plan.
@@ -201,6 +202,12 @@ def _as_fixed(plan: Plan, classes: Sequence[tuple[UavClass, int]]) -> Plan:
                                           for d, u in enumerate(plan.uavs)))
 
 
+def _both_class_size(classes: Sequence[tuple[UavClass, int]]) -> int:
+    """UAVs of the radio+camera class that may do every mission (0 without one)."""
+    return next((k for c, k in classes if tuple(c.equipment) == ("radio", "camera")
+                 and set(c.missions) == set(SERVICE_MISSIONS)), 0)
+
+
 def _checked(inst: Instance, plan: Plan | None) -> tuple[Plan | None, CheckReport | None]:
     if plan is None:
         return None, None
@@ -277,19 +284,27 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             source = "greedy"
         else:
             best_rep = None       # the constructive plan is rejected (e.g. a missed delivery)
-    if p.use_heuristic and fleet.classes is None:
-        # the insertion heuristic flies radio and camera everywhere: a plan for full, and for
-        # flexible too (any equipment is allowed there); its three settings are cheap
+    # the insertion heuristic flies radio and camera everywhere: a plan for full, and for
+    # flexible too (any equipment is allowed there); under fixed, a plan of the radio+camera
+    # class alone (the other classes idle); its three settings are cheap
+    k_heur = n if fleet.classes is None else _both_class_size(fleet.classes)
+    if p.use_heuristic and k_heur > 0:
         graph = RouteGraph(inst)      # the three settings share the routes
         for setting in SETTINGS:
             try:
-                h = heuristic(inst, n, setting=setting, graph=graph)
+                h = heuristic(inst, k_heur, setting=setting, graph=graph)
             except KeyboardInterrupt:
                 interrupted = True
                 break
             if h.plan is None:
                 continue
-            hp, hr = _checked(inst, dataclasses.replace(h.plan, policy=policy))
+            if fleet.classes is None:
+                hplan = dataclasses.replace(h.plan, policy=policy)
+            else:
+                idle = tuple(UavSchedule(start=int(inst.depots[0])) for _ in range(n - k_heur))
+                hplan = _as_fixed(dataclasses.replace(h.plan, uavs=h.plan.uavs + idle),
+                                  fleet.classes)
+            hp, hr = _checked(inst, hplan)
             if hp is not None and hr is not None and (
                     best_rep is None or hr.objective > best_rep.objective + 1e-12):
                 best_plan, best_rep, source = hp, hr, f"heuristic:{setting}"

@@ -244,6 +244,23 @@ def test_sf_micro_fixed_thirds() -> None:
     assert {u.uav_class for u in res.plan.uavs} == {"radio", "camera", "radio+camera"}
 
 
+def test_fixed_policy_starts_from_the_heuristic_on_its_radio_camera_class() -> None:
+    # sf-small, 9 UAVs in thirds: the insertion heuristic plans for the 3 radio+camera UAVs
+    # (the constructive plan is switched off), the 6 others start idle
+    inst = instances.load("sf-small")
+    res = solve(inst, 9, policy="fixed", time_limit=6.0,
+                params=SolveParams(use_greedy=False, branching=False, lns_rounds=0))
+    assert res.plan is not None and res.objective is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible and rep.objective == pytest.approx(res.objective, abs=1e-9)
+    assert res.plan.policy == "fixed"
+    assert [u.uav_class for u in res.plan.uavs].count("radio+camera") == 3
+    if res.source.startswith("heuristic"):
+        flying = [u for u in res.plan.uavs if u.sorties]
+        assert flying and all(u.uav_class == "radio+camera" for u in flying)
+    assert res.bound is None or res.bound >= res.objective - 1e-9
+
+
 @pytest.mark.parametrize(("name", "uavs"), CASES)
 @pytest.mark.parametrize("policy", ["full", "fixed"])
 def test_tiny_other_policies_against_the_compact_optimum(name: str, uavs: int,
