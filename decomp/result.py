@@ -29,7 +29,8 @@ class Result:
     ----------
     status
         ``optimal`` only when the plan's J meets the proven bound (relative gap ≤ 1e-6, or
-        bound − J ≤ 1e-7, the bound's precision; never called optimal otherwise), ``feasible`` for a checked plan with an open gap,
+        bound − J ≤ 1e-7, the bound's precision; never called optimal otherwise),
+        ``feasible`` for a checked plan with an open gap,
         ``infeasible`` when some delivery can be served by no sortie at all (proven by phase one),
         ``no_plan`` when no feasible plan was found in time.
     plan
