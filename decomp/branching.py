@@ -143,13 +143,18 @@ class BranchAndPrice:
     node_beta
         Wentges smoothing weight inside the nodes (a node starts near its parent's optimum, so
         smoothing mostly adds iterations there; measured in docs/benchmarks.md).
+    node_lp_tol
+        A node's column generation stops once its Lagrangian bound is within this (relative)
+        of its LP value: the node is branched on with that bound, which is valid whatever the
+        tolerance (tailing off is cut short; the root keeps its own tolerance).
     """
 
     def __init__(self, cg: ColumnGeneration, root_bound: float,
                  incumbent: Callable[[], float | None],
                  try_plan: Callable[[Sequence[int]], float | None], *,
                  penalty: float = 10.0, max_node_iterations: int = 200,
-                 plan_every: int | None = 10, node_beta: float = 0.0) -> None:
+                 plan_every: int | None = 10, node_beta: float = 0.0,
+                 node_lp_tol: float = 1e-3) -> None:
         if cg.master.phase != 2:
             raise ValueError("branch-and-price starts from a phase-two master")
         self.cg, self.master = cg, cg.master
@@ -157,8 +162,8 @@ class BranchAndPrice:
         self.max_node_iterations = max_node_iterations
         self.plan_every = plan_every
         self.master.enable_penalties(penalty)
-        self._root_beta = cg.beta
-        cg.beta = node_beta
+        self._root_beta, self._root_tol = cg.beta, cg.lp_tol
+        cg.beta, cg.lp_tol = node_beta, node_lp_tol
         self._heap: list[tuple[tuple[float, int, int], Node]] = []
         self._next = 0
         self._unresolved: list[float] = []
@@ -291,7 +296,7 @@ class BranchAndPrice:
         finally:
             self.master.clear_branch_bounds()
             self.cg.end_nodes()
-            self.cg.beta = self._root_beta
+            self.cg.beta, self.cg.lp_tol = self._root_beta, self._root_tol
         res.bound = self.bound()
         if math.isfinite(res.bound):
             self.cg.note_upper_bound(res.bound, "tree")

@@ -5,7 +5,10 @@ price-and-branch, because the LP splits a UAV's time over fractions of many sort
 repeatedly fixes the largest fractional sortie (``x ≥ ⌈x⌉``), re-runs column generation on the
 restricted master and goes on until the sortie *paths* are integral (columns that differ only in
 their frozen service capacity are one path: the integer master re-optimises service anyway).
-A fixing that makes the master infeasible is undone and that column is not tried again.
+Each step also fixes every other fractional sortie whose fractional part is at least
+``batch_threshold`` (nearly integral already), so a step settles several sorties for one
+re-optimisation. A fixing that makes the master infeasible is undone: a batch is retried with
+its largest sortie alone, and a single fixing's column is not tried again.
 
 Every column generated is kept in the pool; the paths positive in any of the dive's LPs and the
 final integral path solution (the hint) go to the integer master. The fixings are released at
@@ -44,6 +47,8 @@ class DiveResult:
         Whether the dive reached a path-integral LP.
     steps
         Fixings made.
+    rounds
+        Re-optimisations of the master after a batch of fixings.
     lp_value
         The last restricted LP value (a heuristic value, not a bound).
     """
@@ -53,11 +58,12 @@ class DiveResult:
     hint_classes: tuple[int, ...] = ()
     integral: bool = False
     steps: int = 0
+    rounds: int = 0
     lp_value: float | None = None
 
 
 def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int = 100,
-         max_inner: int = 50) -> DiveResult:
+         max_inner: int = 50, batch_threshold: float | None = 0.8) -> DiveResult:
     """Dive from the current (root) master of ``cg`` (module doc).
 
     Parameters
@@ -70,23 +76,30 @@ def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int =
         At most this many fixings.
     max_inner
         At most this many column generation iterations after each fixing.
+    batch_threshold
+        Also fix, in the same step, the fractional sorties whose fractional part is at least this
+        (None: one sortie per step).
     """
     master = cg.master
     out = DiveResult()
     tabu: set[int] = set()
-    last: int | None = None
-    previous = 0.0
+    last: list[tuple[int, float]] = []       # the last step's fixings and their previous bounds
+    single = False                           # the last batch failed: fix one sortie next
     try:
         while out.steps <= max_steps and not deadline():
             sol = cg.reoptimise("dive", max_inner, deadline)
             if sol is None:
                 break
             if sol.status != "optimal":       # the fixing made the master infeasible: undo
-                if last is None:
+                if not last:
                     break
-                master.set_lower(last, previous)
-                tabu.add(last)
-                last = None
+                for j, prev in last:
+                    master.set_lower(j, prev)
+                if len(last) == 1:
+                    tabu.add(last[0][0])
+                else:
+                    single = True
+                last = []
                 continue
             out.lp_value = sol.objective
             x = sol.x
@@ -120,10 +133,16 @@ def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int =
                 out.hint, out.hint_classes = tuple(hint), tuple(hcls)
                 break
             j = max(frac, key=lambda i: (x[i], -i))
-            previous = low.get(j, 0.0)
-            master.set_lower(j, float(math.ceil(x[j] - _FRAC)))
-            last = j
-            out.steps += 1
+            batch = [j]
+            if batch_threshold is not None and not single:
+                batch += [i for i in frac if i != j
+                          and x[i] - math.floor(x[i] + _FRAC) >= batch_threshold]
+            single = False
+            last = [(i, low.get(i, 0.0)) for i in batch]
+            for i in batch:
+                master.set_lower(i, float(math.ceil(x[i] - _FRAC)))
+            out.steps += len(batch)
+            out.rounds += 1
     finally:
         master.clear_lower()
     return out

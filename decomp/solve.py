@@ -78,6 +78,9 @@ class SolveParams:
         Run the dive.
     max_dive_steps
         Fixings of the dive.
+    dive_batch
+        The dive also fixes, in one step, the fractional sorties whose fractional part is at
+        least this (None: one per step; :func:`decomp.dive.dive`).
     integer_time_limit
         Seconds for the integer master when the solve has no ``time_limit``.
     min_integer_s
@@ -123,6 +126,7 @@ class SolveParams:
     heuristic_labels: int | None = 8
     dive: bool = True
     max_dive_steps: int = 100
+    dive_batch: float | None = 0.8
     integer_time_limit: float = 60.0
     min_integer_s: float = 2.0
     integer_gap: float | None = None
@@ -410,14 +414,15 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
 
         t_dive = elapsed()
         try:
-            dres = dive(cg, deadline=deadline, max_steps=p.max_dive_steps)
+            dres = dive(cg, deadline=deadline, max_steps=p.max_dive_steps,
+                        batch_threshold=p.dive_batch)
         except KeyboardInterrupt:
             interrupted = True
         timings["dive"] = elapsed() - t_dive
         phase_event("dive")
-        log.info("dive: %d fixings, %s, %d columns, %.1f s", dres.steps,
-                 "integral" if dres.integral else "not integral", master.n_columns,
-                 timings["dive"])
+        log.info("dive: %d fixings in %d rounds, %s, %d columns, %.1f s", dres.steps,
+                 dres.rounds, "integral" if dres.integral else "not integral",
+                 master.n_columns, timings["dive"])
 
     # the dive's first iterations (before any fixing) may have tightened the bound
     bound = cg.upper_bound
@@ -598,6 +603,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                   converged, stopped_by, source, best_rep if best_plan is not None else None,
                   cg.stats, timings,
                   {"columns": master.n_columns, "paths": n_paths, "dive_steps": dres.steps,
+                   "dive_rounds": dres.rounds,
                    **({} if tree is None else {
                        "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
                        "bp_unresolved": tree.unresolved, "bp_complete": tree.complete})},

@@ -185,3 +185,25 @@ def test_solve_with_branch_and_price_on_sf_micro(sf_micro: instances.Instance) -
     assert res.objective <= SF_MICRO_2 + 1e-6 <= res.bound + 2e-6
     assert check(sf_micro, res.plan).objective == pytest.approx(res.objective, abs=1e-9)
     assert res.counts["bp_nodes"] <= 10
+
+
+def test_interrupt_in_the_tree_leaves_the_root_master_and_a_valid_bound(
+        sf_micro: instances.Instance) -> None:
+    cg = _converged(sf_micro, 2)
+    root, root_lp = cg.upper_bound, cg.master.solution.objective
+    assert root is not None
+    calls = {"n": 0}
+
+    def interrupting(pos: object) -> float | None:
+        calls["n"] += 1
+        raise KeyboardInterrupt
+
+    bp = BranchAndPrice(cg, root, lambda: None, interrupting, plan_every=1)
+    with pytest.raises(KeyboardInterrupt):
+        bp.run(lambda: False)
+    assert calls["n"] == 1
+    assert not cg.master.branch_bounds and not cg.node_mode
+    assert SF_MICRO_2 - 1e-6 <= bp.bound() <= root + 1e-12
+    # the root master again: the converged root LP's value (the nodes' columns cannot raise it
+    # above the bound, and it cannot fall below the root's optimum)
+    assert root_lp - 1e-7 <= cg.master.solve().objective <= root + 1e-7
