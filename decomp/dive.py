@@ -63,7 +63,7 @@ class DiveResult:
 
 
 def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int = 100,
-         max_inner: int = 50, batch_threshold: float | None = 0.8) -> DiveResult:
+         max_inner: int = 50, batch_threshold: float | None = 0.3) -> DiveResult:
     """Dive from the current (root) master of ``cg`` (module doc).
 
     Parameters

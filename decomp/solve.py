@@ -126,7 +126,7 @@ class SolveParams:
     heuristic_labels: int | None = 8
     dive: bool = True
     max_dive_steps: int = 100
-    dive_batch: float | None = 0.8
+    dive_batch: float | None = 0.3
     integer_time_limit: float = 60.0
     min_integer_s: float = 2.0
     integer_gap: float | None = None
