@@ -305,3 +305,26 @@ def test_check_reports_the_rotorcraft_energy(capsys: pytest.CaptureFixture[str])
     code, _, err = _run(["check", "sf-small", "sf-small.plan", "--energy-params", "x.json"],
                         capsys)
     assert code == 2 and "--energy-params" in err
+
+
+def test_solve_cg_branching_switch_and_node_limit(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # tiny-split: the root gap that only the tree closes (tests/decomp/test_branching.py)
+    from tests.decomp.test_branching import J_SPLIT, _split_doc
+
+    ipath = tmp_path / "split.json"
+    ipath.write_text(json.dumps(_split_doc()))
+    out = {}
+    for flag in ("--no-branching", None):
+        res = tmp_path / f"r{flag}.json"
+        code, _, _ = _run(["solve", str(ipath), "--uavs", "1", "-o", str(res), "-q"]
+                          + ([flag] if flag else []), capsys)
+        assert code == 0
+        out[flag] = json.loads(res.read_text())
+    assert out["--no-branching"]["status"] == "feasible"
+    assert "bp_nodes" not in out["--no-branching"]["cg"]["counts"]
+    assert out[None]["status"] == "optimal"
+    assert out[None]["objective"] == pytest.approx(J_SPLIT, abs=1e-9)
+    assert out[None]["cg"]["counts"]["bp_nodes"] >= 3
+    code, _, err = _run(["solve", str(ipath), "--uavs", "1", "--node-limit", "-1"], capsys)
+    assert code == 2 and "--node-limit" in err
