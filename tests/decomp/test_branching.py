@@ -20,6 +20,7 @@ The root LP flies a third of the UAV on each of [0,3], [0,2]+[2,4] and [1,4]: ev
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -41,11 +42,11 @@ SF_MICRO_2 = SF_MICRO_OPTIMUM[2]
 J_SPLIT = 0.001 * 2.0 / 3.0
 
 
-def _split_doc() -> dict[str, object]:
+def _split_doc() -> dict[str, Any]:
     T = 6
     doc = _base("tiny-split", T, 0, [("D", 0.0, 0.0), ("A", 1.0, 0.0)], 1, battery=40.0)
-    doc["demand"]["coverage"] = [[0.0, 1.0, 1.0, 1.0, 0.0, 0.0]]            # type: ignore
-    doc["quality"]["coverage"] = [[0.0], [1.0]]                             # type: ignore
+    doc["demand"]["coverage"] = [[0.0, 1.0, 1.0, 1.0, 0.0, 0.0]]
+    doc["quality"]["coverage"] = [[0.0], [1.0]]
     return doc
 
 
@@ -111,7 +112,7 @@ def test_lagrangian_at_the_rmp_duals_is_its_value(micro_branched: ColumnGenerati
 
 def test_node_bound_is_the_node_lp(micro_branched: ColumnGeneration) -> None:
     cg = micro_branched
-    assert cg.node_bound is not None
+    assert cg.node_bound is not None and cg.upper_bound is not None
     assert cg.node_bound >= cg.master.solution.objective - 1e-9
     assert cg.node_bound <= cg.upper_bound + 1e-9     # a child never beats its root
 
@@ -170,7 +171,8 @@ def test_tree_bound_valid_and_falling_on_sf_micro(sf_micro: instances.Instance) 
     assert root is not None
     seen: list[float] = []
     bp = BranchAndPrice(cg, root, lambda: None, lambda pos: None)
-    res = bp.run(lambda: False, max_nodes=12, on_node=lambda tr: seen.append(tr.bound))
+    res = bp.run(lambda: False, max_nodes=12,
+                 on_node=lambda tr: seen.append(math.nan if tr.bound is None else tr.bound))
     assert res.nodes == 12 and res.stopped_by == "node_limit"
     assert res.branched >= 1
     assert all(b >= SF_MICRO_2 - 1e-6 for b in seen)
