@@ -146,7 +146,8 @@ class BranchAndPrice:
     node_lp_tol
         A node's column generation stops once its Lagrangian bound is within this (relative)
         of its LP value: the node is branched on with that bound, which is valid whatever the
-        tolerance (tailing off is cut short; the root keeps its own tolerance).
+        tolerance (tailing off is cut short). A node with nothing left to branch on goes on at
+        the root's tolerance before it is left unresolved.
     """
 
     def __init__(self, cg: ColumnGeneration, root_bound: float,
@@ -283,7 +284,7 @@ class BranchAndPrice:
                     self._unresolved.append(bound)
                     res.unresolved += 1
                 else:
-                    self._expand(node, bound)
+                    self._expand(node, bound, deadline)
                 res.bound = self.bound()
                 res.open_nodes = len(self._heap)
                 if math.isfinite(res.bound):
@@ -306,11 +307,38 @@ class BranchAndPrice:
             res.stopped_by = "complete"
         return res
 
-    def _expand(self, node: Node, bound: float) -> None:
-        sol = self.master.solution            # the node's last (converged) master solution
+    def _refine(self, bound: float, deadline: Callable[[], bool]) -> float:
+        """Go on with the node's column generation at the root's LP tolerance (a leaf whose
+        bound, at the nodes' looser tolerance, is not yet met by a plan)."""
+        cg = self.cg
+        tol, cg.lp_tol = cg.lp_tol, self._root_tol
+        try:
+            for _ in range(self.max_node_iterations):
+                oc = cg.iterate("node")
+                if cg.node_bound is not None:
+                    bound = min(bound, cg.node_bound)
+                if oc.failed or oc.converged or self._closed(bound) or deadline():
+                    break
+        finally:
+            cg.lp_tol = tol
+        return bound
+
+    def _lp_point(self) -> np.ndarray:
+        sol = self.master.solution            # the node's last master solution
         x = np.zeros(len(self.master.pool))   # columns priced after that solve are at 0
         x[:len(sol.x)] = sol.x
+        return x
+
+    def _expand(self, node: Node, bound: float, deadline: Callable[[], bool]) -> None:
+        x = self._lp_point()
         cand = self._branch_candidate(x)
+        if cand is None and self._root_tol < self.cg.lp_tol and not self._closed(bound):
+            bound = self._refine(bound, deadline)
+            if self._closed(bound):
+                self.result.pruned += 1
+                return
+            x = self._lp_point()
+            cand = self._branch_candidate(x)
         j = self._plan(x) if cand is None or self.plan_every and \
             self.result.nodes % self.plan_every == 1 else None
         if j is not None and bound - j <= GAP_CLOSED * max(1.0, abs(bound)):
@@ -320,7 +348,8 @@ class BranchAndPrice:
             self.result.pruned += 1
             return
         if cand is None:
-            # integral visits and no plan reaching the bound: nothing left to branch on
+            # integral visits and no plan reaching the bound (at the root's tolerance): nothing
+            # left to branch on
             self._unresolved.append(bound)
             self.result.unresolved += 1
             log.debug("b&p node %d unresolved at %.6f", node.ident, bound)
