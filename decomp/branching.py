@@ -200,7 +200,12 @@ class BranchAndPrice:
         for (kind, c, i, k), (lo, up) in node.limits().items():
             m.set_branch_bounds(kind, c, i, k, lo, up)
         cg.begin_node()
-        bound = node.bound
+        return self._iterate(node.bound, deadline)
+
+    def _iterate(self, bound: float, deadline: Callable[[], bool]) -> tuple[str, float]:
+        """The node's column generation from where it is: ("pruned" | "solved" | "stopped",
+        the least of ``bound`` and the node's Lagrangian bounds)."""
+        cg = self.cg
         for _ in range(self.max_node_iterations):
             oc = cg.iterate("node")
             if cg.node_bound is not None:
@@ -303,7 +308,7 @@ class BranchAndPrice:
             self.cg.note_upper_bound(res.bound, "tree")
         res.open_nodes = len(self._heap)
         res.complete = not self._heap
-        if res.complete and res.stopped_by not in ("gap",):
+        if res.complete and res.stopped_by != "gap":
             res.stopped_by = "complete"
         return res
 
@@ -313,15 +318,9 @@ class BranchAndPrice:
         cg = self.cg
         tol, cg.lp_tol = cg.lp_tol, self._root_tol
         try:
-            for _ in range(self.max_node_iterations):
-                oc = cg.iterate("node")
-                if cg.node_bound is not None:
-                    bound = min(bound, cg.node_bound)
-                if oc.failed or oc.converged or self._closed(bound) or deadline():
-                    break
+            return self._iterate(bound, deadline)[1]
         finally:
             cg.lp_tol = tol
-        return bound
 
     def _lp_point(self) -> np.ndarray:
         sol = self.master.solution            # the node's last master solution

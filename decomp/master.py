@@ -42,6 +42,7 @@ import highspy
 import numpy as np
 import numpy.typing as npt
 
+from formulations.plan import Sortie
 from instances import Instance
 
 from .columns import Column, omega_entries
@@ -329,11 +330,7 @@ class MasterLP:
                     e[int(self._omega[k])] = -spare
             c = col.uav_class
             if self._branch_rows:
-                L = inst.n_locations
-                hits = [(VISIT, c, k * L + loc, 0) for k, loc in zip(s.airborne_epochs, s.path)]
-                hits += [(START, c, self._dep[s.start_depot], s.start_epoch),
-                         (END, c, self._dep[s.end_depot], s.end_epoch)]
-                for hit in hits:
+                for hit in self._branch_keys(c, s):
                     br = self._branch_rows.get(hit)
                     if br is not None:
                         e[br] = 1.0
@@ -377,14 +374,14 @@ class MasterLP:
                                    np.full(2, -self._penalty))
             self._cost[j0] = self._cost[j1] = -self._penalty
 
-    def _hits(self, kind: str, j: int) -> list[tuple[int, int]]:
-        """The ``(i, j)`` keys of branching rows of ``kind`` that pool column ``j`` enters."""
-        if kind == VISIT:
-            return [(int(kl), 0) for kl in self.pool.visits(j)]
-        s = self.pool.sorties[j]
-        if kind == START:
-            return [(self._dep[s.start_depot], s.start_epoch)]
-        return [(self._dep[s.end_depot], s.end_epoch)]
+    def _branch_keys(self, uav_class: int, s: Sortie) -> list[tuple[str, int, int, int]]:
+        """The keys of every branching row a sortie of class ``uav_class`` enters (whether the
+        row exists or not): its visits, its departure and its landing."""
+        L = self.inst.n_locations
+        keys = [(VISIT, uav_class, k * L + loc, 0) for k, loc in zip(s.airborne_epochs, s.path)]
+        keys += [(START, uav_class, self._dep[s.start_depot], s.start_epoch),
+                 (END, uav_class, self._dep[s.end_depot], s.end_epoch)]
+        return keys
 
     def branch_row(self, kind: str, uav_class: int, i: int, k: int) -> int:
         """A branching row over the sortie columns (created free on first use, with
@@ -410,8 +407,8 @@ class MasterLP:
         if r is not None:
             return r
         cls = self.pool.uav_class
-        idx = [self._col_index[j] for j in range(len(self.pool))
-               if int(cls[j]) == key[1] and sub in self._hits(kind, j)]
+        idx = [self._col_index[j] for j in range(len(self.pool)) if int(cls[j]) == key[1]
+               and key in self._branch_keys(key[1], self.pool.sorties[j])]
         self._h.addRow(-INF, INF, len(idx), np.array(idx, np.int32), np.ones(len(idx)))
         r = self._h.getNumRow() - 1
         self._row_lo = np.append(self._row_lo, -INF)

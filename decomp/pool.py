@@ -189,10 +189,6 @@ class ColumnPool:
         np.add.at(land, (h[:, 0], h[:, 3], h[:, 4]), xv)
         return out, land
 
-    def visits(self, i: int) -> IntArray:
-        """The airborne nodes of column ``i``, each as ``k·L + l``."""
-        return self._vis.view[self._vis_ptr.view[i]:self._vis_ptr.view[i + 1]]  # type: ignore
-
     def occupancy(self, x: FloatArray, n_classes: int = 1) -> FloatArray:
         """UAVs at every airborne node under column values ``x``: ``Σ_s x_s·[s at (k, l)]``
         per class, shape ``(n_classes, T, L)``."""

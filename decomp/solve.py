@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -210,6 +211,27 @@ def _both_class_size(classes: Sequence[tuple[UavClass, int]]) -> int:
     """UAVs of the radio+camera class that may do every mission (0 without one)."""
     return next((k for c, k in classes if tuple(c.equipment) == ("radio", "camera")
                  and set(c.missions) == set(SERVICE_MISSIONS)), 0)
+
+
+def _plan_sorties(plan: Plan | None, fleet: _Fleet) -> tuple[list[Sortie], list[int]]:
+    """The sorties of ``plan`` that fly a path (ferry hops are the master's arcs) and the class
+    index of each (0 unless the policy is ``fixed``)."""
+    if plan is None:
+        return [], []
+    by_name = {c.name: i for i, (c, _) in enumerate(fleet.classes or ())}
+    pairs = [(s, by_name.get(u.uav_class or "", 0)) for u in plan.uavs for s in u.sorties
+             if s.path]
+    return [s for s, _ in pairs], [c for _, c in pairs]
+
+
+def _agreeing(inst: Instance, plan: Plan | None, objective: float | None
+              ) -> tuple[Plan | None, CheckReport | None]:
+    """``plan`` and its report when the checker accepts it with the MILP's own J (else None)."""
+    plan_, rep_ = _checked(inst, plan)
+    if plan_ is None or rep_ is None or objective is None or \
+            abs(rep_.objective - objective) > 1e-6:
+        return None, None
+    return plan_, rep_
 
 
 def _checked(inst: Instance, plan: Plan | None) -> tuple[Plan | None, CheckReport | None]:
@@ -434,16 +456,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         for j in sorted(root_positive | dres.positive):
             s = master.pool.sorties[j]
             cand.setdefault(path_key(s), s)
-        greedy_sorties = [s for u in (best_plan.uavs if best_plan is not None else ())
-                          for s in u.sorties if s.path]
+        greedy_sorties, greedy_cls = _plan_sorties(best_plan, fleet)
         if dres.hint:
             hint, hint_cls = list(dres.hint), list(dres.hint_classes)
         else:
-            by_name = {c.name: i for i, (c, _) in enumerate(fleet.classes or ())}
-            hint = greedy_sorties
-            hint_cls = [by_name.get(u.uav_class or "", 0) for u in
-                        (best_plan.uavs if best_plan is not None else ()) for s in u.sorties
-                        if s.path]
+            hint, hint_cls = greedy_sorties, greedy_cls
         if time_limit is None:
             limit = p.integer_time_limit
         else:
@@ -498,19 +515,13 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             for j in pos:
                 s_ = master.pool.sorties[j]
                 cands.setdefault(path_key(s_), s_)
-            inc = [s_ for u in (best_plan.uavs if best_plan is not None else ())
-                   for s_ in u.sorties if s_.path]
-            by_name = {c.name: i for i, (c, _) in enumerate(fleet.classes or ())}
-            inc_cls = [by_name.get(u.uav_class or "", 0) for u in
-                       (best_plan.uavs if best_plan is not None else ()) for s_ in u.sorties
-                       if s_.path]
+            inc, inc_cls = _plan_sorties(best_plan, fleet)
             lim = min(p.node_repair_s, max(0.5, bp_end - elapsed()))
             r = repair(inst, n, list(cands.values()) + inc, hint=inc, hint_classes=inc_cls,
                        time_limit=lim, relay_columns=p.relay_columns, method="cg",
                        policy=policy, classes=fleet.classes)
-            plan_, rep_ = _checked(inst, r.plan)
-            if plan_ is None or rep_ is None or r.objective is None or \
-                    abs(rep_.objective - r.objective) > 1e-6:
+            plan_, rep_ = _agreeing(inst, r.plan, r.objective)
+            if plan_ is None or rep_ is None:
                 return None
             if best_rep is None or rep_.objective > best_rep.objective + 1e-12:
                 best_plan, best_rep, source = plan_, rep_, "branch-and-price"
@@ -536,7 +547,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             interrupted = True
             tree = bp.result
             tree.bound = bp.bound()
-        if tree.bound is not None and tree.bound > -1e300:
+        if tree.bound is not None and math.isfinite(tree.bound):
             bound = min(bound, tree.bound)
         timings["branch"] = elapsed() - t_bp
         phase_event("branch")
@@ -562,11 +573,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                        time_limit=lim, relay_columns=p.relay_columns, method="cg",
                        policy=policy, classes=fleet.classes, required_classes=req_cls,
                        hint_classes=req_cls + hint_cls)
-            plan_, rep_ = _checked(inst, r.plan)
-            if plan_ is None or rep_ is None or r.objective is None or \
-                    abs(rep_.objective - r.objective) > 1e-6:
-                return None, None
-            return plan_, rep_.objective
+            plan_, rep_ = _agreeing(inst, r.plan, r.objective)
+            return (None, None) if plan_ is None or rep_ is None else (plan_, rep_.objective)
 
         try:
             new_plan, new_j, info = improve(
