@@ -12,10 +12,11 @@ in the same order, and the insertion order of the reference's dictionaries is ke
 So the columns, ``best_by_interval``, ``best_by_arc``, ``n_labels`` and ``reduced_costs`` agree with
 the reference, ties included.
 
-What stays in Python: the set-up (the reference's ``_Pricer`` precomputes successors, packs and
-hops), the node values (a small LP each, cached per ``(k, l, Q)``; with the kernel compiled they
-are most of the remaining time) and building the columns from the paths and pack masks the kernel
-copies out of its pool by parent pointers. With more than :data:`MAX_PACKS` packs worth carrying
+The node values come from :func:`.node_kernel.node_values`, one compiled call per equipment set
+(the same LPs as the reference's :func:`.node_value.solve_node`, bit for bit). What stays in
+Python: the set-up (the reference's ``_Pricer`` precomputes successors, packs and hops) and
+building the columns from the paths and pack masks the kernel copies out of its pool by parent
+pointers. With more than :data:`MAX_PACKS` packs worth carrying
 the bitmask ``C`` does not fit an int64, and the reference implementation runs instead.
 
 The first call compiles the kernel (about 10 s); ``cache=True`` keeps the machine code in
@@ -37,6 +38,8 @@ from ..columns import Column
 from ..duals import Duals
 from . import labeling
 from .labeling import _EPS, ALL_EQUIPMENT_SETS, POSITIVE, PricingResult, _Pricer, price
+from .node_kernel import node_values
+from .node_value import t_hat
 
 __all__ = ["INITIAL_CAPACITY", "MAX_PACKS", "price_fast"]
 
@@ -506,6 +509,13 @@ def price_fast(inst: Instance, duals: Duals, *,
     fwd = _first_reach(pr, L)
     nodes = [(k, loc) for k in range(1, T - 1) for loc in pr.air
              if fwd[loc] <= k and k + hops[loc] <= T - 1]
+    node_k = np.array([k for k, _ in nodes], np.int64)
+    node_loc = np.array([loc for _, loc in nodes], np.int64)
+    row_of = np.full((T, L), -1, np.int64)
+    row_of[node_k, node_loc] = np.arange(len(nodes))
+    that = np.array([t_hat(inst, loc) for loc in range(L)])
+    bonus = None if duals.visit is None else duals.visit[uav_class]
+    mu_of: dict[tuple[str, ...], np.ndarray] = {}
 
     # by_int[k0, k1], by_arc[b0, k0, b1, k1] (depot indices), the stamps of their first
     # insertion and the stamp counter: accumulated over the equipment sets.
@@ -523,10 +533,10 @@ def price_fast(inst: Instance, duals: Duals, *,
             continue
         nval = np.full((T, L), np.nan)
         nwork = np.full((T, L), np.nan)
-        for k, loc in nodes:
-            v = pr.nv(k, loc, Q)
-            nval[k, loc] = v.value
-            nwork[k, loc] = v.work
+        val, work, mu_of[Q] = node_values(inst, node_k, node_loc, Q, duals.service, duals.omega,
+                                          bonus, that)
+        nval[node_k, node_loc] = val
+        nwork[node_k, node_loc] = work
         while True:
             # The accumulators are copied so that a run stopped by a full buffer leaves no trace.
             acc = [a.copy() for a in state]
@@ -563,8 +573,8 @@ def price_fast(inst: Instance, duals: Duals, *,
                 for (bi, k0, b1i, k1), v in _in_order(by_arc_st, by_arc)}
     entries.sort(key=lambda e: e[0])
     entries.sort(key=lambda e: -e[1])
-    return PricingResult(_columns(pr, entries), by_interval, by_arc_d, max_labels is None,
-                         n_labels, [e[1] for e in entries])
+    return PricingResult(_columns(pr, entries, row_of, mu_of), by_interval, by_arc_d,
+                         max_labels is None, n_labels, [e[1] for e in entries])
 
 
 def _in_order(st: np.ndarray, val: np.ndarray) -> list[tuple[tuple[int, ...], float]]:
@@ -575,12 +585,15 @@ def _in_order(st: np.ndarray, val: np.ndarray) -> list[tuple[tuple[int, ...], fl
     return list(zip(keys, val.ravel()[flat].tolist(), strict=True))
 
 
-def _columns(pr: _Pricer, entries: list[_Entry]) -> list[Column]:
+def _columns(pr: _Pricer, entries: list[_Entry], row_of: np.ndarray,
+             mu_of: dict[tuple[str, ...], np.ndarray]) -> list[Column]:
     """The columns of the best entries, as ``_Pricer.column`` builds them from a label chain.
 
     The chain is the kernel's path and pack masks; the packs served at a node are the bits its
-    mask adds, in bit (= delivery) order as ``_decide`` appends them.
+    mask adds, in bit (= delivery) order as ``_decide`` appends them. A node's capacity is
+    ``NodeValue.capacity`` rebuilt from the compiled μ (row ``row_of[k, l]`` of ``mu_of[Q]``).
     """
+    quality = pr.inst.quality
     cap_of: dict[tuple[int, int, tuple[str, ...]], tuple[tuple[int, int, int, float], ...]] = {}
     columns = []
     for _st, _val, b0, k0, Q, k1, b1, energy, path_a, masks in entries:
@@ -597,7 +610,10 @@ def _columns(pr: _Pricer, entries: list[_Entry]) -> list[Column]:
             key = (k, loc, Q)
             c = cap_of.get(key)
             if c is None:
-                c = cap_of[key] = tuple((k, m, z, a) for m, z, a in pr.nv(k, loc, Q).capacity)
+                mu = mu_of[Q][row_of[k, loc]]
+                c = cap_of[key] = tuple((k, int(m), int(z), float(quality[loc, m, z]) * float(x))
+                                        for m, z in zip(*np.nonzero(mu), strict=True)
+                                        for x in (mu[m, z],))
             cap.extend(c)
         items = tuple(sorted(p for p, _ in serves))
         sortie = Sortie(start_depot=b0, start_epoch=k0, end_depot=b1, end_epoch=k1, path=path,
