@@ -111,11 +111,11 @@ def _solve_items(c: Any, a: Any, u: Any, cam: Any) -> Any:
             if cam[i]:
                 ic[j] = i
                 j += 1
-        for i in ic:
-            for j in ic:
-                da = a[i] - a[j]
+        for ii in ic:
+            for jj in ic:
+                da = a[ii] - a[jj]
                 if abs(da) > 1e-15:
-                    lam = (c[i] - c[j]) / da
+                    lam = (c[ii] - c[jj]) / da
                     if lam > 0:
                         cand[nc] = lam
                         nc += 1
