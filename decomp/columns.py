@@ -14,22 +14,25 @@ def omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
     """``(k, c_s(k) − g_s(k))`` per airborne epoch: the sortie's spare capacity to Ω (its ground
     rate times the radio time coverage leaves) minus the data it makes (Σ s(m)·a_s(k, m, z))."""
     s = col.sortie
-    spw = inst.data_per_work
-    gen: dict[int, float] = {}
-    cov: dict[int, float] = {}
+    path, k0 = s.path, s.start_epoch + 1
+    spw = inst.data_per_work.tolist()
+    n = len(path)
+    gen = [0.0] * n
+    cov = [0.0] * n
+    quality = inst.quality
     for k, m, z, a in col.capacity:
-        gen[k] = gen.get(k, 0.0) + float(spw[m]) * a
+        i = k - k0
+        gen[i] += spw[m] * a
         if m == 0:
-            q = float(inst.quality[s.location(k), 0, z])
-            cov[k] = cov.get(k, 0.0) + (a / q if q > 0 else 0.0)
-    radio = "radio" in s.equipment
+            q = float(quality[path[i], 0, z])
+            cov[i] += a / q if q > 0 else 0.0
+    ground = inst.ground_rate.tolist() if "radio" in s.equipment else None
     out = []
-    for k in s.airborne_epochs:
-        cap = float(inst.ground_rate[s.location(k)]) * max(0.0, 1.0 - cov.get(k, 0.0)) \
-            if radio else 0.0
-        r = cap - gen.get(k, 0.0)
+    for i in range(n):
+        cap = ground[path[i]] * max(0.0, 1.0 - cov[i]) if ground is not None else 0.0
+        r = cap - gen[i]
         if r != 0.0:
-            out.append((k, r))
+            out.append((k0 + i, r))
     return out
 
 
