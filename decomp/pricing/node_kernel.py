@@ -5,9 +5,11 @@ reach, for each equipment set, in every pricing round; one Python call per node 
 of a root column generation on sf-small. :func:`node_values` solves them all in one compiled call.
 
 It repeats :func:`.node_value.solve_node` operation for operation — the same items in the same
-order, the same stable sorts, the same breakpoint search and sequential sums — so that the values,
-and the columns the kernel builds from them, agree bit for bit with the reference labeling
-(``tests/decomp/test_pricing_fast.py`` compares the columns with ``==``).
+order, the same stable sorts, the same breakpoint search, and ``a·x`` by BLAS ``ddot`` as numpy's
+``a @ x`` in the reference — so that the values, and the columns the kernel builds from them,
+agree bit for bit with the reference labeling (``tests/decomp/test_node_kernel.py`` and
+``tests/decomp/test_pricing_fast.py`` compare them with ``==``). Bit for bit matters beyond the
+tests: the dive's path, and so the plans found, follow ties between equal reduced costs.
 """
 
 from __future__ import annotations
@@ -27,10 +29,8 @@ _ZERO = 1e-15
 
 @numba.njit(cache=True)
 def _dot(a: Any, x: Any) -> float:
-    s = 0.0
-    for i in range(a.shape[0]):
-        s += a[i] * x[i]
-    return s
+    # BLAS ddot, as numpy's ``a @ x`` in the reference (a loop would round differently)
+    return np.dot(a, x)
 
 
 @numba.njit(cache=True)

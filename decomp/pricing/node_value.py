@@ -73,14 +73,6 @@ def t_hat(inst: Any, loc: int) -> float:
     return float(max(inst.ground_rate[loc], float(np.max(inst.link_rate[loc]))))
 
 
-def _dot(a: np.ndarray, x: np.ndarray) -> float:
-    """a·x summed in index order (the compiled kernel sums the same way, so results agree)."""
-    s = 0.0
-    for ai, xi in zip(a.tolist(), x.tolist(), strict=True):
-        s += ai * xi
-    return s
-
-
 def _greedy(lam: float, c: np.ndarray, a: np.ndarray, u: np.ndarray, cam: np.ndarray,
             left: bool) -> np.ndarray:
     """Lagrangian solution at radio price ``lam``: the limit from the left or the right of lam."""
@@ -123,7 +115,7 @@ def solve_items(c: np.ndarray, a: np.ndarray, u: np.ndarray, cam: np.ndarray) ->
     if c.size == 0:
         return np.zeros(0)
     x = _greedy(0.0, c, a, u, cam, left=False)
-    if _dot(a, x) <= 1.0 + 1e-12:
+    if float(a @ x) <= 1.0 + 1e-12:
         return x
     # Breakpoints of the greedy solution in the radio price.
     pos = a > 0
@@ -140,14 +132,14 @@ def solve_items(c: np.ndarray, a: np.ndarray, u: np.ndarray, cam: np.ndarray) ->
     lo, hi = 0, len(lams) - 1  # radio use right of lams[-1] is 0
     while lo < hi:
         mid = (lo + hi) // 2
-        if _dot(a, _greedy(float(lams[mid]), c, a, u, cam, left=False)) <= 1.0 + 1e-12:
+        if float(a @ _greedy(float(lams[mid]), c, a, u, cam, left=False)) <= 1.0 + 1e-12:
             hi = mid
         else:
             lo = mid + 1
     lam = float(lams[lo])
     xp = _greedy(lam, c, a, u, cam, left=False)
     xm = _greedy(lam, c, a, u, cam, left=True)
-    rp, rm = _dot(a, xp), _dot(a, xm)
+    rp, rm = float(a @ xp), float(a @ xm)
     if rm - rp <= 1e-15:
         return xp
     theta = min(1.0, max(0.0, (1.0 - rp) / (rm - rp)))
