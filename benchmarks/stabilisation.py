@@ -61,17 +61,21 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    rows = []
+    # the first call compiles the pricing kernels: warm them up so that no row pays for it
+    micro = instances.load("sf-micro")
+    price_fast(micro, Duals.zeros(micro))
     for case in a.case:
         name, _, fleets = case.partition(":")
         for n in (int(x) for x in fleets.split(",")):
             for beta, labels in SETTINGS:
-                rows.append(run(name, n, beta, labels, a.time_limit))
-                print(rows[-1], flush=True)
-    with out.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+                row = run(name, n, beta, labels, a.time_limit)
+                print(row, flush=True)
+                new = not out.exists() or out.stat().st_size == 0
+                with out.open("a", newline="") as fh:      # one row per run, as it finishes
+                    w = csv.DictWriter(fh, fieldnames=list(row))
+                    if new:
+                        w.writeheader()
+                    w.writerow(row)
     return 0
 
 

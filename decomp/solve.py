@@ -93,6 +93,11 @@ class SolveParams:
         iteration limit the result does not depend on the machine's speed).
     relay_columns
         Relay candidates in the integer master (:func:`formulations.repair.relay_sorties`).
+    integer_relay
+        ``optimistic`` (default): the integer master selects the sorties with the master's
+        optimistic offload, and the selection is completed with the exact relay (:func:`repair`
+        with ``relay="optimistic"``); ``exact``: one MILP with the exact relay, whose LP SCIP
+        could not solve on sf-small (docs/benchmarks.md). Tree nodes' plans use it too.
     use_greedy
         Start from the constructive plan.
     use_heuristic
@@ -133,6 +138,7 @@ class SolveParams:
     integer_gap: float | None = None
     integer_node_limit: int | None = None
     relay_columns: bool = True
+    integer_relay: str = "optimistic"
     use_greedy: bool = True
     use_heuristic: bool = True
     branching: bool = True
@@ -152,6 +158,9 @@ class SolveParams:
             raise ValueError(f"beta must be in [0, 1), got {self.beta}")
         if self.heuristic_labels is not None and self.heuristic_labels < 1:
             raise ValueError("heuristic_labels must be >= 1 or None")
+        if self.integer_relay not in ("exact", "optimistic"):
+            raise ValueError(f"integer_relay must be exact or optimistic, not "
+                             f"{self.integer_relay!r}")
 
 
 @dataclass(frozen=True)
@@ -474,7 +483,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                          time_limit=limit, gap=p.integer_gap, relay_columns=p.relay_columns,
                          verbose=verbose, params=None if p.integer_node_limit is None else
                          {"limits/nodes": p.integer_node_limit}, method="cg", policy=policy,
-                         classes=fleet.classes)
+                         classes=fleet.classes, relay=p.integer_relay)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             interrupted, res = True, None
         timings["integer"] = elapsed() - t_int
@@ -519,7 +528,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             lim = min(p.node_repair_s, max(0.5, bp_end - elapsed()))
             r = repair(inst, n, list(cands.values()) + inc, hint=inc, hint_classes=inc_cls,
                        time_limit=lim, relay_columns=p.relay_columns, method="cg",
-                       policy=policy, classes=fleet.classes)
+                       policy=policy, classes=fleet.classes, relay=p.integer_relay)
             plan_, rep_ = _agreeing(inst, r.plan, r.objective)
             if plan_ is None or rep_ is None:
                 return None

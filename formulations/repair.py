@@ -170,7 +170,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            policy: str = "flexible",
            classes: Sequence[tuple[UavClass, int]] | None = None,
            required_classes: Sequence[int] | None = None,
-           hint_classes: Sequence[int] | None = None) -> RepairResult:
+           hint_classes: Sequence[int] | None = None, relay: str = "exact") -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -210,6 +210,18 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         ``fixed``: the class (an index into ``classes``) of each required / hinted sortie, for
         classes that share their equipment; by default a sortie goes to the one class carrying
         its equipment (required) or the first (hint).
+    relay
+        ``exact`` (MODEL 3.11–3.12: transfers through location nodes) or ``optimistic``: the
+        sorties are selected with the master's optimistic offload instead (a UAV's data leaves
+        at ``t̂(l)`` within its radio time; the data of an epoch is at most what the UAVs
+        with a ground link could send to Ω with the radio time coverage leaves them; and the
+        data made where there is no ground link is at most ``t̂(l')`` per UAV that could relay
+        it at a linked location ``l'``), without transfers. That MILP is smaller, and its LP
+        is easier: on sf-small SCIP cannot finish the exact model's root LP in 90 s. The
+        selected sorties are then completed exactly: a second call with ``relay="exact"``,
+        the selection required and the relay candidates allowed, which returns the plan. It
+        gets what is left of the time limit and at least a quarter of it (at most 10 s are
+        held back for it).
 
     Raises
     ------
@@ -233,6 +245,9 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     # ---------------------------------------------------------------- classes
     if policy not in ("flexible", "full", "fixed"):
         raise ValueError(f"unknown policy {policy!r}")
+    if relay not in ("exact", "optimistic"):
+        raise ValueError(f"relay must be exact or optimistic, not {relay!r}")
+    optimistic = relay == "optimistic"
     cls: list[tuple[str | None, tuple[str, ...] | None, set[str], int]]
     if policy == "fixed":
         if not classes or sum(c for _, c in classes) != n_uavs:
@@ -357,6 +372,10 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     at: dict[tuple[int, int], list[int]] = defaultdict(list)   # (l, k) -> paths there
     y_terms: dict[tuple[int, int, int], list[Any]] = defaultdict(list)
     into: dict[tuple[int, int], list[Any]] = defaultdict(list)
+    epoch_data: dict[int, list[Any]] = defaultdict(list)    # optimistic: data made in k
+    epoch_cap: dict[int, list[Any]] = defaultdict(list)     # optimistic: ground capacity in k
+    loc_data: dict[tuple[int, int], list[Any]] = defaultdict(list)   # made at l without Ω
+    receivers: dict[tuple[int, int], list[Any]] = defaultdict(list)  # x of relays at (l, k)
     for i, s in enumerate(paths):
         for k in s.airborne_epochs:
             at[s.location(k), k].append(i)
@@ -389,6 +408,17 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             r = rho[i, k] = cvar(f"rho[{i},{k}]")
             cov_mu = [mu[i, k, 0, z] for z in range(Z) if (i, k, 0, z) in mu]
             m.addCons(quicksum(cov_mu) + r <= x[i], name=f"radio[{i},{k}]")
+            if optimistic:
+                if gen:
+                    m.addCons(quicksum(gen) <= float(that[l]) * r, name=f"offload[{i},{k}]")
+                    epoch_data[k].extend(gen)
+                    if ground[l] <= 0:
+                        loc_data[l, k].extend(gen)
+                if ground[l] > 0:
+                    epoch_cap[k].append(float(ground[l]) * (x[i] - quicksum(cov_mu)))
+                if RELAY in allowed:
+                    receivers[l, k].append(x[i])
+                continue
             out, usage = [], []
             for l2 in range(L):
                 if link[l, l2] > 0 and at.get((l2, k)) and \
@@ -410,6 +440,15 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                 m.addCons(quicksum(inc) + quicksum(gen) == quicksum(out), name=f"cons[{i},{k}]")
             if usage:
                 m.addCons(quicksum(usage) <= r, name=f"link[{i},{k}]")
+    for k, data in epoch_data.items():
+        # all data of epoch k reaches Ω in k, through the UAVs that have a ground link there
+        m.addCons(quicksum(data) <= quicksum(epoch_cap.get(k, [])), name=f"omega[{k}]")
+    for (l, k), data in loc_data.items():
+        # without a ground link the data made at l leaves to UAVs at linked locations, each
+        # taking at most t̂ of its own location (the exact model's receiver gating)
+        cap = [float(that[l2]) * v for l2 in range(L) if link[l, l2] > 0
+               for v in receivers.get((l2, k), [])]
+        m.addCons(quicksum(data) <= quicksum(cap), name=f"receivers[{l},{k}]")
     for (l2, k), here in at.items():
         snd = into.get((l2, k), [])
         rcv = [recv[j, k] for j in here if (j, k) in recv]
@@ -447,10 +486,11 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                 counts.pop(tuple(key[1:]), 0)
             m.setSolVal(start, x[i], float(v))
         m.addSol(start)
+    held = 0.0 if not optimistic or time_limit is None else min(10.0, 0.25 * float(time_limit))
     if time_limit is not None:
         # the limit is on the whole call: building the model took part of it; SCIP keeps at
         # least a quarter of it, so that a slow build still leaves the search some time
-        left = float(time_limit) - (time.perf_counter() - t0)
+        left = float(time_limit) - held - (time.perf_counter() - t0)
         m.setParam("limits/time", max(0.25 * float(time_limit), left))
     m.optimize()
     status = str(m.getStatus())
@@ -462,6 +502,24 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         return float(m.getSolVal(sol, v))
 
     xv = [int(round(val(v))) for v in x]
+    if optimistic:
+        chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
+        rest = None if time_limit is None else \
+            max(0.25 * float(time_limit), float(time_limit) - (time.perf_counter() - t0))
+        # the relays the optimistic selection did not need: the radio-only candidates of the
+        # whole pool, so that a spare UAV can still close a multi-hop chain
+        relays = [r_ for c in range(C) if relay_columns and "radio" in kit_of(c)
+                  and (RELAY in cls[c][2] or cls[c][1] is None)
+                  for r_ in relay_sorties(inst, [s_ for s_ in base if flies(c, s_)], kit_of(c))]
+        done = repair(inst, n_uavs, relays, required=[s_ for s_, _ in chosen],
+                      required_classes=[c_ for _, c_ in chosen] if C > 1 else None,
+                      time_limit=rest, relay_columns=relay_columns, verbose=verbose,
+                      method=method, policy=policy, classes=classes)
+        return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
+                            milp_objective=done.milp_objective, bound=None,
+                            meta={**done.meta, "selection_status": status,
+                                  "selection_objective": float(m.getSolObjVal(sol)),
+                                  "paths_used": sum(1 for v in xv if v > 0)})
     plan = _extract(inst, paths, pcls, cls, xv, {a: int(round(val(v))) for a, v in u.items()},
                     {a: int(round(val(v))) for a, v in stay.items()},
                     {a: int(round(val(v))) for a, v in ferry.items()},

@@ -56,3 +56,39 @@ def test_sf_micro_three_uavs_is_feasible() -> None:
     assert rep.objective <= SF_MICRO_OPTIMUM[3] + 1e-6
     print(f"sf-micro 3 UAVs: integer J = {rep.objective:.6f} ({res.status}, "
           f"{res.wall_time_s:.1f} s, {res.n_paths} paths)")
+
+
+# ------------------------------------------------------------------ optimistic selection
+@pytest.mark.parametrize(("name", "uavs"), CASES)
+def test_optimistic_selection_is_completed_exactly(name: str, uavs: int) -> None:
+    # The selection relaxes the relay; the plan is the exact completion of what it selected,
+    # so it is checker-feasible, J is the checker's, and J never exceeds the exact optimum.
+    inst = instances.parse(instance_doc(name))
+    optimum = TINY[name][1][uavs][2]
+    pool = [c.sortie for c in lp_bound(inst, uavs).master.columns]
+    res = repair(inst, uavs, pool, time_limit=20, relay="optimistic")
+    assert res.plan is not None and res.objective is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible, rep.summary()
+    assert rep.objective == pytest.approx(res.objective, abs=1e-6)
+    assert rep.objective <= optimum + 1e-6
+    assert res.bound is None                       # the selection's bound is not the plan's
+    assert res.meta["selection_objective"] >= rep.objective - 1e-6     # it is a relaxation
+
+
+@pytest.mark.parametrize(("name", "uavs"), [("tiny-relay", 2), ("tiny-relay2", 3)])
+def test_optimistic_selection_keeps_the_relay_optimum(name: str, uavs: int) -> None:
+    # The service UAV at A cannot reach Ω itself: the completion adds the relay UAVs.
+    inst = instances.parse(instance_doc(name))
+    pool = [c.sortie for c in lp_bound(inst, uavs).master.columns]
+    res = repair(inst, uavs, pool, time_limit=20, relay="optimistic")
+    rep = check(inst, res.plan)
+    assert rep.feasible, rep.summary()
+    assert rep.objective == pytest.approx(TINY[name][1][uavs][2], abs=1e-6)
+    assert any(t.receiver >= 0 for t in res.plan.transfers)
+
+
+def test_unknown_relay_mode_is_refused() -> None:
+    inst = instances.parse(instance_doc("tiny-hover"))
+    with pytest.raises(ValueError, match="relay must be exact or optimistic"):
+        repair(inst, 1, [], relay="pessimistic")
