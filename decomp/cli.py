@@ -130,6 +130,10 @@ def _parser() -> argparse.ArgumentParser:
                    "(compact), branch-and-price nodes (cg)")
     s.add_argument("--no-branching", action="store_true",
                    help="cg: price-and-branch only (no branch-and-price tree)")
+    s.add_argument("--integer-relay", choices=("optimistic", "exact"), default="optimistic",
+                   help="cg: the integer master selects sorties under the optimistic offload "
+                   "and completes them with the exact relay (default), or solves one MILP "
+                   "with the exact relay")
     s.add_argument("--threads", type=int, default=1, help="LP threads")
     s.add_argument("--warm-start", help="a plan file to start from (same fleet size)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
@@ -599,7 +603,8 @@ def _cmd_solve(a: argparse.Namespace) -> int:
                   time_limit=a.time_limit,
                   params=SolveParams(beta=a.beta, integer_gap=a.gap,
                                      branching=not a.no_branching,
-                                     bp_node_limit=a.node_limit),
+                                     bp_node_limit=a.node_limit,
+                                     integer_relay=a.integer_relay),
                   callback=None if a.quiet or a.solver_log else _cg_progress_line,
                   verbose=a.solver_log > 0)
         plan, own, bound, gap = r.plan, r.objective, r.bound, r.gap

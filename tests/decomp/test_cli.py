@@ -328,3 +328,22 @@ def test_solve_cg_branching_switch_and_node_limit(
     assert out[None]["cg"]["counts"]["bp_nodes"] >= 3
     code, _, err = _run(["solve", str(ipath), "--uavs", "1", "--node-limit", "-1"], capsys)
     assert code == 2 and "--node-limit" in err
+
+
+def test_solve_cg_integer_relay_modes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # tiny-relay with 2 UAVs needs a relay (camera at A, radio at R): both integer masters find
+    # the hand optimum, and a mode that does not exist is refused with exit code 2
+    from tests.tiny import TINY, instance_doc
+
+    ipath = tmp_path / "relay.json"
+    ipath.write_text(json.dumps(instance_doc("tiny-relay")))
+    for mode in ("optimistic", "exact"):
+        res = tmp_path / f"{mode}.json"
+        code, _, _ = _run(["solve", str(ipath), "--uavs", "2", "--integer-relay", mode,
+                           "-o", str(res), "-q"], capsys)
+        assert code == 0
+        assert json.loads(res.read_text())["objective"] == pytest.approx(
+            TINY["tiny-relay"][1][2][2], abs=1e-6)
+    with pytest.raises(SystemExit) as exc:        # argparse's usage error
+        main(["solve", str(ipath), "--integer-relay", "pessimistic"])
+    assert exc.value.code == 2 and "--integer-relay" in capsys.readouterr().err
