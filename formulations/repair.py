@@ -290,10 +290,13 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         need_list.append(match[0])
         need[(match[0], *path_key(s))] += 1
     base = list(required) + list(sorties) + list(hint)
+    relays: list[Sortie] = []          # the relay candidates of every class
     for c in range(C):
         cand = [s for s in base if flies(c, s)]
         if relay_columns and "radio" in kit_of(c) and (RELAY in cls[c][2] or cls[c][1] is None):
-            cand += relay_sorties(inst, cand, kit_of(c))
+            extra = relay_sorties(inst, cand, kit_of(c))
+            relays += extra
+            cand += extra
         for s in cand:
             if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
                 continue
@@ -506,14 +509,12 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
         rest = None if time_limit is None else \
             max(0.25 * float(time_limit), float(time_limit) - (time.perf_counter() - t0))
-        # the relays the optimistic selection did not need: the radio-only candidates of the
-        # whole pool, so that a spare UAV can still close a multi-hop chain
-        relays = [r_ for c in range(C) if relay_columns and "radio" in kit_of(c)
-                  and (RELAY in cls[c][2] or cls[c][1] is None)
-                  for r_ in relay_sorties(inst, [s_ for s_ in base if flies(c, s_)], kit_of(c))]
+        # the relays the optimistic selection did not need: the relay candidates of the whole
+        # pool, so that a spare UAV can still close a multi-hop chain (those of the chosen
+        # sorties are among them, so the completion derives none of its own)
         done = repair(inst, n_uavs, relays, required=[s_ for s_, _ in chosen],
                       required_classes=[c_ for _, c_ in chosen] if C > 1 else None,
-                      time_limit=rest, relay_columns=relay_columns, verbose=verbose,
+                      time_limit=rest, relay_columns=False, verbose=verbose,
                       method=method, policy=policy, classes=classes)
         return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
                             milp_objective=done.milp_objective, bound=None,
