@@ -134,6 +134,10 @@ class ColumnGeneration:
     exact_every
         Price exactly at least every this many iterations (for the bound), even while the
         heuristic finds columns; None: only when it finds none.
+    max_active
+        Keep the master LP at about this many sortie columns: once it holds 1.5 times as many,
+        the most negative ones at the last duals are purged down to it
+        (:meth:`MasterLP.purge`; they stay in the pool). None: never purge.
     """
 
     def __init__(self, inst: Instance, master: MasterLP,
@@ -141,7 +145,8 @@ class ColumnGeneration:
                  heuristic_labels: int | None = 8, pricer: Pricer | None = None,
                  tol: float = 1e-9, exact_every: int | None = 10, lp_tol: float = 1e-7,
                  class_missions: Sequence[Sequence[str]] | None = None,
-                 clock: Callable[[], float] | None = None) -> None:
+                 clock: Callable[[], float] | None = None,
+                 max_active: int | None = None) -> None:
         if not 0.0 <= beta < 1.0:
             raise ValueError(f"beta must be in [0, 1), got {beta}")
         if len(equipment_sets) != master.n_classes:
@@ -156,6 +161,10 @@ class ColumnGeneration:
         if self.class_missions is not None and len(self.class_missions) != master.n_classes:
             raise ValueError("one set of missions per class of the master")
         self.lp_tol = lp_tol
+        if max_active is not None and max_active < 1:
+            raise ValueError("max_active must be >= 1 or None")
+        self.max_active = max_active
+        self.purged = 0
         self._since_exact = 0
         self.center: Duals | None = None
         self.best_lagrangian: float | None = None
@@ -219,6 +228,8 @@ class ColumnGeneration:
             stats = self._record(phase_name, sol, 0, None, "none", 0.0)
             return Outcome(sol, 0, False, False, stats, failed=True)
         phase_one = sol.status == "infeasible_deliveries"
+        if self.max_active is not None and self.master.n_active > 1.5 * self.max_active:
+            self.purged += self.master.purge(self.max_active)
         restricted = bool(self.master.lower_bounds)
         rmp = sol.duals()
         bounds_ok = not phase_one and not restricted

@@ -51,7 +51,8 @@ def lp_bound(inst: Instance, n_uavs: int, *, time_limit: float | None = None,
              max_iterations: int = 500, beta: float = 0.0,
              heuristic_labels: int | None = None, pricer: Pricer | None = None,
              policy: str = "flexible",
-             progress: Callable[[Iteration], None] | None = None) -> LPBound:
+             progress: Callable[[Iteration], None] | None = None,
+             max_active: int | None = 3000) -> LPBound:
     """Column generation on the master LP of ``inst`` with ``n_uavs`` UAVs.
 
     Parameters
@@ -65,8 +66,8 @@ def lp_bound(inst: Instance, n_uavs: int, *, time_limit: float | None = None,
         Seconds; the loop stops before a new iteration once it is exceeded.
     max_iterations
         At most this many master solves.
-    beta, heuristic_labels, pricer
-        Stabilisation, heuristic pricing and the pricing function
+    beta, heuristic_labels, pricer, max_active
+        Stabilisation, heuristic pricing, the pricing function and the columns kept in the LP
         (:class:`~decomp.generation.ColumnGeneration`); by default plain exact pricing.
     """
     if policy not in ("flexible", "full"):
@@ -75,7 +76,8 @@ def lp_bound(inst: Instance, n_uavs: int, *, time_limit: float | None = None,
     master = MasterLP(inst, n_uavs)
     sets = [("radio", "camera")] if policy == "full" else list(ALL_EQUIPMENT_SETS)
     cg = ColumnGeneration(inst, master, [sets], beta=beta,
-                          heuristic_labels=heuristic_labels, pricer=pricer)
+                          heuristic_labels=heuristic_labels, pricer=pricer,
+                          max_active=max_active)
     cg.on_iteration = progress
     status = "iteration_limit"
     lp_value = None

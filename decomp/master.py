@@ -296,8 +296,93 @@ class MasterLP:
         return tuple(f[:4] for f in self._ferry)
 
     def contains(self, col: Column) -> bool:
-        """Whether an equal column (:meth:`Column.key`) is in the pool already."""
-        return self.pool.index(col) is not None
+        """Whether an equal column (:meth:`Column.key`) is in the master LP: in the pool and
+        not purged (:meth:`purge`)."""
+        j = self.pool.index(col)
+        return j is not None and self._col_index[j] >= 0
+
+    @property
+    def n_active(self) -> int:
+        """Pool columns in the LP (the others were purged, :meth:`purge`)."""
+        return int(np.count_nonzero(np.asarray(self._col_index) >= 0)) if self._col_index else 0
+
+    def _entries(self, col: Column) -> dict[int, float]:
+        """The LP coefficients of ``col`` (rows -> value)."""
+        inst = self.inst
+        s = col.sortie
+        e: dict[int, float] = {}
+        for k, m, z, a in col.capacity:
+            r = int(self._svc[k, m, z])
+            if r >= 0 and a != 0.0:
+                e[r] = e.get(r, 0.0) - float(a)
+        for p in col.covers:
+            e[int(self._del[p])] = 1.0
+        for k, spare in omega_entries(inst, col):
+            if self._omega[k] >= 0:
+                e[int(self._omega[k])] = -spare
+        c = col.uav_class
+        if self._branch_rows:
+            for hit in self._branch_keys(c, s):
+                br = self._branch_rows.get(hit)
+                if br is not None:
+                    e[br] = 1.0
+        r0 = int(self._flow[c, self._dep[s.start_depot], s.start_epoch])
+        r1 = int(self._flow[c, self._dep[s.end_depot], s.end_epoch])
+        e[r0] = e.get(r0, 0.0) - 1.0
+        e[r1] = e.get(r1, 0.0) + 1.0
+        return e
+
+    def purge(self, keep: int) -> int:
+        """Take the sortie columns with the most negative reduced cost at the last solve out of
+        the LP until at most ``keep`` are left (never a basic one, nor one with a lower bound).
+
+        They stay in the pool, and the integer master sees them; pricing finds such a column
+        again when its reduced cost turns positive, and :meth:`add_columns` puts it back. The
+        simplex works on the columns in the LP, so a smaller LP is a faster one: at 20 000
+        columns a re-solve took 6-10x longer than at 700 on sf-micro (docs/benchmarks.md).
+        The LP's optimum over the pool is unchanged once pricing finds nothing (a purged
+        column then has a non-positive reduced cost), and so is every bound.
+
+        Returns the number of columns taken out.
+        """
+        sol = self._require()
+        ci = np.asarray(self._col_index, dtype=np.int64)
+        active = np.flatnonzero(ci >= 0)
+        excess = len(active) - max(0, int(keep))
+        if excess <= 0:
+            return 0
+        status = self._h.getBasis().col_status
+        basic = highspy.HighsBasisStatus.kBasic
+        rc = self.pool.reduced_costs(sol.duals())
+        cand = [int(j) for j in active if j not in self._lower and status[ci[j]] != basic]
+        if not cand:
+            return 0
+        cand.sort(key=lambda j: (rc[j], j))
+        drop = np.array(sorted(cand[:excess]), dtype=np.int64)
+        gone = np.sort(ci[drop]).astype(np.int32)
+        self._h.deleteCols(len(gone), gone)
+        ncol = self._h.getNumCol() + len(gone)
+        shift = np.zeros(ncol + 1, dtype=np.int64)
+        shift[gone + 1] = 1
+        new_of = np.arange(ncol) - np.cumsum(shift)[:ncol]      # old highspy column -> new
+
+        def f(j: int) -> int:
+            return int(new_of[j])
+
+        ci[drop] = -1
+        ok = ci >= 0
+        ci[ok] = new_of[ci[ok]]
+        self._col_index = [int(v) for v in ci]
+        self._struct = [(f(j), ub, idx, val) for j, ub, idx, val in self._struct]
+        self._cost = {f(j): c for j, c in self._cost.items()}
+        self._y = {key: f(j) for key, j in self._y.items()}
+        self._theta = f(self._theta)
+        self._u = new_of[self._u]
+        self._stay = [f(j) for j in self._stay]
+        self._ferry = [(c, b, b2, k, f(j)) for c, b, b2, k, j in self._ferry]
+        self._slack = [f(j) for j in self._slack]
+        self._branch_slacks = {r: (f(a), f(b)) for r, (a, b) in self._branch_slacks.items()}
+        return len(drop)
 
     def add_columns(self, cols: Sequence[Column]) -> list[int]:
         """Add columns to the pool in place; returns their pool indices.
@@ -305,12 +390,13 @@ class MasterLP:
         A column equal (by :meth:`Column.key`) to one already in the pool is not added again:
         its existing index is returned (``x`` is continuous, so a copy adds nothing).
         """
-        inst = self.inst
-        T = inst.n_epochs
+        T = self.inst.n_epochs
         out: list[int] = []
         for col in cols:
             known = self.pool.index(col)
             if known is not None:
+                if self._col_index[known] < 0:        # purged: back into the LP
+                    self._col_index[known] = self._add(0.0, 0.0, INF, self._entries(col))
                 out.append(known)
                 continue
             s = col.sortie
@@ -318,27 +404,7 @@ class MasterLP:
                 raise ValueError(f"column of class {col.uav_class}, master has {self.n_classes}")
             if not (0 <= s.start_epoch < s.end_epoch <= T - 1):
                 raise ValueError(f"sortie epochs {s.start_epoch}..{s.end_epoch} out of 0..{T - 1}")
-            e: dict[int, float] = {}
-            for k, m, z, a in col.capacity:
-                r = int(self._svc[k, m, z])
-                if r >= 0 and a != 0.0:
-                    e[r] = e.get(r, 0.0) - float(a)
-            for p in col.covers:
-                e[int(self._del[p])] = 1.0
-            for k, spare in omega_entries(inst, col):
-                if self._omega[k] >= 0:
-                    e[int(self._omega[k])] = -spare
-            c = col.uav_class
-            if self._branch_rows:
-                for hit in self._branch_keys(c, s):
-                    br = self._branch_rows.get(hit)
-                    if br is not None:
-                        e[br] = 1.0
-            r0 = int(self._flow[c, self._dep[s.start_depot], s.start_epoch])
-            r1 = int(self._flow[c, self._dep[s.end_depot], s.end_epoch])
-            e[r0] = e.get(r0, 0.0) - 1.0
-            e[r1] = e.get(r1, 0.0) + 1.0
-            j = self._add(0.0, 0.0, INF, e)
+            j = self._add(0.0, 0.0, INF, self._entries(col))
             out.append(self.pool.add(col)[0])
             self._col_index.append(j)
         return out
@@ -407,7 +473,9 @@ class MasterLP:
         if r is not None:
             return r
         cls = self.pool.uav_class
+        # purged columns get their coefficient when they come back (_entries)
         idx = [self._col_index[j] for j in range(len(self.pool)) if int(cls[j]) == key[1]
+               and self._col_index[j] >= 0
                and key in self._branch_keys(key[1], self.pool.sorties[j])]
         self._h.addRow(-INF, INF, len(idx), np.array(idx, np.int32), np.ones(len(idx)))
         r = self._h.getNumRow() - 1
@@ -461,8 +529,11 @@ class MasterLP:
         """Fix ``x ≥ lower`` on pool column ``index`` (a dive; 0 releases it).
 
         A master with lower bounds is a restriction: its value and duals no longer bound J.
+        A purged column (:meth:`purge`) must be added again first.
         """
         j = self._col_index[index]
+        if j < 0:
+            raise ValueError(f"pool column {index} is not in the LP (purged): add it again")
         self._h.changeColBounds(j, float(lower), INF)
         if lower > 0:
             self._lower[index] = float(lower)
@@ -556,10 +627,18 @@ class MasterLP:
         y = np.zeros_like(np.asarray(self.inst.demand), dtype=np.float64)
         for (k, m, z), j in self._y.items():
             y[k, m, z] = cv[j]
-        x = cv[self._col_index] if self._col_index else np.zeros(0)
+        x = self._pool_values(cv)
         self._last = MasterSolution(name, obj, np.array(x), float(cv[self._theta]), y, uncovered,
                                     iters, self._map_duals(np.asarray(sol.row_dual)))
         return self._last
+
+    def _pool_values(self, values: FloatArray, fill: float = 0.0) -> FloatArray:
+        """A per-column highspy vector in pool order (``fill`` for purged columns)."""
+        ci = np.asarray(self._col_index, dtype=np.int64)
+        out = np.full(len(ci), fill, dtype=np.float64)
+        ok = ci >= 0
+        out[ok] = np.asarray(values)[ci[ok]]
+        return out
 
     def _map_duals(self, rd: FloatArray) -> Duals:
         # The solver's duals can carry round-off of the wrong sign (-3e-14 on a ≤ row); the
@@ -625,16 +704,17 @@ class MasterLP:
         return self.pool.reduced_costs(self.duals() if duals is None else duals)
 
     def solver_reduced_costs(self) -> FloatArray:
-        """highspy's own column duals of the pool columns at the last solve."""
+        """highspy's own column duals of the pool columns at the last solve (NaN for purged
+        columns)."""
         self._require()
-        return np.asarray(self._h.getSolution().col_dual)[self._col_index]
+        return self._pool_values(np.asarray(self._h.getSolution().col_dual), np.nan)
 
     def basic(self) -> npt.NDArray[np.bool_]:
-        """Whether each pool column is basic in the last solve's basis."""
+        """Whether each pool column is basic in the last solve's basis (purged: False)."""
         self._require()
         st = self._h.getBasis().col_status
-        return np.array([st[j] == highspy.HighsBasisStatus.kBasic for j in self._col_index],
-                        dtype=bool)
+        return np.array([j >= 0 and st[j] == highspy.HighsBasisStatus.kBasic
+                         for j in self._col_index], dtype=bool)
 
     def ferry_values(self) -> dict[tuple[int, int, int, int], float]:
         """Positive ferry-arc values ``(c, b, b', k) -> F`` of the last solve."""

@@ -75,6 +75,11 @@ class SolveParams:
         but changes the dive's path: the end-to-end runs measured used 0.5.
     heuristic_labels
         Labels per node of heuristic pricing (None: always exact).
+    max_active
+        Sortie columns kept in the master LP (:meth:`MasterLP.purge`: the most negative ones
+        leave the LP, never the pool, once it holds 1.5 times as many; None: never). The root
+        on sf-large with 10 UAVs converged in 99 s instead of 170 s with 3000
+        (docs/benchmarks.md).
     dive
         Run the dive.
     max_dive_steps
@@ -130,6 +135,7 @@ class SolveParams:
     lp_tol: float = 1e-4
     beta: float = 0.5
     heuristic_labels: int | None = 8
+    max_active: int | None = 3000
     dive: bool = True
     max_dive_steps: int = 100
     dive_batch: float | None = 0.3
@@ -158,6 +164,8 @@ class SolveParams:
             raise ValueError(f"beta must be in [0, 1), got {self.beta}")
         if self.heuristic_labels is not None and self.heuristic_labels < 1:
             raise ValueError("heuristic_labels must be >= 1 or None")
+        if self.max_active is not None and self.max_active < 1:
+            raise ValueError("max_active must be >= 1 or None")
         if self.integer_relay not in ("exact", "optimistic"):
             raise ValueError(f"integer_relay must be exact or optimistic, not "
                              f"{self.integer_relay!r}")
@@ -354,7 +362,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     cg = ColumnGeneration(inst, master, fleet.equipment_sets, beta=p.beta,
                           class_missions=fleet.missions,
                           heuristic_labels=p.heuristic_labels, pricer=pricer, clock=elapsed,
-                          lp_tol=p.lp_tol)
+                          lp_tol=p.lp_tol, max_active=p.max_active)
     lp_deadline = None if time_limit is None else p.lp_share * time_limit
     stopped_by = "converged"
     lp_value: float | None = None
