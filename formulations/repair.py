@@ -161,6 +161,40 @@ def relay_sorties(inst: Instance, sorties: Iterable[Sortie],
     return out
 
 
+def spare_relays(relays: Sequence[Sortie], flown: Sequence[tuple[Sortie, int]],
+                 sizes: Sequence[int], n_epochs: int,
+                 equipment: Sequence[tuple[str, ...] | None] | None = None) -> list[Sortie]:
+    """The relay candidates a UAV left over by ``flown`` could still fly.
+
+    A UAV is airborne on one sortie at a time, so a candidate cannot fly when in one of its
+    airborne epochs the sorties ``flown`` keep every UAV of each class that could fly it
+    airborne. A necessary condition only: the candidates kept may still not fit a schedule.
+
+    Parameters
+    ----------
+    relays
+        The candidates.
+    flown
+        ``(sortie, class)`` pairs, one per UAV flying it.
+    sizes
+        UAVs per class.
+    n_epochs
+        T.
+    equipment
+        Per class, the equipment a sortie must carry exactly to fly in it (None: any; the
+        default for every class).
+    """
+    C = len(sizes)
+    kits = list(equipment) if equipment is not None else [None] * C
+    airborne = np.zeros((C, n_epochs), dtype=np.int64)
+    for s, c in flown:
+        for k in s.airborne_epochs:
+            airborne[c, k] += 1
+    return [s for s in relays if any(
+        (kits[c] is None or tuple(s.equipment) == kits[c])
+        and all(airborne[c, k] < sizes[c] for k in s.airborne_epochs) for c in range(C))]
+
+
 def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            required: Sequence[Sortie] = (), hint: Sequence[Sortie] = (),
            time_limit: float | None = None, gap: float | None = None,
@@ -511,9 +545,18 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             max(0.25 * float(time_limit), float(time_limit) - (time.perf_counter() - t0))
         # the relays the optimistic selection did not need: the relay candidates of the whole
         # pool, so that a spare UAV can still close a multi-hop chain (those of the chosen
-        # sorties are among them, so the completion derives none of its own)
-        done = repair(inst, n_uavs, relays, required=[s_ for s_, _ in chosen],
+        # sorties are among them, so the completion derives none of its own), but only those
+        # a spare UAV could fly: where the chosen sorties keep a whole class airborne, no UAV
+        # of it is left for a relay (on sf-large with 15 UAVs this left the completion's
+        # presolve to fix all 2290 candidates to 0, in 13 s)
+        spare = spare_relays(relays, chosen, [c_[3] for c_ in cls], T,
+                             [c_[1] for c_ in cls])
+        # the selection itself, no relay flown, is the completion's start: SCIP completes it
+        # at once, where on a large pool (sf-large) its own search found only J = 0 in time
+        done = repair(inst, n_uavs, spare, required=[s_ for s_, _ in chosen],
                       required_classes=[c_ for _, c_ in chosen] if C > 1 else None,
+                      hint=[s_ for s_, _ in chosen],
+                      hint_classes=[c_ for _, c_ in chosen] if C > 1 else None,
                       time_limit=rest, relay_columns=False, verbose=verbose,
                       method=method, policy=policy, classes=classes)
         return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
@@ -674,4 +717,4 @@ def _objective(inst: Instance, plan: Plan) -> float:
     return theta + (inst.tie_break * float(np.mean(phis)) if phis else 0.0)
 
 
-__all__ = ["RepairResult", "path_key", "relay_sorties", "repair"]
+__all__ = ["RepairResult", "path_key", "relay_sorties", "repair", "spare_relays"]

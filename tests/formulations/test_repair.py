@@ -7,7 +7,8 @@ import pytest
 import instances
 from decomp.lp_bound import lp_bound
 from formulations.check import check
-from formulations.repair import repair
+from formulations.plan import Sortie
+from formulations.repair import repair, spare_relays
 from tests.formulations.optima import SF_MICRO_HASH, SF_MICRO_OPTIMUM
 from tests.tiny import TINY, instance_doc
 
@@ -92,3 +93,18 @@ def test_unknown_relay_mode_is_refused() -> None:
     inst = instances.parse(instance_doc("tiny-hover"))
     with pytest.raises(ValueError, match="relay must be exact or optimistic"):
         repair(inst, 1, [], relay="pessimistic")
+
+
+def test_spare_relays_drops_candidates_when_the_class_is_all_airborne() -> None:
+    # One UAV flies epochs 1-2 (sortie 0..3); a relay airborne in epoch 2 has no UAV left, one
+    # airborne in 4-5 has; with two UAVs both fit. Under fixed kits only a matching class counts.
+    busy = Sortie(0, 0, 0, 3, (1, 1), ("radio", "camera"))
+    overlap = Sortie(0, 1, 0, 3, (2,), ("radio",))
+    later = Sortie(0, 3, 0, 6, (2, 2), ("radio",))
+    assert spare_relays([overlap, later], [(busy, 0)], [1], 8) == [later]
+    assert spare_relays([overlap, later], [(busy, 0)], [2], 8) == [overlap, later]
+    # two classes: the busy one (radio+camera) and a radio class with one UAV
+    assert spare_relays([overlap], [(busy, 0)], [1, 1], 8,
+                        [("radio", "camera"), ("radio",)]) == [overlap]
+    assert spare_relays([overlap], [(busy, 0), (overlap, 1)], [1, 1], 8,
+                        [("radio", "camera"), ("radio",)]) == []
