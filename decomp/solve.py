@@ -77,8 +77,9 @@ class SolveParams:
         Labels per node of heuristic pricing (None: always exact).
     max_active
         Sortie columns kept in the master LP (:meth:`MasterLP.purge`: the most negative ones
-        leave the LP, never the pool, once it holds 1.5 times as many; None: never). The root
-        on sf-large with 10 UAVs converged in 99 s instead of 170 s with 3000
+        leave the LP, never the pool, once it holds 1.5 times as many; None: never). With 3000
+        the root on sf-large takes 9-14% less CPU time and the branch-and-price tree on
+        sf-micro with 2 UAVs solved its first 340 nodes in 241 s instead of about 570 s
         (docs/benchmarks.md).
     dive
         Run the dive.

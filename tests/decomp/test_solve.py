@@ -114,6 +114,19 @@ def test_sf_micro_three_uavs_reaches_the_compact_optimum() -> None:
     assert res.source == "integer-master" and res.counts["dive_steps"] > 0
 
 
+@pytest.mark.slow
+def test_sf_micro_two_uavs_branch_and_price_reaches_the_optimum_and_nearly_proves_it() -> None:
+    # Measured (docs/benchmarks.md): the tree finds the compact optimum within a minute and is
+    # searched to the end in 373 s (509 nodes); one leaf with integral visits stays unresolved
+    # at 0.346826, so the proven gap is 0.009%, not 0.
+    inst = instances.load("sf-micro")
+    res = solve(inst, 2, params=SolveParams(bp_time_limit=1800))
+    _valid(res, inst, SF_MICRO_OPTIMUM[2])
+    assert res.objective == pytest.approx(SF_MICRO_OPTIMUM[2], abs=1e-6)
+    assert res.counts["bp_complete"] and res.bound is not None
+    assert res.bound - SF_MICRO_OPTIMUM[2] <= 1e-4
+
+
 def test_full_policy_plan_carries_both_and_is_bounded_by_flexible() -> None:
     inst = instances.parse(instance_doc("tiny-delivery"))
     # full: the pack carrier must carry radio and camera too, so 2 UAVs cannot both deliver the
