@@ -338,8 +338,9 @@ class MasterLP:
 
         They stay in the pool, and the integer master sees them; pricing finds such a column
         again when its reduced cost turns positive, and :meth:`add_columns` puts it back. The
-        simplex works on the columns in the LP, so a smaller LP is a faster one: at 20 000
-        columns a re-solve took 6-10x longer than at 700 on sf-micro (docs/benchmarks.md).
+        simplex works on every column in the LP, fixed or not: on sf-micro's root master (737
+        columns) a dual re-solve took 16 ms, with 20 000 more columns fixed at 0 100 ms, with
+        them free 154 ms.
         The LP's optimum over the pool is unchanged once pricing finds nothing (a purged
         column then has a non-positive reduced cost), and so is every bound.
 
