@@ -16,15 +16,14 @@ With pytest-benchmark: ``pytest benchmarks/purge.py -m benchmark --benchmark-ena
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 import time
 from pathlib import Path
 
 import pytest
+from root_runs import append_row, fleet_cases, warm_up
 
 import instances
-from decomp.duals import Duals
 from decomp.lp_bound import lp_bound
 from decomp.pricing.fast import price_fast
 
@@ -48,8 +47,7 @@ def run(name: str, n: int, keep: int | None, time_limit: float | None = None,
 @pytest.mark.benchmark
 @pytest.mark.parametrize("keep", [None, 300])
 def test_sf_micro_root(benchmark: object, keep: int | None) -> None:
-    micro = instances.load("sf-micro")
-    price_fast(micro, Duals.zeros(micro))   # compile outside the timing
+    warm_up()
     res = benchmark.pedantic(run, args=("sf-micro", 3, keep), rounds=3)  # type: ignore[attr-defined]
     assert res["status"] == "converged"
     assert res["bound"] == pytest.approx(0.59552342, abs=1e-6)
@@ -64,22 +62,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
     keeps = [None if k == "all" else int(k) for k in a.keep.split(",")]
-    out = Path(a.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    micro = instances.load("sf-micro")
-    price_fast(micro, Duals.zeros(micro))      # compile before the first timed run
-    for case in a.case:
-        name, _, fleets = case.partition(":")
-        for n in (int(x) for x in fleets.split(",")):
-            for keep in keeps:
-                row = run(name, n, keep, a.time_limit)
-                print(row, flush=True)
-                new = not out.exists() or out.stat().st_size == 0
-                with out.open("a", newline="") as fh:      # one row per run, as it finishes
-                    w = csv.DictWriter(fh, fieldnames=list(row))
-                    if new:
-                        w.writeheader()
-                    w.writerow(row)
+    warm_up()
+    for name, n in fleet_cases(a.case):
+        for keep in keeps:
+            row = run(name, n, keep, a.time_limit)
+            print(row, flush=True)
+            append_row(Path(a.out), row)
     return 0
 
 

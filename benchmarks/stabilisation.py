@@ -14,15 +14,14 @@ With pytest-benchmark: ``pytest benchmarks/stabilisation.py -m benchmark --bench
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 import time
 from pathlib import Path
 
 import pytest
+from root_runs import append_row, fleet_cases, warm_up
 
 import instances
-from decomp.duals import Duals
 from decomp.lp_bound import lp_bound
 from decomp.pricing.fast import price_fast
 
@@ -46,8 +45,7 @@ def run(name: str, n: int, beta: float, labels: int | None,
 @pytest.mark.benchmark
 @pytest.mark.parametrize(("beta", "labels"), SETTINGS)
 def test_sf_micro_root(benchmark: object, beta: float, labels: int | None) -> None:
-    micro = instances.load("sf-micro")
-    price_fast(micro, Duals.zeros(micro))   # compile outside the timing
+    warm_up()
     res = benchmark.pedantic(run, args=("sf-micro", 3, beta, labels), rounds=3)  # type: ignore[attr-defined]
     assert res["status"] == "converged"
     assert res["bound"] == pytest.approx(0.59552342, abs=1e-6)
@@ -59,23 +57,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--time-limit", type=float, default=600.0, help="per run (s)")
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
-    out = Path(a.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    # the first call compiles the pricing kernels: warm them up so that no row pays for it
-    micro = instances.load("sf-micro")
-    price_fast(micro, Duals.zeros(micro))
-    for case in a.case:
-        name, _, fleets = case.partition(":")
-        for n in (int(x) for x in fleets.split(",")):
-            for beta, labels in SETTINGS:
-                row = run(name, n, beta, labels, a.time_limit)
-                print(row, flush=True)
-                new = not out.exists() or out.stat().st_size == 0
-                with out.open("a", newline="") as fh:      # one row per run, as it finishes
-                    w = csv.DictWriter(fh, fieldnames=list(row))
-                    if new:
-                        w.writeheader()
-                    w.writerow(row)
+    warm_up()
+    for name, n in fleet_cases(a.case):
+        for beta, labels in SETTINGS:
+            row = run(name, n, beta, labels, a.time_limit)
+            print(row, flush=True)
+            append_row(Path(a.out), row)
     return 0
 
 

@@ -340,9 +340,8 @@ class MasterLP:
         again when its reduced cost turns positive, and :meth:`add_columns` puts it back. The
         simplex works on every column in the LP, fixed or not: on sf-micro's root master (737
         columns) a dual re-solve took 16 ms, with 20 000 more columns fixed at 0 100 ms, with
-        them free 154 ms.
-        The LP's optimum over the pool is unchanged once pricing finds nothing (a purged
-        column then has a non-positive reduced cost), and so is every bound.
+        them free 154 ms. The LP's optimum over the pool is unchanged once pricing finds
+        nothing (a purged column then has a non-positive reduced cost), and so is every bound.
 
         Returns the number of columns taken out.
         """
@@ -361,8 +360,8 @@ class MasterLP:
         cand.sort(key=lambda j: (rc[j], j))
         drop = np.array(sorted(cand[:excess]), dtype=np.int64)
         gone = np.sort(ci[drop]).astype(np.int32)
+        ncol = self._h.getNumCol()
         self._h.deleteCols(len(gone), gone)
-        ncol = self._h.getNumCol() + len(gone)
         shift = np.zeros(ncol + 1, dtype=np.int64)
         shift[gone + 1] = 1
         new_of = np.arange(ncol) - np.cumsum(shift)[:ncol]      # old highspy column -> new

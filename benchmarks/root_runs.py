@@ -1,0 +1,38 @@
+"""What the side-by-side root benchmarks share (``stabilisation.py``, ``purge.py``): the
+``INSTANCE:N1,N2`` cases, the compile warm-up, and one CSV row appended per run."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+import instances
+from decomp.duals import Duals
+from decomp.pricing.fast import price_fast
+
+
+def fleet_cases(specs: Sequence[str]) -> Iterator[tuple[str, int]]:
+    """``(instance, fleet size)`` for every ``INSTANCE:N1,N2,...`` in ``specs``."""
+    for spec in specs:
+        name, _, fleets = spec.partition(":")
+        for n in fleets.split(","):
+            yield name, int(n)
+
+
+def warm_up() -> None:
+    """Compile the pricing kernels, so that no timed run pays for it."""
+    micro = instances.load("sf-micro")
+    price_fast(micro, Duals.zeros(micro))
+
+
+def append_row(out: Path, row: dict[str, object]) -> None:
+    """Append ``row`` to the CSV ``out`` (with a header when the file is new or empty), as the
+    run finishes, so that an interrupted benchmark keeps what it measured."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    new = not out.exists() or out.stat().st_size == 0
+    with out.open("a", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(row))
+        if new:
+            w.writeheader()
+        w.writerow(row)
