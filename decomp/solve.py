@@ -104,6 +104,11 @@ class SolveParams:
         optimistic offload, and the selection is completed with the exact relay (:func:`repair`
         with ``relay="optimistic"``); ``exact``: one MILP with the exact relay, whose LP SCIP
         could not solve on sf-small (docs/benchmarks.md). Tree nodes' plans use it too.
+    integer_rounding
+        The integer master searches the rounding of its LP relaxation (solved by HiGHS) first
+        (:func:`formulations.repair.repair` with ``rounding=True``). On sf-small at 300 s it
+        raised J from 0.3878 to 0.6032 (9 UAVs) and from 0.2908 to 0.3633 (6 UAVs)
+        (docs/benchmarks.md).
     use_greedy
         Start from the constructive plan.
     use_heuristic
@@ -146,6 +151,7 @@ class SolveParams:
     integer_node_limit: int | None = None
     relay_columns: bool = True
     integer_relay: str = "optimistic"
+    integer_rounding: bool = True
     use_greedy: bool = True
     use_heuristic: bool = True
     branching: bool = True
@@ -492,7 +498,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                          time_limit=limit, gap=p.integer_gap, relay_columns=p.relay_columns,
                          verbose=verbose, params=None if p.integer_node_limit is None else
                          {"limits/nodes": p.integer_node_limit}, method="cg", policy=policy,
-                         classes=fleet.classes, relay=p.integer_relay)
+                         classes=fleet.classes, relay=p.integer_relay,
+                         rounding=p.integer_rounding)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             interrupted, res = True, None
         timings["integer"] = elapsed() - t_int

@@ -67,6 +67,7 @@ from .plan import (
     UavClass,
     UavSchedule,
 )
+from .rounding import Rounding, restore_bounds, restrict_to_rounding
 from .scip import configure
 
 EPS = 1e-9
@@ -82,20 +83,25 @@ class RepairResult:
     Attributes
     ----------
     status
-        SCIP's status (``"optimal"``, ``"timelimit"``, ``"gaplimit"``, ``"infeasible"``, ...).
+        SCIP's status (``"optimal"``, ``"timelimit"``, ``"gaplimit"``, ``"infeasible"``, ...);
+        ``"rounding_optimal"`` when ``rounding`` left no time after solving the rounding.
     objective
         J of the plan (θ + ε_tb·mean φ recomputed from the extracted μ; equals the checker's J),
         or None without a solution.
     milp_objective
         SCIP's objective value of the incumbent, or None.
     bound
-        SCIP's dual bound on the MILP (a bound over this pool only), or None.
+        SCIP's dual bound on the MILP (a bound over this pool only), or None (also when the
+        search ended inside the rounding).
     plan
         The plan, or None without a solution.
     wall_time_s
         Wall time of the whole call.
     n_paths
         Distinct paths in the MILP (relay columns included).
+    meta
+        Details: the optimistic selection's status and objective, ``paths_used``, and with
+        ``rounding`` the LP value, fixed and free ``x``, seconds and whether it was solved.
     """
 
     status: str
@@ -204,7 +210,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            policy: str = "flexible",
            classes: Sequence[tuple[UavClass, int]] | None = None,
            required_classes: Sequence[int] | None = None,
-           hint_classes: Sequence[int] | None = None, relay: str = "exact") -> RepairResult:
+           hint_classes: Sequence[int] | None = None, relay: str = "exact",
+           rounding: bool = False) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -256,6 +263,11 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         the selection required and the relay candidates allowed, which returns the plan. It
         gets what is left of the time limit and at least a quarter of it (at most 10 s are
         held back for it).
+    rounding
+        Search first over the rounding of the LP relaxation (:mod:`formulations.rounding`:
+        each ``x_s`` between the floor and the ceiling of its LP value, or its hint value),
+        the LP solved by HiGHS; when SCIP solves that restriction with time left, it goes on
+        over the whole model from its plan.
 
     Raises
     ------
@@ -507,6 +519,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         m.chgVarLb(theta, 1.0)
     m.setObjective(theta + quicksum(ycost[mi] * t for (k, mi, z), terms in y_terms.items()
                                     if mi in ycost for t in terms), sense="maximize")
+    hint_x: dict[str, float] = {}
     if hint:
         counts: dict[tuple[object, ...], int] = defaultdict(int)
         for j, s in enumerate(hint):
@@ -522,17 +535,50 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             v = counts.pop(key, 0) if hint_classes is not None and C > 1 else \
                 counts.pop(tuple(key[1:]), 0)
             m.setSolVal(start, x[i], float(v))
+            hint_x[x[i].name] = float(v)
         m.addSol(start)
     held = 0.0 if not optimistic or time_limit is None else min(10.0, 0.25 * float(time_limit))
-    if time_limit is not None:
-        # the limit is on the whole call: building the model took part of it; SCIP keeps at
-        # least a quarter of it, so that a slow build still leaves the search some time
-        left = float(time_limit) - held - (time.perf_counter() - t0)
-        m.setParam("limits/time", max(0.25 * float(time_limit), left))
+
+    def search_limit() -> None:
+        if time_limit is not None:
+            # the limit is on the whole call: building the model took part of it; SCIP keeps
+            # at least a quarter of it, so that a slow build still leaves the search some time
+            left = float(time_limit) - held - (time.perf_counter() - t0)
+            m.setParam("limits/time", max(0.25 * float(time_limit), left))
+
+    rounded: Rounding | None = None
+    if rounding and S:
+        lp_budget = None if time_limit is None else \
+            0.5 * max(0.0, float(time_limit) - held - (time.perf_counter() - t0))
+        rounded = restrict_to_rounding(m, x, keep=hint_x, time_limit=lp_budget)
+    search_limit()
     m.optimize()
+    restricted_solved = False
+    if rounded is not None and rounded.bounds and str(m.getStatus()) == "optimal" and (
+            time_limit is None or
+            float(time_limit) - held - (time.perf_counter() - t0) > 0.1 * float(time_limit)):
+        # the rounding is solved with time left: the whole model, from its plan
+        restricted_solved = True
+        best = m.getBestSol()
+        values = [(v, m.getSolVal(best, v)) for v in m.getVars()]
+        m.freeTransform()
+        restore_bounds(m, x, rounded.bounds)
+        full = m.createSol()
+        for v, value in values:
+            m.setSolVal(full, v, value)
+        m.addSol(full)
+        search_limit()
+        m.optimize()
     status = str(m.getStatus())
+    restricted = rounded is not None and bool(rounded.bounds) and not restricted_solved
+    if restricted and status == "optimal":
+        status = "rounding_optimal"       # optimal over the rounding only
+    rmeta: dict[str, Any] = {} if rounded is None else {
+        "rounding_lp": rounded.lp_value, "rounding_fixed": rounded.fixed,
+        "rounding_free": rounded.free, "rounding_s": rounded.lp_s,
+        "rounding_solved": restricted_solved}
     if m.getNSols() == 0:
-        return RepairResult(status, None, None, time.perf_counter() - t0, S)
+        return RepairResult(status, None, None, time.perf_counter() - t0, S, meta=rmeta)
     sol = m.getBestSol()
 
     def val(v: Any) -> float:
@@ -561,7 +607,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                       method=method, policy=policy, classes=classes)
         return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
                             milp_objective=done.milp_objective, bound=None,
-                            meta={**done.meta, "selection_status": status,
+                            meta={**done.meta, **rmeta, "selection_status": status,
                                   "selection_objective": float(m.getSolObjVal(sol)),
                                   "paths_used": sum(1 for v in xv if v > 0)})
     plan = _extract(inst, paths, pcls, cls, xv, {a: int(round(val(v))) for a, v in u.items()},
@@ -573,12 +619,13 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                     method, policy, tuple(c for c, _ in classes or ()))
     J = _objective(inst, plan)
     try:
-        bound = float(m.getDualbound())
+        # a bound of the rounding is none of the whole model
+        bound = None if restricted else float(m.getDualbound())
     except Exception:  # pragma: no cover - SCIP without a bound
         bound = None
     return RepairResult(status, J, plan, time.perf_counter() - t0, S,
                          milp_objective=float(m.getSolObjVal(sol)), bound=bound,
-                         meta={"paths_used": sum(1 for v in xv if v > 0)})
+                         meta={**rmeta, "paths_used": sum(1 for v in xv if v > 0)})
 
 
 def _extract(inst: Instance, paths: list[Sortie], pcls: list[int],

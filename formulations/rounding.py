@@ -1,0 +1,129 @@
+"""LP rounding for a SCIP model: its LP relaxation solved by HiGHS, and its integer variables
+restricted to the floor and ceiling of their LP values (RENS, Berthold 2014) before SCIP
+searches.
+
+Why not SCIP's own RENS: on the integer master of sf-small with 9 UAVs SCIP's LP solver needed
+15 s for the root LP and its RENS found a plan only after about 50 s; on sf-large with 15 UAVs
+it did not finish the root LP in 180 s. HiGHS' interior point method (with crossover, so the
+values are a vertex and many of them integral) solves the same LPs in 4 s and 16-19 s
+(docs/benchmarks.md, "Integer master: LP rounding").
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Rounding:
+    """What :func:`restrict_to_rounding` did.
+
+    Attributes
+    ----------
+    lp_value
+        The LP relaxation's objective value (None: the LP was not solved to optimality).
+    fixed, free
+        Integer variables whose range became one value, and those left a range of two.
+    lp_s
+        Seconds to write the model, read it into HiGHS and solve its relaxation.
+    bounds
+        The original ``(lb, ub)`` of every variable whose bounds were changed, by name.
+    """
+
+    lp_value: float | None
+    fixed: int
+    free: int
+    lp_s: float
+    bounds: dict[str, tuple[float, float]]
+
+
+def lp_relaxation(model: Any, time_limit: float | None = None) -> tuple[float, dict[str, float]] \
+        | None:
+    """The LP relaxation of pyscipopt ``model`` (before its ``optimize``) solved by HiGHS' IPM
+    with crossover: its value and the value of every column by name, or None when HiGHS does
+    not reach optimality within ``time_limit`` seconds."""
+    import highspy
+
+    if time_limit is not None and time_limit <= 0:
+        return None
+    with tempfile.TemporaryDirectory(prefix="uavdecomp-") as tmp:
+        path = str(Path(tmp) / "model.mps")
+        model.writeProblem(path, verbose=False)
+        h = highspy.Highs()
+        h.setOptionValue("output_flag", False)
+        h.readModel(path)
+    lp = h.getLp()
+    n = int(lp.num_col_)
+    if n:
+        h.changeColsIntegrality(n, np.arange(n, dtype=np.int32), np.zeros(n, dtype=np.uint8))
+    h.setOptionValue("solver", "ipm")
+    h.setOptionValue("run_crossover", "on")
+    if time_limit is not None:
+        h.setOptionValue("time_limit", max(0.0, float(time_limit)))
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        return None
+    values = h.getSolution().col_value
+    return float(h.getInfo().objective_function_value), dict(zip(lp.col_names_, values,
+                                                                 strict=True))
+
+
+def restrict_to_rounding(model: Any, variables: list[Any], *,
+                         keep: dict[str, float] | None = None,
+                         time_limit: float | None = None) -> Rounding:
+    """Solve the LP relaxation of ``model`` (:func:`lp_relaxation`) and bound each integer
+    variable of ``variables`` to ``[⌊v⌋, ⌈v⌉]`` of its LP value ``v``, widened to hold
+    ``keep[name]`` (e.g. a start solution, which then stays feasible).
+
+    Nothing changes when the LP is not solved in ``time_limit``. The original bounds are
+    returned (:func:`restore_bounds`).
+    """
+    t0 = time.perf_counter()
+    res = lp_relaxation(model, time_limit)
+    if res is None:
+        return Rounding(None, 0, 0, time.perf_counter() - t0, {})
+    value, lp = res
+    keep = keep or {}
+    bounds: dict[str, tuple[float, float]] = {}
+    fixed = free = 0
+    for v in variables:
+        name = v.name
+        if name not in lp:
+            continue
+        lo0, hi0 = float(v.getLbOriginal()), float(v.getUbOriginal())
+        lo = float(math.floor(lp[name] + 1e-6))
+        hi = float(math.ceil(lp[name] - 1e-6))
+        if name in keep:
+            k = float(round(keep[name]))
+            lo, hi = min(lo, k), max(hi, k)
+        lo, hi = max(lo, lo0), min(hi, hi0)
+        if lo > hi:           # only by round-off: leave the variable alone
+            continue
+        if (lo, hi) != (lo0, hi0):
+            bounds[name] = (lo0, hi0)
+            model.chgVarLb(v, lo)
+            model.chgVarUb(v, hi)
+        fixed += lo == hi
+        free += lo < hi
+    return Rounding(value, fixed, free, time.perf_counter() - t0, bounds)
+
+
+def restore_bounds(model: Any, variables: list[Any], bounds: dict[str, tuple[float, float]]
+                   ) -> None:
+    """Give the variables of ``bounds`` (:attr:`Rounding.bounds`) their original bounds back
+    (``model`` must be in its original, untransformed stage)."""
+    for v in variables:
+        if v.name in bounds:
+            lo, hi = bounds[v.name]
+            model.chgVarLb(v, lo)
+            model.chgVarUb(v, hi)
+
+
+__all__ = ["Rounding", "lp_relaxation", "restore_bounds", "restrict_to_rounding"]

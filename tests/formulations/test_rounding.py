@@ -1,0 +1,81 @@
+"""LP rounding: the HiGHS relaxation of a SCIP model and the floor/ceiling restriction."""
+
+from __future__ import annotations
+
+import pytest
+from pyscipopt import Model
+
+import instances
+from decomp.lp_bound import lp_bound
+from formulations.check import check
+from formulations.repair import repair
+from formulations.rounding import lp_relaxation, restore_bounds, restrict_to_rounding
+from tests.tiny import TINY, instance_doc
+
+
+def _model() -> tuple[Model, list]:
+    # max 3x + 2y + z  s.t.  x <= 1.5, y <= 2.2, x + y + z <= 10, integers in [0, 10]:
+    # the LP optimum is x = 1.5, y = 2.2, z = 6.3 (unique), the integer one x = 1, y = 2, z = 7
+    m = Model()
+    m.hideOutput()
+    x = m.addVar("x", vtype="I", lb=0, ub=10)
+    y = m.addVar("y", vtype="I", lb=0, ub=10)
+    z = m.addVar("z", vtype="I", lb=0, ub=10)
+    m.addCons(x <= 1.5)
+    m.addCons(y <= 2.2)
+    m.addCons(x + y + z <= 10)
+    m.setObjective(3 * x + 2 * y + z, sense="maximize")
+    return m, [x, y, z]
+
+
+def test_lp_relaxation_value_and_columns() -> None:
+    m, _ = _model()
+    res = lp_relaxation(m)
+    assert res is not None
+    value, cols = res
+    assert value == pytest.approx(3 * 1.5 + 2 * 2.2 + 6.3, abs=1e-7)
+    assert cols["x"] == pytest.approx(1.5, abs=1e-7)
+    assert cols["y"] == pytest.approx(2.2, abs=1e-7)
+    assert cols["z"] == pytest.approx(6.3, abs=1e-7)
+
+
+def test_restriction_is_floor_and_ceiling_and_is_undone() -> None:
+    m, v = _model()
+    r = restrict_to_rounding(m, v[:2])              # z is not restricted
+    assert (r.fixed, r.free) == (0, 2)
+    assert [(x.getLbOriginal(), x.getUbOriginal()) for x in v] == [(1, 2), (2, 3), (0, 10)]
+    assert r.bounds == {"x": (0, 10), "y": (0, 10)}
+    m.optimize()
+    assert m.getObjVal() == pytest.approx(3 + 4 + 7)   # the integer optimum is in the range
+    m.freeTransform()
+    restore_bounds(m, v, r.bounds)
+    assert [(x.getLbOriginal(), x.getUbOriginal()) for x in v] == [(0, 10)] * 3
+
+
+def test_kept_values_widen_the_range() -> None:
+    m, v = _model()
+    r = restrict_to_rounding(m, v, keep={"y": 0.0, "z": 6.0})
+    # y: [2, 3] widened to 0; z: [6, 7] holds 6 already
+    assert [(x.getLbOriginal(), x.getUbOriginal()) for x in v] == [(1, 2), (0, 3), (6, 7)]
+    assert (r.fixed, r.free) == (0, 3)
+
+
+def test_an_lp_out_of_time_changes_nothing() -> None:
+    m, v = _model()
+    r = restrict_to_rounding(m, v, time_limit=0.0)
+    assert r.lp_value is None and r.bounds == {}
+    assert [(x.getLbOriginal(), x.getUbOriginal()) for x in v] == [(0, 10)] * 3
+
+
+@pytest.mark.parametrize(("name", "uavs"), [("tiny-hover", 2), ("tiny-relay", 2),
+                                            ("tiny-relay2", 3)])
+def test_integer_master_with_rounding_keeps_the_optimum(name: str, uavs: int) -> None:
+    # the rounding is solved first, then the whole model from its plan: the optimum is kept
+    inst = instances.parse(instance_doc(name))
+    pool = [c.sortie for c in lp_bound(inst, uavs).master.columns]
+    res = repair(inst, uavs, pool, time_limit=20, relay="optimistic", rounding=True)
+    assert res.meta["rounding_lp"] is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible, rep.summary()
+    assert rep.objective == pytest.approx(res.objective, abs=1e-6)
+    assert rep.objective == pytest.approx(TINY[name][1][uavs][2], abs=1e-6)
