@@ -105,10 +105,12 @@ class SolveParams:
         with ``relay="optimistic"``); ``exact``: one MILP with the exact relay, whose LP SCIP
         could not solve on sf-small (docs/benchmarks.md). Tree nodes' plans use it too.
     integer_rounding
-        The integer master searches the rounding of its LP relaxation (solved by HiGHS) first
-        (:func:`formulations.repair.repair` with ``rounding=True``). On sf-small at 300 s it
-        raised J from 0.3878 to 0.6032 (9 UAVs) and from 0.2908 to 0.3633 (6 UAVs)
-        (docs/benchmarks.md).
+        The share of the integer master's SCIP time spent first on the rounding of its LP
+        relaxation (solved by HiGHS; :func:`formulations.repair.repair`'s ``rounding``; None:
+        off). With 1, the whole model is searched only when the rounding is solved with time
+        left: on sf-small's root pools that found better plans within 30 and 60 s than 0.5 or
+        SCIP alone in 3 of 4 cases, and end to end at 300 s it raised J from 0.3878 to 0.6032
+        (9 UAVs) and from 0.2908 to 0.3633 (6 UAVs) (docs/benchmarks.md).
     use_greedy
         Start from the constructive plan.
     use_heuristic
@@ -151,7 +153,7 @@ class SolveParams:
     integer_node_limit: int | None = None
     relay_columns: bool = True
     integer_relay: str = "optimistic"
-    integer_rounding: bool = True
+    integer_rounding: float | None = 1.0
     use_greedy: bool = True
     use_heuristic: bool = True
     branching: bool = True
@@ -173,6 +175,8 @@ class SolveParams:
             raise ValueError("heuristic_labels must be >= 1 or None")
         if self.max_active is not None and self.max_active < 1:
             raise ValueError("max_active must be >= 1 or None")
+        if self.integer_rounding is not None and not 0 < self.integer_rounding <= 1:
+            raise ValueError("integer_rounding must be None or in (0, 1]")
         if self.integer_relay not in ("exact", "optimistic"):
             raise ValueError(f"integer_relay must be exact or optimistic, not "
                              f"{self.integer_relay!r}")

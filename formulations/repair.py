@@ -101,7 +101,8 @@ class RepairResult:
         Distinct paths in the MILP (relay columns included).
     meta
         Details: the optimistic selection's status and objective, ``paths_used``, and with
-        ``rounding`` the LP value, fixed and free ``x``, seconds and whether it was solved.
+        ``rounding`` the LP value, fixed and free ``x``, seconds, whether the rounding was solved
+        and whether the whole model was searched after it.
     """
 
     status: str
@@ -211,7 +212,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            classes: Sequence[tuple[UavClass, int]] | None = None,
            required_classes: Sequence[int] | None = None,
            hint_classes: Sequence[int] | None = None, relay: str = "exact",
-           rounding: bool = False) -> RepairResult:
+           rounding: float | None = None) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -264,10 +265,11 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         gets what is left of the time limit and at least a quarter of it (at most 10 s are
         held back for it).
     rounding
-        Search first over the rounding of the LP relaxation (:mod:`formulations.rounding`:
-        each ``x_s`` between the floor and the ceiling of its LP value, or its hint value),
-        the LP solved by HiGHS; when SCIP solves that restriction with time left, it goes on
-        over the whole model from its plan.
+        None: off. Else search first over the rounding of the LP relaxation
+        (:mod:`formulations.rounding`: each ``x_s`` between the floor and the ceiling of its LP
+        value, or its hint value; the LP solved by HiGHS) for this share of SCIP's time (in
+        ``(0, 1]``), then over the whole model from its best plan in the time left (with 1,
+        only when the rounding is solved with a tenth of the time left).
 
     Raises
     ------
@@ -293,6 +295,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         raise ValueError(f"unknown policy {policy!r}")
     if relay not in ("exact", "optimistic"):
         raise ValueError(f"relay must be exact or optimistic, not {relay!r}")
+    if rounding is not None and not 0 < rounding <= 1:
+        raise ValueError(f"rounding must be None or in (0, 1], not {rounding!r}")
     optimistic = relay == "optimistic"
     cls: list[tuple[str | None, tuple[str, ...] | None, set[str], int]]
     if policy == "fixed":
@@ -530,53 +534,72 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         # the hint fixes x only; SCIP completes it (service, relay) by a sub-MIP, which it
         # skips by default when most variables are unknown
         m.setParam("heuristics/completesol/maxunknownrate", 1.0)
-        start = m.createPartialSol()
         for i, key in enumerate(keys):   # without classes: the first class flying it
             v = counts.pop(key, 0) if hint_classes is not None and C > 1 else \
                 counts.pop(tuple(key[1:]), 0)
-            m.setSolVal(start, x[i], float(v))
             hint_x[x[i].name] = float(v)
-        m.addSol(start)
+
+    def add_hint() -> None:
+        if hint_x:
+            start = m.createPartialSol()
+            for xi in x:
+                m.setSolVal(start, xi, hint_x[xi.name])
+            m.addSol(start)
+
+    add_hint()
     held = 0.0 if not optimistic or time_limit is None else min(10.0, 0.25 * float(time_limit))
 
-    def search_limit() -> None:
+    def left() -> float:
+        return 0.0 if time_limit is None else \
+            float(time_limit) - held - (time.perf_counter() - t0)
+
+    def search_limit(share: float = 1.0) -> None:
         if time_limit is not None:
             # the limit is on the whole call: building the model took part of it; SCIP keeps
             # at least a quarter of it, so that a slow build still leaves the search some time
-            left = float(time_limit) - held - (time.perf_counter() - t0)
-            m.setParam("limits/time", max(0.25 * float(time_limit), left))
+            m.setParam("limits/time", share * max(0.25 * float(time_limit), left()))
 
     rounded: Rounding | None = None
-    if rounding and S:
-        lp_budget = None if time_limit is None else \
-            0.5 * max(0.0, float(time_limit) - held - (time.perf_counter() - t0))
+    if rounding is not None and S:
+        lp_budget = None if time_limit is None else 0.5 * max(0.0, left())
         rounded = restrict_to_rounding(m, x, keep=hint_x, time_limit=lp_budget)
-    search_limit()
+    narrowed = rounded is not None and bool(rounded.bounds)
+    # the rounding gets part of the search: it finds plans early, SCIP's own search of the
+    # whole model (its RENS on its own LP) can find better ones later
+    search_limit(rounding if narrowed and rounding is not None else 1.0)
     m.optimize()
-    restricted_solved = False
-    if rounded is not None and rounded.bounds and str(m.getStatus()) == "optimal" and (
-            time_limit is None or
-            float(time_limit) - held - (time.perf_counter() - t0) > 0.1 * float(time_limit)):
-        # the rounding is solved with time left: the whole model, from its plan
-        restricted_solved = True
-        best = m.getBestSol()
-        values = [(v, m.getSolVal(best, v)) for v in m.getVars()]
+    restricted_solved = narrowed and str(m.getStatus()) == "optimal"
+    widened = False
+    if narrowed and rounded is not None and (
+            restricted_solved or (str(m.getStatus()) == "timelimit" and rounding != 1.0)) \
+            and (time_limit is None or left() > 0.1 * float(time_limit)):
+        # the whole model, from the rounding's plan
+        widened = True
+        values = []
+        if m.getNSols():
+            best = m.getBestSol()
+            values = [(v, m.getSolVal(best, v)) for v in m.getVars()]
         m.freeTransform()
         restore_bounds(m, x, rounded.bounds)
-        full = m.createSol()
-        for v, value in values:
-            m.setSolVal(full, v, value)
-        m.addSol(full)
-        search_limit()
+        if values:
+            full = m.createSol()
+            for v, value in values:
+                m.setSolVal(full, v, value)
+            m.addSol(full)
+        else:
+            add_hint()
+        if time_limit is not None:
+            m.setParam("limits/time", left())
         m.optimize()
     status = str(m.getStatus())
-    restricted = rounded is not None and bool(rounded.bounds) and not restricted_solved
+    restricted = narrowed and not widened
     if restricted and status == "optimal":
         status = "rounding_optimal"       # optimal over the rounding only
     rmeta: dict[str, Any] = {} if rounded is None else {
         "rounding_lp": rounded.lp_value, "rounding_fixed": rounded.fixed,
-        "rounding_free": rounded.free, "rounding_s": rounded.lp_s,
-        "rounding_solved": restricted_solved}
+        "rounding_free": rounded.free, "rounding_changed": len(rounded.bounds),
+        "rounding_s": rounded.lp_s,
+        "rounding_solved": restricted_solved, "rounding_widened": widened}
     if m.getNSols() == 0:
         return RepairResult(status, None, None, time.perf_counter() - t0, S, meta=rmeta)
     sol = m.getBestSol()

@@ -69,13 +69,24 @@ def test_an_lp_out_of_time_changes_nothing() -> None:
 
 @pytest.mark.parametrize(("name", "uavs"), [("tiny-hover", 2), ("tiny-relay", 2),
                                             ("tiny-relay2", 3)])
-def test_integer_master_with_rounding_keeps_the_optimum(name: str, uavs: int) -> None:
+@pytest.mark.parametrize("share", [0.5, 1.0])
+def test_integer_master_with_rounding_keeps_the_optimum(name: str, uavs: int,
+                                                        share: float) -> None:
     # the rounding is solved first, then the whole model from its plan: the optimum is kept
     inst = instances.parse(instance_doc(name))
     pool = [c.sortie for c in lp_bound(inst, uavs).master.columns]
-    res = repair(inst, uavs, pool, time_limit=20, relay="optimistic", rounding=True)
+    res = repair(inst, uavs, pool, time_limit=20, relay="optimistic", rounding=share)
     assert res.meta["rounding_lp"] is not None
+    # the rounding of a tiny model is solved at once, and the whole model searched after it
+    assert res.meta["rounding_solved"] == (res.meta["rounding_changed"] > 0)
+    assert res.meta["rounding_widened"] == (res.meta["rounding_changed"] > 0)
     rep = check(inst, res.plan)
     assert rep.feasible, rep.summary()
     assert rep.objective == pytest.approx(res.objective, abs=1e-6)
     assert rep.objective == pytest.approx(TINY[name][1][uavs][2], abs=1e-6)
+
+
+def test_rounding_share_out_of_range_is_refused() -> None:
+    inst = instances.parse(instance_doc("tiny-hover"))
+    with pytest.raises(ValueError, match="rounding must be None or in"):
+        repair(inst, 1, [], rounding=0.0)
