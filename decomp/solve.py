@@ -111,6 +111,11 @@ class SolveParams:
         left: on sf-small's root pools that found better plans within 30 and 60 s than 0.5 or
         SCIP alone in 3 of 4 cases, and end to end at 300 s it raised J from 0.3878 to 0.6032
         (9 UAVs) and from 0.2908 to 0.3633 (6 UAVs) (docs/benchmarks.md).
+    integer_rounding_free
+        At most this many path variables keep a range in the rounding (the others are rounded:
+        ``rounding_max_free`` of :func:`formulations.repair.repair`). sf-small's roundings
+        have 66-90 free; on sf-large with 15 UAVs, 198-239 free gave nothing beyond the hint
+        in 120 s and the 146 with an LP value of at least 0.1 gave J = 0.3499.
     use_greedy
         Start from the constructive plan.
     use_heuristic
@@ -154,6 +159,7 @@ class SolveParams:
     relay_columns: bool = True
     integer_relay: str = "optimistic"
     integer_rounding: float | None = 1.0
+    integer_rounding_free: int | None = 150
     use_greedy: bool = True
     use_heuristic: bool = True
     branching: bool = True
@@ -177,6 +183,8 @@ class SolveParams:
             raise ValueError("max_active must be >= 1 or None")
         if self.integer_rounding is not None and not 0 < self.integer_rounding <= 1:
             raise ValueError("integer_rounding must be None or in (0, 1]")
+        if self.integer_rounding_free is not None and self.integer_rounding_free < 0:
+            raise ValueError("integer_rounding_free must be >= 0 or None")
         if self.integer_relay not in ("exact", "optimistic"):
             raise ValueError(f"integer_relay must be exact or optimistic, not "
                              f"{self.integer_relay!r}")
@@ -503,7 +511,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                          verbose=verbose, params=None if p.integer_node_limit is None else
                          {"limits/nodes": p.integer_node_limit}, method="cg", policy=policy,
                          classes=fleet.classes, relay=p.integer_relay,
-                         rounding=p.integer_rounding)
+                         rounding=p.integer_rounding,
+                         rounding_max_free=p.integer_rounding_free)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             interrupted, res = True, None
         timings["integer"] = elapsed() - t_int

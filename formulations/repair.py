@@ -212,7 +212,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            classes: Sequence[tuple[UavClass, int]] | None = None,
            required_classes: Sequence[int] | None = None,
            hint_classes: Sequence[int] | None = None, relay: str = "exact",
-           rounding: float | None = None) -> RepairResult:
+           rounding: float | None = None,
+           rounding_max_free: int | None = None) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -270,6 +271,9 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         value, or its hint value; the LP solved by HiGHS) for this share of SCIP's time (in
         ``(0, 1]``), then over the whole model from its best plan in the time left (with 1,
         only when the rounding is solved with a tenth of the time left).
+    rounding_max_free
+        At most this many ``x`` keep a range in the rounding (those of smallest fractional LP
+        value are rounded down; :func:`formulations.rounding.restrict_to_rounding`).
 
     Raises
     ------
@@ -562,7 +566,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     rounded: Rounding | None = None
     if rounding is not None and S:
         lp_budget = None if time_limit is None else 0.5 * max(0.0, left())
-        rounded = restrict_to_rounding(m, x, keep=hint_x, time_limit=lp_budget)
+        rounded = restrict_to_rounding(m, x, keep=hint_x, time_limit=lp_budget,
+                                       max_free=rounding_max_free)
     narrowed = rounded is not None and bool(rounded.bounds)
     # the rounding gets part of the search: it finds plans early, SCIP's own search of the
     # whole model (its RENS on its own LP) can find better ones later

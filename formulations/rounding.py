@@ -77,10 +77,16 @@ def lp_relaxation(model: Any, time_limit: float | None = None) -> tuple[float, d
 
 def restrict_to_rounding(model: Any, variables: list[Any], *,
                          keep: dict[str, float] | None = None,
-                         time_limit: float | None = None) -> Rounding:
+                         time_limit: float | None = None,
+                         max_free: int | None = None) -> Rounding:
     """Solve the LP relaxation of ``model`` (:func:`lp_relaxation`) and bound each integer
     variable of ``variables`` to ``[⌊v⌋, ⌈v⌉]`` of its LP value ``v``, widened to hold
     ``keep[name]`` (e.g. a start solution, which then stays feasible).
+
+    With ``max_free``, when more variables than that keep a range of two values, those with the
+    smallest fractional part ``v − ⌊v⌋`` are fixed to ``⌊v⌋`` (never one that ``keep`` needs
+    at ``⌈v⌉``) until ``max_free`` are left: on sf-large with 15 UAVs SCIP found nothing in the
+    restriction with 198-239 free, and J = 0.3499 with the 146 of LP value at least 0.1.
 
     Nothing changes when the LP is not solved in ``time_limit``. The original bounds are
     returned (:func:`restore_bounds`).
@@ -91,8 +97,7 @@ def restrict_to_rounding(model: Any, variables: list[Any], *,
         return Rounding(None, 0, 0, time.perf_counter() - t0, {})
     value, lp = res
     keep = keep or {}
-    bounds: dict[str, tuple[float, float]] = {}
-    fixed = free = 0
+    ranges: list[tuple[Any, float, float, float, float]] = []    # v, lo0, hi0, lo, hi
     for v in variables:
         name = v.name
         if name not in lp:
@@ -106,8 +111,29 @@ def restrict_to_rounding(model: Any, variables: list[Any], *,
         lo, hi = max(lo, lo0), min(hi, hi0)
         if lo > hi:           # only by round-off: leave the variable alone
             continue
+        ranges.append((v, lo0, hi0, lo, hi))
+    n_free = sum(1 for *_, lo, hi in ranges if lo < hi)
+    if max_free is not None and n_free > max_free:
+        def frac(i: int) -> float:
+            name = ranges[i][0].name
+            return lp[name] - math.floor(lp[name] + 1e-6)
+
+        def may_fix(i: int) -> bool:
+            v, _, _, lo, hi = ranges[i]
+            return lo < hi and hi - lo == 1 and frac(i) > 1e-6 and (
+                v.name not in keep or float(round(keep[v.name])) == lo)
+
+        for i in sorted((i for i in range(len(ranges)) if may_fix(i)), key=frac):
+            if n_free <= max_free:
+                break
+            v, lo0, hi0, lo, _ = ranges[i]
+            ranges[i] = (v, lo0, hi0, lo, lo)
+            n_free -= 1
+    bounds: dict[str, tuple[float, float]] = {}
+    fixed = free = 0
+    for v, lo0, hi0, lo, hi in ranges:
         if (lo, hi) != (lo0, hi0):
-            bounds[name] = (lo0, hi0)
+            bounds[v.name] = (lo0, hi0)
             model.chgVarLb(v, lo)
             model.chgVarUb(v, hi)
         fixed += lo == hi

@@ -60,6 +60,37 @@ def test_kept_values_widen_the_range() -> None:
     assert (r.fixed, r.free) == (0, 3)
 
 
+def _fractions() -> tuple[Model, list]:
+    # max Σ x_i  s.t.  x_i <= c_i with c = 0.2, 0.9, 0.5, 1.7: the LP is x = c, unique
+    m = Model()
+    m.hideOutput()
+    caps = [0.2, 0.9, 0.5, 1.7]
+    xs = [m.addVar(f"x{i}", vtype="I", lb=0, ub=5) for i in range(len(caps))]
+    for x, c in zip(xs, caps, strict=True):
+        m.addCons(x <= c)
+    m.setObjective(sum(xs), sense="maximize")
+    return m, xs
+
+
+def test_max_free_rounds_down_the_smallest_fractions() -> None:
+    # fractional parts 0.2, 0.9, 0.5, 0.7: with two left free, x0 (0.2) and x2 (0.5) go down
+    m, xs = _fractions()
+    r = restrict_to_rounding(m, xs, max_free=2)
+    assert (r.fixed, r.free) == (2, 2)
+    assert [(x.getLbOriginal(), x.getUbOriginal()) for x in xs] == [(0, 0), (0, 1), (0, 0),
+                                                                    (1, 2)]
+
+
+def test_max_free_never_drops_a_kept_ceiling() -> None:
+    # the hint needs x0 = 1 (its ceiling): x2, x3 and x1 are rounded down instead, in the
+    # order of their fractions, until x0 alone is free
+    m, xs = _fractions()
+    r = restrict_to_rounding(m, xs, keep={"x0": 1.0}, max_free=1)
+    assert (r.fixed, r.free) == (3, 1)
+    assert [(x.getLbOriginal(), x.getUbOriginal()) for x in xs] == [(0, 1), (0, 0), (0, 0),
+                                                                    (1, 1)]
+
+
 def test_an_lp_out_of_time_changes_nothing() -> None:
     m, v = _model()
     r = restrict_to_rounding(m, v, time_limit=0.0)
