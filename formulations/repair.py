@@ -568,15 +568,16 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         lp_budget = None if time_limit is None else 0.5 * max(0.0, left())
         rounded = restrict_to_rounding(m, x, keep=hint_x, time_limit=lp_budget,
                                        max_free=rounding_max_free)
-    narrowed = rounded is not None and bool(rounded.bounds)
+    narrowed_bounds = {} if rounded is None else rounded.bounds
+    narrowed = bool(narrowed_bounds)
     # the rounding gets part of the search: it finds plans early, SCIP's own search of the
     # whole model (its RENS on its own LP) can find better ones later
-    search_limit(rounding if narrowed and rounding is not None else 1.0)
+    share = rounding if narrowed and rounding is not None else 1.0
+    search_limit(share)
     m.optimize()
     restricted_solved = narrowed and str(m.getStatus()) == "optimal"
     widened = False
-    if narrowed and rounded is not None and (
-            restricted_solved or (str(m.getStatus()) == "timelimit" and rounding != 1.0)) \
+    if narrowed and (restricted_solved or (str(m.getStatus()) == "timelimit" and share < 1)) \
             and (time_limit is None or left() > 0.1 * float(time_limit)):
         # the whole model, from the rounding's plan
         widened = True
@@ -585,7 +586,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             best = m.getBestSol()
             values = [(v, m.getSolVal(best, v)) for v in m.getVars()]
         m.freeTransform()
-        restore_bounds(m, x, rounded.bounds)
+        restore_bounds(m, x, narrowed_bounds)
         if values:
             full = m.createSol()
             for v, value in values:

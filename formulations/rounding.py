@@ -5,8 +5,8 @@ searches.
 Why not SCIP's own RENS: on the integer master of sf-small with 9 UAVs SCIP's LP solver needed
 15 s for the root LP and its RENS found a plan only after about 50 s; on sf-large with 15 UAVs
 it did not finish the root LP in 180 s. HiGHS' interior point method (with crossover, so the
-values are a vertex and many of them integral) solves the same LPs in 4 s and 16-19 s
-(docs/benchmarks.md, "Integer master: LP rounding").
+values are a vertex and many of them integral) solves the same LPs in 3-8 s and 16-43 s,
+depending on the load (docs/benchmarks.md, "Integer master: LP rounding").
 """
 
 from __future__ import annotations
@@ -30,7 +30,8 @@ class Rounding:
     lp_value
         The LP relaxation's objective value (None: the LP was not solved to optimality).
     fixed, free
-        Integer variables whose range became one value, and those left a range of two.
+        Integer variables whose range became one value, and those left a range (two values,
+        or more where it was widened to hold a kept value).
     lp_s
         Seconds to write the model, read it into HiGHS and solve its relaxation.
     bounds
