@@ -13,7 +13,9 @@ integer master over its pool, then branch-and-price.
 4. **integer master** (:func:`formulations.repair.repair`): integer sortie paths from the pool
    with service, offload and relay re-optimised exactly (MODEL 3.8-3.12);
 5. **branch-and-price** (:class:`~decomp.branching.BranchAndPrice`): a best-bound tree over the
-   master whose bound replaces the root's, with the integer master at its nodes;
+   master whose bound replaces the root's, with the integer master at its nodes; with a time
+   limit it is left out when its share would hold only a few nodes, and the integer master
+   gets that share;
 6. **fix-and-reprice** (:func:`decomp.lns.improve`) in the time left.
 
 The plan is run through the checker; J is the checker's. The gap is proven against the least
@@ -28,6 +30,7 @@ import dataclasses
 import logging
 import math
 import time
+from collections import defaultdict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -110,7 +113,8 @@ class SolveParams:
         off). With 1, the whole model is searched only when the rounding is solved with time
         left: on sf-small's root pools that found better plans within 30 and 60 s than 0.5 or
         SCIP alone in 3 of 4 cases, and end to end at 300 s it raised J from 0.3878 to 0.6032
-        (9 UAVs) and from 0.2908 to 0.3633 (6 UAVs) (docs/benchmarks.md).
+        (9 UAVs) and from 0.2908 to 0.3633 (6 UAVs) (docs/benchmarks.md). When HiGHS does not
+        solve that LP in time, the root master LP's path values are rounded instead.
     integer_rounding_free
         At most this many path variables keep a range in the rounding (the others are rounded:
         ``rounding_max_free`` of :func:`formulations.repair.repair`). sf-small's roundings
@@ -130,6 +134,14 @@ class SolveParams:
         Seconds for branch-and-price when the solve has no ``time_limit``.
     bp_node_limit
         At most this many branch-and-price nodes (a deterministic work limit).
+    bp_min_nodes
+        With a ``time_limit``, branch-and-price is left out when its share would not solve
+        this many nodes at the dive's pace (seconds per re-optimisation round), and the
+        integer master gets its share (and fix-and-reprice's, when that could not start a UAV
+        in it). At 60 s on sf-small the tree solved 1-3 nodes in 16 s; left out, the integer
+        master raised J from 0.2395 to 0.3690 (6 UAVs) and from 0.3593 to 0.3956 (9 UAVs).
+        At 300 s on sf-large with 15 UAVs it solved 1 node (docs/benchmarks.md; None: always
+        run it).
     node_repair_s
         Time limit of the integer master at each branch-and-price node.
     lns_rounds
@@ -165,6 +177,7 @@ class SolveParams:
     branching: bool = True
     bp_time_limit: float = 60.0
     bp_node_limit: int | None = None
+    bp_min_nodes: int | None = 20
     node_repair_s: float = 2.0
     lns_rounds: int = 2
     lns_repair_s: float = 10.0
@@ -185,6 +198,8 @@ class SolveParams:
             raise ValueError("integer_rounding must be None or in (0, 1]")
         if self.integer_rounding_free is not None and self.integer_rounding_free < 0:
             raise ValueError("integer_rounding_free must be >= 0 or None")
+        if self.bp_min_nodes is not None and self.bp_min_nodes < 0:
+            raise ValueError("bp_min_nodes must be >= 0 or None")
         if self.integer_relay not in ("exact", "optimistic"):
             raise ValueError(f"integer_relay must be exact or optimistic, not "
                              f"{self.integer_relay!r}")
@@ -387,6 +402,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     lp_value: float | None = None
     converged = False
     root_positive: set[int] = set()
+    root_x: dict[int, float] = {}
     last_log = -1e9
     uncovered: tuple[int, ...] = ()
     lp_message = ""
@@ -438,6 +454,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 break
             if oc.solution.status == "optimal":
                 root_positive = {j for j, v in enumerate(oc.solution.x) if v > 1e-9}
+                root_x = {j: float(oc.solution.x[j]) for j in root_positive}
                 lp_value = oc.solution.objective
             if oc.converged:
                 converged = True
@@ -484,6 +501,16 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
 
     # the dive's first iterations (before any fixing) may have tightened the bound
     bound = cg.upper_bound
+    # a tree that would solve only a few nodes cannot move a wide gap: the integer master
+    # gets its time instead (a dive round, one re-optimisation after bound changes, is the
+    # nearest measure of a node's cost at hand)
+    bp_nodes_expected: float | None = None
+    if time_limit is not None and p.branching and p.bp_min_nodes is not None and dres.rounds:
+        bp_nodes_expected = p.bp_share * time_limit / max(1e-9, timings["dive"] / dres.rounds)
+    skip_bp = bp_nodes_expected is not None and bp_nodes_expected < float(p.bp_min_nodes or 0)
+    if skip_bp:
+        log.info("branch-and-price left out: about %.0f nodes in its share (fewer than %d); "
+                 "the integer master gets its time", bp_nodes_expected, p.bp_min_nodes)
     # ------------------------------------------------------------------ integer master
     n_paths = 0
     message = lp_message
@@ -492,6 +519,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         for j in sorted(root_positive | dres.positive):
             s = master.pool.sorties[j]
             cand.setdefault(path_key(s), s)
+        # the root LP's paths, rounded where HiGHS does not solve the integer master's LP
+        # relaxation in time (on sf-large with 15 UAVs it did not within 60 s)
+        root_paths: dict[tuple[object, ...], float] = defaultdict(float)
+        for j, v in root_x.items():
+            root_paths[(int(master.pool.uav_class[j]), *path_key(master.pool.sorties[j]))] += v
         greedy_sorties, greedy_cls = _plan_sorties(best_plan, fleet)
         if dres.hint:
             hint, hint_cls = list(dres.hint), list(dres.hint_classes)
@@ -500,7 +532,14 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         if time_limit is None:
             limit = p.integer_time_limit
         else:
-            end_int = (p.lp_share + p.dive_share + p.integer_share) * time_limit
+            end_int = (p.lp_share + p.dive_share + p.integer_share
+                       + (p.bp_share if skip_bp else 0.0)) * time_limit
+            # fix-and-reprice does not start a UAV in less time than the integer master
+            # took (capped at lns_repair_s): when it would not start, its time is the integer
+            # master's too, not idle at the end (6 s of 60 on sf-small)
+            if skip_bp and (p.lns_rounds == 0 or time_limit - p.min_integer_s - end_int
+                            < min(p.lns_repair_s, end_int - elapsed())):
+                end_int = time_limit - p.min_integer_s
             limit = max(p.min_integer_s, end_int - elapsed())
         t_int = elapsed()
         log.info("integer master: %d candidate paths, %.0f s", len(cand), limit)
@@ -512,7 +551,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                          {"limits/nodes": p.integer_node_limit}, method="cg", policy=policy,
                          classes=fleet.classes, relay=p.integer_relay,
                          rounding=p.integer_rounding,
-                         rounding_max_free=p.integer_rounding_free)
+                         rounding_max_free=p.integer_rounding_free,
+                         rounding_fallback=root_paths)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             interrupted, res = True, None
         timings["integer"] = elapsed() - t_int
@@ -535,7 +575,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                      timings["integer"])
     # ------------------------------------------------------------------ branch-and-price
     tree: TreeResult | None = None
-    if p.branching and not interrupted and master.phase == 2 and \
+    if p.branching and not skip_bp and not interrupted and master.phase == 2 and \
             bound is not None and not (best_rep is not None and relative_gap(
                 bound, best_rep.objective) <= GAP_CLOSED):
         t_bp = elapsed()
@@ -649,7 +689,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                   converged, stopped_by, source, best_rep if best_plan is not None else None,
                   cg.stats, timings,
                   {"columns": master.n_columns, "paths": n_paths, "dive_steps": dres.steps,
-                   "dive_rounds": dres.rounds,
+                   "dive_rounds": dres.rounds, "bp_skipped": int(skip_bp),
                    **({} if tree is None else {
                        "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
                        "bp_unresolved": tree.unresolved, "bp_complete": tree.complete})},

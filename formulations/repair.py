@@ -48,7 +48,7 @@ from __future__ import annotations
 
 import time
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -100,7 +100,8 @@ class RepairResult:
     n_paths
         Distinct paths in the MILP (relay columns included).
     meta
-        Details: the optimistic selection's status and objective, ``paths_used``, and with
+        Details: the optimistic selection's status and objective, the exact completion's
+        seconds (``completion_s``), ``paths_used``, and with
         ``rounding`` the LP value, fixed and free ``x``, seconds, whether the rounding was solved
         and whether the whole model was searched after it.
     """
@@ -213,7 +214,9 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            required_classes: Sequence[int] | None = None,
            hint_classes: Sequence[int] | None = None, relay: str = "exact",
            rounding: float | None = None,
-           rounding_max_free: int | None = None) -> RepairResult:
+           rounding_max_free: int | None = None,
+           rounding_fallback: Mapping[tuple[object, ...], float] | None = None
+           ) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -263,8 +266,9 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         is easier: on sf-small SCIP cannot finish the exact model's root LP in 90 s. The
         selected sorties are then completed exactly: a second call with ``relay="exact"``,
         the selection required and the relay candidates allowed, which returns the plan. It
-        gets what is left of the time limit and at least a quarter of it (at most 10 s are
-        held back for it).
+        gets what is left of the time limit and at least a quarter of it; a tenth of the limit
+        (at most 10 s) is held back for it (it took 0.2-0.4 s on sf-small and 6.6 s on
+        sf-large with 15 UAVs: ``meta["completion_s"]``).
     rounding
         None: off. Else search first over the rounding of the LP relaxation
         (:mod:`formulations.rounding`: each ``x_s`` between the floor and the ceiling of its LP
@@ -274,6 +278,11 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     rounding_max_free
         At most this many ``x`` keep a range in the rounding (those of smallest fractional LP
         value are rounded down; :func:`formulations.rounding.restrict_to_rounding`).
+    rounding_fallback
+        Values to round when the LP relaxation is not solved in its time (half of what is
+        left): ``x`` of each path by ``(class index, *path_key(sortie))``, e.g. the column
+        generation master's LP solution summed over the columns of a path. The paths it does
+        not name (relay candidates among them) are rounded from 0.
 
     Raises
     ------
@@ -551,7 +560,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             m.addSol(start)
 
     add_hint()
-    held = 0.0 if not optimistic or time_limit is None else min(10.0, 0.25 * float(time_limit))
+    held = 0.0 if not optimistic or time_limit is None else min(10.0, 0.1 * float(time_limit))
 
     def left() -> float:
         return 0.0 if time_limit is None else \
@@ -566,8 +575,10 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     rounded: Rounding | None = None
     if rounding is not None and S:
         lp_budget = None if time_limit is None else 0.5 * max(0.0, left())
+        given = None if rounding_fallback is None else \
+            {x[i].name: float(rounding_fallback.get(keys[i], 0.0)) for i in range(S)}
         rounded = restrict_to_rounding(m, x, keep=hint_x, time_limit=lp_budget,
-                                       max_free=rounding_max_free)
+                                       max_free=rounding_max_free, fallback=given)
     narrowed_bounds = {} if rounded is None else rounded.bounds
     narrowed = bool(narrowed_bounds)
     # the rounding gets part of the search: it finds plans early, SCIP's own search of the
@@ -604,7 +615,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     rmeta: dict[str, Any] = {} if rounded is None else {
         "rounding_lp": rounded.lp_value, "rounding_fixed": rounded.fixed,
         "rounding_free": rounded.free, "rounding_changed": len(rounded.bounds),
-        "rounding_s": rounded.lp_s,
+        "rounding_s": rounded.lp_s, "rounding_source": rounded.source,
         "rounding_solved": restricted_solved, "rounding_widened": widened}
     if m.getNSols() == 0:
         return RepairResult(status, None, None, time.perf_counter() - t0, S, meta=rmeta)
@@ -637,6 +648,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
                             milp_objective=done.milp_objective, bound=None,
                             meta={**done.meta, **rmeta, "selection_status": status,
+                                  "completion_s": done.wall_time_s,
                                   "selection_objective": float(m.getSolObjVal(sol)),
                                   "paths_used": sum(1 for v in xv if v > 0)})
     plan = _extract(inst, paths, pcls, cls, xv, {a: int(round(val(v))) for a, v in u.items()},

@@ -34,6 +34,9 @@ class Rounding:
         or more where it was widened to hold a kept value).
     lp_s
         Seconds to write the model, read it into HiGHS and solve its relaxation.
+    source
+        What was rounded: ``"lp"`` (the LP relaxation), ``"fallback"`` (the values given for
+        an LP not solved in time) or ``"none"`` (nothing: the bounds are unchanged).
     bounds
         The original ``(lb, ub)`` of every variable whose bounds were changed, by name.
     """
@@ -43,6 +46,7 @@ class Rounding:
     free: int
     lp_s: float
     bounds: dict[str, tuple[float, float]]
+    source: str = "lp"
 
 
 def lp_relaxation(model: Any, time_limit: float | None = None) -> tuple[float, dict[str, float]] \
@@ -79,10 +83,15 @@ def lp_relaxation(model: Any, time_limit: float | None = None) -> tuple[float, d
 def restrict_to_rounding(model: Any, variables: list[Any], *,
                          keep: dict[str, float] | None = None,
                          time_limit: float | None = None,
-                         max_free: int | None = None) -> Rounding:
+                         max_free: int | None = None,
+                         fallback: dict[str, float] | None = None) -> Rounding:
     """Solve the LP relaxation of ``model`` (:func:`lp_relaxation`) and bound each integer
     variable of ``variables`` to ``[⌊v⌋, ⌈v⌉]`` of its LP value ``v``, widened to hold
     ``keep[name]`` (e.g. a start solution, which then stays feasible).
+
+    When the LP is not solved in ``time_limit``, the values of ``fallback`` (by name; e.g. those
+    of another relaxation, such as the column generation master's) are rounded instead; the
+    variables it does not name are then left alone, and :attr:`Rounding.lp_value` is None.
 
     With ``max_free``, when more variables than that keep a range of two values, those with the
     smallest fractional part ``v − ⌊v⌋`` are fixed to ``⌊v⌋`` (never one that ``keep`` needs
@@ -94,9 +103,13 @@ def restrict_to_rounding(model: Any, variables: list[Any], *,
     """
     t0 = time.perf_counter()
     res = lp_relaxation(model, time_limit)
-    if res is None:
-        return Rounding(None, 0, 0, time.perf_counter() - t0, {})
-    value, lp = res
+    value: float | None
+    if res is not None:
+        value, lp = res
+    elif fallback is not None:
+        value, lp = None, fallback
+    else:
+        return Rounding(None, 0, 0, time.perf_counter() - t0, {}, "none")
     keep = keep or {}
     ranges: list[tuple[Any, float, float, float, float]] = []    # v, lo0, hi0, lo, hi
     for v in variables:
@@ -139,7 +152,8 @@ def restrict_to_rounding(model: Any, variables: list[Any], *,
             model.chgVarUb(v, hi)
         fixed += lo == hi
         free += lo < hi
-    return Rounding(value, fixed, free, time.perf_counter() - t0, bounds)
+    return Rounding(value, fixed, free, time.perf_counter() - t0, bounds,
+                    "lp" if res is not None else "fallback")
 
 
 def restore_bounds(model: Any, variables: list[Any], bounds: dict[str, tuple[float, float]]

@@ -77,6 +77,24 @@ def test_tiny_price_and_branch_alone(name: str, uavs: int) -> None:
     assert tight == (not name.startswith("tiny-relay"))
 
 
+def test_a_tree_too_slow_for_its_share_is_left_out() -> None:
+    # tiny-relay with 2 UAVs: price-and-branch leaves the root bound 0.33367 above the optimum
+    # 0.25025 (above) and the tree closes it; when its share is predicted to hold fewer nodes
+    # than bp_min_nodes (at the dive's pace), it does not run and the root bound stays
+    inst = instances.parse(instance_doc("tiny-relay"))
+    optimum = TINY["tiny-relay"][1][2][2]
+    ran = solve(inst, 2, time_limit=30, params=FAST)
+    assert ran.status == "optimal" and ran.counts["bp_skipped"] == 0 and ran.counts["bp_nodes"]
+    left = solve(inst, 2, time_limit=30, params=dataclasses.replace(FAST, bp_min_nodes=10**9))
+    _valid(left, inst, optimum)
+    assert left.counts["bp_skipped"] == 1 and "bp_nodes" not in left.counts
+    assert left.objective == pytest.approx(optimum, abs=1e-6)
+    assert left.status == "feasible" and left.bound == pytest.approx(0.33367, abs=1e-5)
+    # without a time limit the tree always gets bp_time_limit
+    free = solve(inst, 2, params=dataclasses.replace(FAST, bp_min_nodes=10**9))
+    assert free.counts["bp_skipped"] == 0 and free.status == "optimal"
+
+
 def test_two_hop_relay_plan() -> None:
     # tiny-relay2: the video goes A -> R1 -> R2 -> Ω, three UAVs in a chain.
     inst = instances.parse(instance_doc("tiny-relay2"))
@@ -302,3 +320,14 @@ def test_sf_micro_full_policy(uavs: int) -> None:
                 params=SolveParams(integer_node_limit=1, bp_node_limit=10, lns_rounds=0))
     _valid(res, inst, SF_MICRO_FULL_OPTIMUM[uavs])
     assert res.plan is not None and res.plan.policy == "full"
+
+
+@pytest.mark.parametrize(("field", "value", "message"), [
+    ("bp_min_nodes", -1, "bp_min_nodes must be >= 0"),
+    ("integer_rounding_free", -1, "integer_rounding_free must be >= 0"),
+    ("integer_rounding", 1.5, "integer_rounding must be None or in"),
+    ("lp_share", 0.9, "with a sum of at most 1"),
+])
+def test_solve_params_refuse_bad_values(field: str, value: float, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        SolveParams(**{field: value})

@@ -98,6 +98,19 @@ def test_an_lp_out_of_time_changes_nothing() -> None:
     assert [(x.getLbOriginal(), x.getUbOriginal()) for x in v] == [(0, 10)] * 3
 
 
+def test_an_lp_out_of_time_rounds_the_fallback() -> None:
+    # the LP gets no time: the given values are rounded instead, z (not given) is left alone
+    m, v = _model()
+    r = restrict_to_rounding(m, v, time_limit=0.0, fallback={"x": 0.4, "y": 3.0},
+                             keep={"y": 1.0})
+    assert r.lp_value is None and r.source == "fallback"
+    # x: [0, 1]; y: 3 widened to hold the kept 1
+    assert [(x.getLbOriginal(), x.getUbOriginal()) for x in v] == [(0, 1), (1, 3), (0, 10)]
+    assert (r.fixed, r.free) == (0, 2)
+    assert restrict_to_rounding(_model()[0], v, time_limit=0.0).source == "none"
+    assert restrict_to_rounding(_model()[0], _model()[1]).source == "lp"
+
+
 @pytest.mark.parametrize(("name", "uavs"), [("tiny-hover", 2), ("tiny-relay", 2),
                                             ("tiny-relay2", 3)])
 @pytest.mark.parametrize("share", [0.5, 1.0])
@@ -121,3 +134,28 @@ def test_rounding_share_out_of_range_is_refused() -> None:
     inst = instances.parse(instance_doc("tiny-hover"))
     with pytest.raises(ValueError, match="rounding must be None or in"):
         repair(inst, 1, [], rounding=0.0)
+
+
+def test_integer_master_rounds_its_fallback_without_an_lp(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # HiGHS out of time: the master LP's paths are rounded instead (every other path, relay
+    # candidates too, fixed at 0), then the whole model is searched: the optimum is kept
+    import formulations.rounding as rounding_module
+    from formulations.repair import path_key
+
+    monkeypatch.setattr(rounding_module, "lp_relaxation", lambda *a, **k: None)
+    inst = instances.parse(instance_doc("tiny-relay"))
+    lp = lp_bound(inst, 2)
+    sol = lp.master.solve()
+    values = {}
+    for col, v in zip(lp.master.columns, sol.x, strict=True):
+        key = (0, *path_key(col.sortie))
+        values[key] = values.get(key, 0.0) + float(v)
+    pool = [c.sortie for c in lp.master.columns]
+    res = repair(inst, 2, pool, time_limit=20, relay="optimistic", rounding=1.0,
+                 rounding_fallback=values)
+    assert res.meta["rounding_source"] == "fallback" and res.meta["rounding_lp"] is None
+    assert res.meta["rounding_changed"] > 0 and res.meta["rounding_widened"]
+    rep = check(inst, res.plan)
+    assert rep.feasible, rep.summary()
+    assert rep.objective == pytest.approx(TINY["tiny-relay"][1][2][2], abs=1e-6)
