@@ -552,7 +552,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                          classes=fleet.classes, relay=p.integer_relay,
                          rounding=p.integer_rounding,
                          rounding_max_free=p.integer_rounding_free,
-                         rounding_fallback=root_paths)
+                         rounding_fallback=root_paths,
+                         rounding_lp_paths=set(root_paths) | {
+                             (c, *path_key(s)) for s, c in zip(hint + greedy_sorties,
+                                                              hint_cls + greedy_cls,
+                                                              strict=True)})
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             interrupted, res = True, None
         timings["integer"] = elapsed() - t_int

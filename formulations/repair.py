@@ -48,7 +48,7 @@ from __future__ import annotations
 
 import time
 from collections import defaultdict
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -215,7 +215,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            hint_classes: Sequence[int] | None = None, relay: str = "exact",
            rounding: float | None = None,
            rounding_max_free: int | None = None,
-           rounding_fallback: Mapping[tuple[object, ...], float] | None = None
+           rounding_fallback: Mapping[tuple[object, ...], float] | None = None,
+           rounding_lp_paths: Collection[tuple[object, ...]] | None = None
            ) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
@@ -283,6 +284,10 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         left): ``x`` of each path by ``(class index, *path_key(sortie))``, e.g. the column
         generation master's LP solution summed over the columns of a path. The paths it does
         not name (relay candidates among them) are rounded from 0.
+    rounding_lp_paths
+        Only these candidates (by ``(class index, *path_key(sortie))``) and the relay
+        candidates are in the rounding's LP; the others are 0 there (a smaller LP, whose
+        solution is one of the whole relaxation). None: all.
 
     Raises
     ------
@@ -354,19 +359,22 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         need[(match[0], *path_key(s))] += 1
     base = list(required) + list(sorties) + list(hint)
     relays: list[Sortie] = []          # the relay candidates of every class
+    relay_path: list[bool] = []        # a relay candidate that is no candidate of its own
     for c in range(C):
         cand = [s for s in base if flies(c, s)]
+        n_own = len(cand)
         if relay_columns and "radio" in kit_of(c) and (RELAY in cls[c][2] or cls[c][1] is None):
             extra = relay_sorties(inst, cand, kit_of(c))
             relays += extra
             cand += extra
-        for s in cand:
+        for j, s in enumerate(cand):
             if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
                 continue
             key = (c, *path_key(s))
             if key in seen:
                 continue
             seen.add(key)
+            relay_path.append(j >= n_own)
             _cov, serves = _covers(inst, s)
             paths.append(Sortie(s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path,
                                 s.equipment, s.items, serves))
@@ -577,8 +585,10 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         lp_budget = None if time_limit is None else 0.5 * max(0.0, left())
         given = None if rounding_fallback is None else \
             {x[i].name: float(rounding_fallback.get(keys[i], 0.0)) for i in range(S)}
+        zero = [] if rounding_lp_paths is None else \
+            [x[i].name for i in range(S) if not relay_path[i] and keys[i] not in rounding_lp_paths]
         rounded = restrict_to_rounding(m, x, keep=hint_x, time_limit=lp_budget,
-                                       max_free=rounding_max_free, fallback=given)
+                                       max_free=rounding_max_free, fallback=given, lp_zero=zero)
     narrowed_bounds = {} if rounded is None else rounded.bounds
     narrowed = bool(narrowed_bounds)
     # the rounding gets part of the search: it finds plans early, SCIP's own search of the

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import tempfile
 import time
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -49,11 +50,12 @@ class Rounding:
     source: str = "lp"
 
 
-def lp_relaxation(model: Any, time_limit: float | None = None) -> tuple[float, dict[str, float]] \
-        | None:
+def lp_relaxation(model: Any, time_limit: float | None = None, zero: Collection[str] = ()
+                  ) -> tuple[float, dict[str, float]] | None:
     """The LP relaxation of pyscipopt ``model`` (before its ``optimize``) solved by HiGHS' IPM
     with crossover: its value and the value of every column by name, or None when HiGHS does
-    not reach optimality within ``time_limit`` seconds."""
+    not reach optimality within ``time_limit`` seconds. The columns named in ``zero`` are fixed
+    at 0 in the relaxation (not in ``model``)."""
     import highspy
 
     if time_limit is not None and time_limit <= 0:
@@ -68,6 +70,12 @@ def lp_relaxation(model: Any, time_limit: float | None = None) -> tuple[float, d
     n = int(lp.num_col_)
     if n:
         h.changeColsIntegrality(n, np.arange(n, dtype=np.int32), np.zeros(n, dtype=np.uint8))
+    if zero:
+        wanted = set(zero)
+        idx = np.array([i for i, name in enumerate(lp.col_names_) if name in wanted],
+                       dtype=np.int32)
+        if len(idx):
+            h.changeColsBounds(len(idx), idx, np.zeros(len(idx)), np.zeros(len(idx)))
     h.setOptionValue("solver", "ipm")
     h.setOptionValue("run_crossover", "on")
     if time_limit is not None:
@@ -84,10 +92,15 @@ def restrict_to_rounding(model: Any, variables: list[Any], *,
                          keep: dict[str, float] | None = None,
                          time_limit: float | None = None,
                          max_free: int | None = None,
-                         fallback: dict[str, float] | None = None) -> Rounding:
+                         fallback: dict[str, float] | None = None,
+                         lp_zero: Collection[str] = ()) -> Rounding:
     """Solve the LP relaxation of ``model`` (:func:`lp_relaxation`) and bound each integer
     variable of ``variables`` to ``[⌊v⌋, ⌈v⌉]`` of its LP value ``v``, widened to hold
     ``keep[name]`` (e.g. a start solution, which then stays feasible).
+
+    The variables named in ``lp_zero`` are 0 in the LP (:func:`lp_relaxation`'s ``zero``): a
+    smaller LP, whose solution is one of the whole relaxation; they are rounded to 0 (or to
+    their ``keep`` value).
 
     When the LP is not solved in ``time_limit``, the values of ``fallback`` (by name; e.g. those
     of another relaxation, such as the column generation master's) are rounded instead; the
@@ -102,7 +115,7 @@ def restrict_to_rounding(model: Any, variables: list[Any], *,
     returned (:func:`restore_bounds`).
     """
     t0 = time.perf_counter()
-    res = lp_relaxation(model, time_limit)
+    res = lp_relaxation(model, time_limit, zero=lp_zero)
     value: float | None
     if res is not None:
         value, lp = res

@@ -39,6 +39,19 @@ def test_lp_relaxation_value_and_columns() -> None:
     assert cols["z"] == pytest.approx(6.3, abs=1e-7)
 
 
+def test_columns_fixed_at_zero_in_the_relaxation_only() -> None:
+    # z at 0: x = 1.5, y = 2.2 stay, the value drops by 6.3; the model keeps z's bounds
+    m, v = _model()
+    res = lp_relaxation(m, zero=["z"])
+    assert res is not None
+    assert res[0] == pytest.approx(3 * 1.5 + 2 * 2.2, abs=1e-7)
+    assert res[1]["z"] == pytest.approx(0.0, abs=1e-9)
+    assert (v[2].getLbOriginal(), v[2].getUbOriginal()) == (0, 10)
+    r = restrict_to_rounding(m, v, lp_zero=["z"])
+    assert [(x.getLbOriginal(), x.getUbOriginal()) for x in v] == [(1, 2), (2, 3), (0, 0)]
+    assert (r.fixed, r.free) == (1, 2)
+
+
 def test_restriction_is_floor_and_ceiling_and_is_undone() -> None:
     m, v = _model()
     r = restrict_to_rounding(m, v[:2])              # z is not restricted
@@ -159,3 +172,17 @@ def test_integer_master_rounds_its_fallback_without_an_lp(
     rep = check(inst, res.plan)
     assert rep.feasible, rep.summary()
     assert rep.objective == pytest.approx(TINY["tiny-relay"][1][2][2], abs=1e-6)
+
+
+def test_paths_left_out_of_the_lp_are_rounded_to_zero() -> None:
+    # tiny-hover: with no path in the LP its value is 0 and every x is fixed at 0; the
+    # restriction (no plan) is solved at once, the whole model searched: the optimum is kept
+    inst = instances.parse(instance_doc("tiny-hover"))
+    pool = [c.sortie for c in lp_bound(inst, 2).master.columns]
+    full = repair(inst, 2, pool, time_limit=20, relay="optimistic", rounding=1.0)
+    none = repair(inst, 2, pool, time_limit=20, relay="optimistic", rounding=1.0,
+                  rounding_lp_paths=set())
+    assert full.meta["rounding_lp"] == pytest.approx(0.5005, abs=1e-6)
+    assert none.meta["rounding_lp"] == pytest.approx(0.0, abs=1e-9)
+    assert none.meta["rounding_free"] == 0 and none.meta["rounding_widened"]
+    assert none.objective == pytest.approx(TINY["tiny-hover"][1][2][2], abs=1e-6)
