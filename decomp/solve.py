@@ -115,6 +115,14 @@ class SolveParams:
         SCIP alone in 3 of 4 cases, and end to end at 300 s it raised J from 0.3878 to 0.6032
         (9 UAVs) and from 0.2908 to 0.3633 (6 UAVs) (docs/benchmarks.md). When HiGHS does not
         solve that LP in time, the root master LP's path values are rounded instead.
+    integer_rounding_root_lp
+        The LP the integer master rounds holds only the root LP's paths (and the hint's and
+        the start plan's; the dive's others are 0 in it; False: every candidate). On sf-large
+        with 15 UAVs HiGHS did not solve the LP over all 508 candidates in 57 s, over the
+        root's in 37 s, and J rose from 0.2846 to 0.3491 at 300 s. On sf-small the outcome
+        was mixed in single runs: better with 6 UAVs at 300 s (0.3777 against 0.3633) and 9
+        at 60 s (0.4342 against 0.3956), worse with 3 at 300 s (0.0824 against 0.1188-0.1338,
+        the root's LP value 0.2456 against 0.2525), equal with 9 at 300 s (docs/benchmarks.md).
     integer_rounding_free
         At most this many path variables keep a range in the rounding (the others are rounded:
         ``rounding_max_free`` of :func:`formulations.repair.repair`). sf-small's roundings
@@ -172,6 +180,7 @@ class SolveParams:
     integer_relay: str = "optimistic"
     integer_rounding: float | None = 1.0
     integer_rounding_free: int | None = 150
+    integer_rounding_root_lp: bool = True
     use_greedy: bool = True
     use_heuristic: bool = True
     branching: bool = True
@@ -519,8 +528,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         for j in sorted(root_positive | dres.positive):
             s = master.pool.sorties[j]
             cand.setdefault(path_key(s), s)
-        # the root LP's paths, rounded where HiGHS does not solve the integer master's LP
-        # relaxation in time (on sf-large with 15 UAVs it did not within 60 s)
+        # the root LP's paths: on large pools the only ones (with the hint's and the start
+        # plan's) in the LP the integer master rounds (integer_rounding_root_lp); their root
+        # LP values are rounded when that LP is out of time
         root_paths: dict[tuple[object, ...], float] = defaultdict(float)
         for j, v in root_x.items():
             root_paths[(int(master.pool.uav_class[j]), *path_key(master.pool.sorties[j]))] += v
@@ -529,6 +539,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             hint, hint_cls = list(dres.hint), list(dres.hint_classes)
         else:
             hint, hint_cls = greedy_sorties, greedy_cls
+        lp_paths = None
+        if p.integer_rounding_root_lp:
+            lp_paths = set(root_paths) | {(c, *path_key(s)) for s, c in zip(
+                hint + greedy_sorties, hint_cls + greedy_cls, strict=True)}
         if time_limit is None:
             limit = p.integer_time_limit
         else:
@@ -542,7 +556,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 end_int = time_limit - p.min_integer_s
             limit = max(p.min_integer_s, end_int - elapsed())
         t_int = elapsed()
-        log.info("integer master: %d candidate paths, %.0f s", len(cand), limit)
+        log.info("integer master: %d candidate paths (%s in the rounding's LP), %.0f s",
+                 len(cand), "all" if lp_paths is None else len(lp_paths), limit)
         try:
             res = repair(inst, n, list(cand.values()) + greedy_sorties, hint=hint,
                          hint_classes=hint_cls,
@@ -552,11 +567,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                          classes=fleet.classes, relay=p.integer_relay,
                          rounding=p.integer_rounding,
                          rounding_max_free=p.integer_rounding_free,
-                         rounding_fallback=root_paths,
-                         rounding_lp_paths=set(root_paths) | {
-                             (c, *path_key(s)) for s, c in zip(hint + greedy_sorties,
-                                                              hint_cls + greedy_cls,
-                                                              strict=True)})
+                         rounding_fallback=root_paths, rounding_lp_paths=lp_paths)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             interrupted, res = True, None
         timings["integer"] = elapsed() - t_int
