@@ -55,7 +55,7 @@ def _known_bounds(path: str | None) -> dict[tuple[str, str, int], tuple[float, s
 def run_case(name: str, fleets: list[int], bound_time: float, writer: csv.DictWriter,
              fh: Any, known: dict[tuple[str, str, int], tuple[float, str, float]]) -> None:
     inst = instances.load(name)
-    bounds = {}
+    bounds: dict[int, tuple[float | None, str, float]] = {}   # None: no exact round in time
     for n in fleets:
         if (name, inst.content_hash, n) in known:
             bounds[n] = known[(name, inst.content_hash, n)]
