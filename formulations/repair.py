@@ -102,7 +102,8 @@ class RepairResult:
     meta
         Details: the optimistic selection's status and objective, the exact completion's
         seconds (``completion_s``), ``paths_used``, and with
-        ``rounding`` the LP value, fixed and free ``x``, seconds, whether the rounding was solved
+        ``rounding`` the LP value, fixed and free ``x``, seconds, what was rounded
+        (``rounding_source``: ``lp``, ``fallback`` or ``none``), whether the rounding was solved
         and whether the whole model was searched after it.
     """
 
