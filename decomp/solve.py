@@ -116,13 +116,15 @@ class SolveParams:
         (9 UAVs) and from 0.2908 to 0.3633 (6 UAVs) (docs/benchmarks.md). When HiGHS does not
         solve that LP in time, the root master LP's path values are rounded instead.
     integer_rounding_root_lp
-        The LP the integer master rounds holds only the root LP's paths (and the hint's and
-        the start plan's; the dive's others are 0 in it; False: every candidate). On sf-large
-        with 15 UAVs HiGHS did not solve the LP over all 508 candidates in 57 s, over the
-        root's in 37 s, and J rose from 0.2846 to 0.3491 at 300 s. On sf-small the outcome
-        was mixed in single runs: better with 6 UAVs at 300 s (0.3777 against 0.3633) and 9
-        at 60 s (0.4342 against 0.3956), worse with 3 at 300 s (0.0824 against 0.1188-0.1338,
-        the root's LP value 0.2456 against 0.2525), equal with 9 at 300 s (docs/benchmarks.md).
+        With more candidate paths than this, the LP the integer master rounds holds only the
+        root LP's paths (and the hint's and the start plan's; the dive's others are 0 in it;
+        None: always every candidate). On sf-large (412-601 candidates) HiGHS did not solve
+        the LP over all 508 candidates of 15 UAVs in 57 s, over the root's in 37 s, and J
+        rose from 0.2846 to 0.3491 at 300 s. On sf-small (141-239) the LP over every
+        candidate fits, and with 3 UAVs the root's alone lost the plan, twice: 0.0824 against
+        0.1338 (its LP value 0.2456 against 0.2525); in single runs it was better with 6 UAVs
+        at 300 s (0.3777 against 0.3633) and 9 at 60 s (0.4342 against 0.3956)
+        (docs/benchmarks.md).
     integer_rounding_free
         At most this many path variables keep a range in the rounding (the others are rounded:
         ``rounding_max_free`` of :func:`formulations.repair.repair`). sf-small's roundings
@@ -180,7 +182,7 @@ class SolveParams:
     integer_relay: str = "optimistic"
     integer_rounding: float | None = 1.0
     integer_rounding_free: int | None = 150
-    integer_rounding_root_lp: bool = True
+    integer_rounding_root_lp: int | None = 300
     use_greedy: bool = True
     use_heuristic: bool = True
     branching: bool = True
@@ -207,6 +209,8 @@ class SolveParams:
             raise ValueError("integer_rounding must be None or in (0, 1]")
         if self.integer_rounding_free is not None and self.integer_rounding_free < 0:
             raise ValueError("integer_rounding_free must be >= 0 or None")
+        if self.integer_rounding_root_lp is not None and self.integer_rounding_root_lp < 0:
+            raise ValueError("integer_rounding_root_lp must be >= 0 or None")
         if self.bp_min_nodes is not None and self.bp_min_nodes < 0:
             raise ValueError("bp_min_nodes must be >= 0 or None")
         if self.integer_relay not in ("exact", "optimistic"):
@@ -528,9 +532,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         for j in sorted(root_positive | dres.positive):
             s = master.pool.sorties[j]
             cand.setdefault(path_key(s), s)
-        # the root LP's paths: on large pools the only ones (with the hint's and the start
-        # plan's) in the LP the integer master rounds (integer_rounding_root_lp); their root
-        # LP values are rounded when that LP is out of time
+        # the root LP's paths: with many candidates the only ones (with the hint's and the
+        # start plan's) in the LP the integer master rounds (integer_rounding_root_lp); their
+        # root LP values are rounded when that LP is out of time
         root_paths: dict[tuple[object, ...], float] = defaultdict(float)
         for j, v in root_x.items():
             root_paths[(int(master.pool.uav_class[j]), *path_key(master.pool.sorties[j]))] += v
@@ -540,7 +544,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         else:
             hint, hint_cls = greedy_sorties, greedy_cls
         lp_paths = None
-        if p.integer_rounding_root_lp:
+        if p.integer_rounding_root_lp is not None and len(cand) > p.integer_rounding_root_lp:
             lp_paths = set(root_paths) | {(c, *path_key(s)) for s, c in zip(
                 hint + greedy_sorties, hint_cls + greedy_cls, strict=True)}
         if time_limit is None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import logging
 from typing import Any
 
 import pytest
@@ -93,6 +94,23 @@ def test_a_tree_too_slow_for_its_share_is_left_out() -> None:
     # without a time limit the tree always gets bp_time_limit
     free = solve(inst, 2, params=dataclasses.replace(FAST, bp_min_nodes=10**9))
     assert free.counts["bp_skipped"] == 0 and free.status == "optimal"
+
+
+@pytest.mark.parametrize(("root_lp", "says"), [(None, "(all in the rounding's LP)"),
+                                                (0, " in the rounding's LP)")])
+def test_the_rounding_lp_holds_the_root_paths_past_a_candidate_count(
+        root_lp: int | None, says: str, caplog: pytest.LogCaptureFixture) -> None:
+    # with 0 the root paths alone are in the integer master's LP, with None every candidate;
+    # tiny-relay keeps its optimum either way
+    inst = instances.parse(instance_doc("tiny-relay"))
+    with caplog.at_level(logging.INFO, logger="uavdecomp"):
+        res = solve(inst, 2, params=dataclasses.replace(FAST, integer_rounding_root_lp=root_lp))
+    line = next(r.getMessage() for r in caplog.records
+                if r.getMessage().startswith("integer master:") and "candidate" in r.getMessage())
+    assert says in line
+    if root_lp is not None:
+        assert "(all" not in line
+    assert res.objective == pytest.approx(TINY["tiny-relay"][1][2][2], abs=1e-6)
 
 
 def test_two_hop_relay_plan() -> None:
@@ -325,6 +343,7 @@ def test_sf_micro_full_policy(uavs: int) -> None:
 @pytest.mark.parametrize(("field", "value", "message"), [
     ("bp_min_nodes", -1, "bp_min_nodes must be >= 0"),
     ("integer_rounding_free", -1, "integer_rounding_free must be >= 0"),
+    ("integer_rounding_root_lp", -1, "integer_rounding_root_lp must be >= 0"),
     ("integer_rounding", 1.5, "integer_rounding must be None or in"),
     ("lp_share", 0.9, "with a sum of at most 1"),
 ])
