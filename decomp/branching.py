@@ -38,8 +38,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from formulations.repair import path_key
-
 from .generation import ColumnGeneration
 from .master import END, START, VISIT
 from .result import GAP_CLOSED
@@ -249,8 +247,7 @@ class BranchAndPrice:
     def _plan(self, x: np.ndarray) -> float | None:
         pos = [j for j in range(len(x)) if x[j] > _FRAC]
         self.result.positive.update(pos)
-        key = frozenset((int(self.master.pool.uav_class[j]),
-                         *path_key(self.master.pool.sorties[j])) for j in pos)
+        key = frozenset(self.master.pool.path_key(j) for j in pos)
         if key in self._tried:
             return None
         self._tried.add(key)

@@ -23,7 +23,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from formulations.plan import Sortie
-from formulations.repair import path_key
 
 from .generation import ColumnGeneration
 
@@ -105,8 +104,7 @@ def dive(cg: ColumnGeneration, *, deadline: Callable[[], bool], max_steps: int =
             x = sol.x
             by_path: dict[tuple[object, ...], float] = defaultdict(float)
 
-            def key(j: int) -> tuple[object, ...]:
-                return (int(master.pool.uav_class[j]), *path_key(master.pool.sorties[j]))
+            key = master.pool.path_key
 
             for j in range(len(x)):
                 if x[j] > _FRAC:

@@ -16,6 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from formulations.plan import Sortie
+from formulations.repair import path_key
 from instances import Instance
 
 from .columns import Column, omega_entries
@@ -131,6 +132,12 @@ class ColumnPool:
     def energy(self) -> FloatArray:
         """Energy (Wh) of every column, shape ``(n,)``."""
         return self._energy.view  # type: ignore[return-value]
+
+    def path_key(self, i: int) -> tuple[object, ...]:
+        """Column ``i``'s path with its class, ``(class, *path_key(sortie))``: the key of a
+        path in the integer master (:func:`formulations.repair.repair`), shared by the columns
+        that differ only in their service."""
+        return (int(self.uav_class[i]), *path_key(self.sorties[i]))
 
     def column(self, i: int) -> Column:
         """Column ``i`` rebuilt from the arrays (equal to the column added)."""

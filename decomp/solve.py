@@ -414,8 +414,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     stopped_by = "converged"
     lp_value: float | None = None
     converged = False
-    root_positive: set[int] = set()
-    root_x: dict[int, float] = {}
+    root_x: dict[int, float] = {}      # the last optimal root LP's positive columns
     last_log = -1e9
     uncovered: tuple[int, ...] = ()
     lp_message = ""
@@ -466,8 +465,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 lp_message = f"the master LP ended with status {oc.solution.status}"
                 break
             if oc.solution.status == "optimal":
-                root_positive = {j for j, v in enumerate(oc.solution.x) if v > 1e-9}
-                root_x = {j: float(oc.solution.x[j]) for j in root_positive}
+                root_x = {j: float(v) for j, v in enumerate(oc.solution.x) if v > 1e-9}
                 lp_value = oc.solution.objective
             if oc.converged:
                 converged = True
@@ -517,19 +515,19 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     # a tree that would solve only a few nodes cannot move a wide gap: the integer master
     # gets its time instead (a dive round, one re-optimisation after bound changes, is the
     # nearest measure of a node's cost at hand)
-    bp_nodes_expected: float | None = None
+    skip_bp = False
     if time_limit is not None and p.branching and p.bp_min_nodes is not None and dres.rounds:
         bp_nodes_expected = p.bp_share * time_limit / max(1e-9, timings["dive"] / dres.rounds)
-    skip_bp = bp_nodes_expected is not None and bp_nodes_expected < float(p.bp_min_nodes or 0)
-    if skip_bp:
-        log.info("branch-and-price left out: about %.0f nodes in its share (fewer than %d); "
-                 "the integer master gets its time", bp_nodes_expected, p.bp_min_nodes)
+        skip_bp = bp_nodes_expected < p.bp_min_nodes
+        if skip_bp:
+            log.info("branch-and-price left out: about %.0f nodes in its share (fewer than %d); "
+                     "the integer master gets its time", bp_nodes_expected, p.bp_min_nodes)
     # ------------------------------------------------------------------ integer master
     n_paths = 0
     message = lp_message
     if not interrupted and master.phase == 2:
         cand: dict[tuple[object, ...], Sortie] = {}
-        for j in sorted(root_positive | dres.positive):
+        for j in sorted(set(root_x) | dres.positive):
             s = master.pool.sorties[j]
             cand.setdefault(path_key(s), s)
         # the root LP's paths: with many candidates the only ones (with the hint's and the
@@ -537,7 +535,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         # root LP values are rounded when that LP is out of time
         root_paths: dict[tuple[object, ...], float] = defaultdict(float)
         for j, v in root_x.items():
-            root_paths[(int(master.pool.uav_class[j]), *path_key(master.pool.sorties[j]))] += v
+            root_paths[master.pool.path_key(j)] += v
         greedy_sorties, greedy_cls = _plan_sorties(best_plan, fleet)
         if dres.hint:
             hint, hint_cls = list(dres.hint), list(dres.hint_classes)

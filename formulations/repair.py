@@ -575,12 +575,6 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         return 0.0 if time_limit is None else \
             float(time_limit) - held - (time.perf_counter() - t0)
 
-    def search_limit(share: float = 1.0) -> None:
-        if time_limit is not None:
-            # the limit is on the whole call: building the model took part of it; SCIP keeps
-            # at least a quarter of it, so that a slow build still leaves the search some time
-            m.setParam("limits/time", share * max(0.25 * float(time_limit), left()))
-
     rounded: Rounding | None = None
     if rounding is not None and S:
         lp_budget = None if time_limit is None else 0.5 * max(0.0, left())
@@ -595,7 +589,10 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     # the rounding gets part of the search: it finds plans early, SCIP's own search of the
     # whole model (its RENS on its own LP) can find better ones later
     share = rounding if narrowed and rounding is not None else 1.0
-    search_limit(share)
+    if time_limit is not None:
+        # the limit is on the whole call: building the model took part of it; SCIP keeps at
+        # least a quarter of it, so that a slow build still leaves the search some time
+        m.setParam("limits/time", share * max(0.25 * float(time_limit), left()))
     m.optimize()
     restricted_solved = narrowed and str(m.getStatus()) == "optimal"
     widened = False

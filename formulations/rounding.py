@@ -111,8 +111,8 @@ def restrict_to_rounding(model: Any, variables: list[Any], *,
     at ``⌈v⌉``) until ``max_free`` are left: on sf-large with 15 UAVs SCIP found nothing in the
     restriction with 198-239 free, and J = 0.3499 with the 146 of LP value at least 0.1.
 
-    Nothing changes when the LP is not solved in ``time_limit``. The original bounds are
-    returned (:func:`restore_bounds`).
+    Nothing changes when the LP is not solved in ``time_limit`` and there is no ``fallback``.
+    The original bounds are returned (:func:`restore_bounds`).
     """
     t0 = time.perf_counter()
     res = lp_relaxation(model, time_limit, zero=lp_zero)
