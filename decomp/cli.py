@@ -134,6 +134,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="cg: the integer master selects sorties under the optimistic offload "
                    "and completes them with the exact relay (default), or solves one MILP "
                    "with the exact relay")
+    s.add_argument("--no-concurrent", action="store_true",
+                   help="cg: no second integer master in another process (for solves run "
+                   "side by side, which use the cores already)")
     s.add_argument("--threads", type=int, default=1, help="LP threads")
     s.add_argument("--warm-start", help="a plan file to start from (same fleet size)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
@@ -604,7 +607,8 @@ def _cmd_solve(a: argparse.Namespace) -> int:
                   params=SolveParams(beta=a.beta, integer_gap=a.gap,
                                      branching=not a.no_branching,
                                      bp_node_limit=a.node_limit,
-                                     integer_relay=a.integer_relay),
+                                     integer_relay=a.integer_relay,
+                                     concurrent=not a.no_concurrent),
                   callback=None if a.quiet or a.solver_log else _cg_progress_line,
                   verbose=a.solver_log > 0)
         plan, own, bound, gap = r.plan, r.objective, r.bound, r.gap

@@ -53,17 +53,21 @@ class Result:
         ``time_limit`` (its share of the time limit), ``interrupt``, ``infeasible`` or
         ``lp_error`` (the LP solver failed; ``message`` says how).
     source
-        Which step produced the plan: ``integer-master``, ``fix-and-reprice``, ``greedy`` (the
-        constructive plan was better), ``heuristic:SETTING`` (the insertion heuristic's plan was
-        better), or ``none``.
+        Which step produced the plan: ``integer-master``, ``concurrent-integer-master`` (the
+        one in a second process, ``SolveParams.concurrent``), ``branch-and-price``,
+        ``fix-and-reprice``, ``greedy`` (the constructive plan was better),
+        ``heuristic:SETTING`` (the insertion heuristic's plan was better), or ``none``.
     report
         The checker's report of ``plan``.
     iterations
         Per-iteration statistics (:class:`~decomp.generation.Iteration`).
     timings
-        Seconds per phase (``lp``, ``dive``, ``integer``, ``total``).
+        Seconds per phase (``start``, ``lp``, ``dive``, ``integer``, ``branch``, ``lns``,
+        ``concurrent``: the concurrent integer master's wall time, ``total``).
     counts
-        Sizes: ``columns`` in the pool, ``paths`` of the integer master, ``dive_steps``.
+        Sizes: ``columns`` in the pool, ``paths`` of the integer master, ``dive_steps``,
+        ``dive_rounds``, ``bp_skipped``, ``concurrent`` (1 when a concurrent integer master ran)
+        and the tree's ``bp_nodes``, ``bp_open``, ``bp_unresolved``, ``bp_complete``.
     message
         A note for the user (what stopped, what was skipped).
     """

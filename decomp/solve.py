@@ -18,6 +18,10 @@ integer master over its pool, then branch-and-price.
    gets that share;
 6. **fix-and-reprice** (:func:`decomp.lns.improve`) in the time left.
 
+From the end of the root to the end of the tree's share, on a machine with two or more cores, a
+**concurrent integer master** (:class:`formulations.background.BackgroundRepair`) searches the
+root LP's paths in a second process; its plan replaces the incumbent when it is better.
+
 The plan is run through the checker; J is the checker's. The gap is proven against the least
 upper bound (the root's, then the tree's), and the result is called ``optimal`` only when that
 gap closes. Ctrl-C stops the current phase and returns the best plan
@@ -29,12 +33,14 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import os
 import time
 from collections import defaultdict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from formulations.background import BackgroundRepair
 from formulations.check import CheckReport, check
 from formulations.greedy import greedy_plan
 from formulations.heuristic import heuristic
@@ -58,6 +64,12 @@ log = logging.getLogger("uavdecomp")
 
 #: Policies column generation supports.
 POLICIES = ("flexible", "full", "fixed")
+
+#: SCIP parameters of the concurrent integer master (:attr:`SolveParams.concurrent`). Without
+#: root cuts, SCIP reached its first plans sooner on sf-small's root pool with 9 UAVs (J 0.5431
+#: and 0.5472 in 15 and 20 s, against 0.3593 and 0.4392 with five rounds), though not with 6
+#: (0.3096 against 0.3633 in 30 s): a second search unlike the first (docs/benchmarks.md).
+CONCURRENT_PARAMS: dict[str, Any] = {"separating/maxroundsroot": 0}
 
 
 @dataclass(frozen=True)
@@ -159,6 +171,14 @@ class SolveParams:
         0: none). It shares the integer master's time.
     lns_repair_s
         Time limit of each of its small integer masters.
+    concurrent
+        On a machine with at least two cores, run a second integer master in a separate
+        process (:class:`formulations.background.BackgroundRepair`) from the end of the root
+        column generation to the end of branch-and-price's share (with no ``time_limit``: for
+        ``integer_time_limit``), on the root LP's paths and the start plan, with SCIP's root
+        cuts off (:data:`CONCURRENT_PARAMS`); its plan, checked, replaces the incumbent when
+        it is better. SCIP and the labeling use one core each, so the second one otherwise
+        idles (docs/benchmarks.md, "A concurrent integer master").
     log_every_s
         Progress lines at most this often.
     """
@@ -192,6 +212,7 @@ class SolveParams:
     node_repair_s: float = 2.0
     lns_rounds: int = 2
     lns_repair_s: float = 10.0
+    concurrent: bool = True
     log_every_s: float = 1.0
 
     def __post_init__(self) -> None:
@@ -489,6 +510,65 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                       f"no sortie can serve delivery {names}: the instance is infeasible "
                       f"with {n} UAVs")
 
+    # the root LP's paths: with many candidates the only ones (with the hint's and the start
+    # plan's) in the LP the integer master rounds (integer_rounding_root_lp); their root LP
+    # values are rounded when that LP is out of time
+    root_paths: dict[tuple[object, ...], float] = defaultdict(float)
+    for j, v in root_x.items():
+        root_paths[master.pool.path_key(j)] += v
+    int_kwargs: dict[str, Any] = dict(
+        gap=p.integer_gap, relay_columns=p.relay_columns, verbose=verbose, method="cg",
+        policy=policy, classes=fleet.classes, relay=p.integer_relay,
+        rounding=p.integer_rounding, rounding_max_free=p.integer_rounding_free,
+        rounding_fallback=root_paths)
+    node_params = {} if p.integer_node_limit is None else {"limits/nodes": p.integer_node_limit}
+    # ------------------------------------------------------------------ concurrent master
+    bg: BackgroundRepair | None = None
+    bg_info: dict[str, Any] = {}
+    if p.concurrent and not interrupted and master.phase == 2 and root_x and \
+            (os.cpu_count() or 1) >= 2 and not (bound is not None and best_rep is not None
+                                                 and relative_gap(bound, best_rep.objective)
+                                                 <= GAP_CLOSED):
+        bg_limit = p.integer_time_limit if time_limit is None else \
+            (p.lp_share + p.dive_share + p.integer_share + p.bp_share) * time_limit - elapsed()
+        if bg_limit >= p.min_integer_s:
+            root_cand: dict[tuple[object, ...], Sortie] = {}
+            for j in sorted(root_x):
+                s_ = master.pool.sorties[j]
+                root_cand.setdefault(path_key(s_), s_)
+            start_sorties, start_cls = _plan_sorties(best_plan, fleet)
+            bg = BackgroundRepair(inst, n, list(root_cand.values()) + start_sorties,
+                                  hint=start_sorties, hint_classes=start_cls,
+                                  time_limit=bg_limit,
+                                  **{**int_kwargs, "verbose": False,
+                                     "params": {**CONCURRENT_PARAMS, **node_params}})
+            bg_info = {"paths": len(root_cand), "limit_s": bg_limit}
+            log.info("concurrent integer master: %d root paths in another process, %.0f s",
+                     len(root_cand), bg_limit)
+
+    def take_background(timeout: float | None, poll: bool = False) -> None:
+        """The concurrent integer master's plan, if it has ended (waiting ``timeout`` s).
+        Polls between phases only with a time limit: without one, its plan is taken at one
+        point (after the tree), so that the result does not depend on the machine's speed."""
+        nonlocal best_plan, best_rep, source
+        if bg is None or bg.collected or (poll and time_limit is None):
+            return
+        r = bg.result(timeout)
+        if not bg.collected:
+            return
+        bg_info["wall_s"] = bg.wall_s
+        if r is None:
+            log.warning("%s", bg.error)
+            return
+        plan_, rep_ = _agreeing(inst, r.plan, r.objective)
+        bg_info["objective"] = None if rep_ is None else rep_.objective
+        if plan_ is not None and rep_ is not None and (
+                best_rep is None or rep_.objective > best_rep.objective + 1e-12):
+            best_plan, best_rep, source = plan_, rep_, "concurrent-integer-master"
+            phase_event("concurrent")
+        log.info("concurrent integer master: %s, J %s, %.1f s", r.status,
+                 "-" if r.objective is None else f"{r.objective:.6f}", bg.wall_s or 0.0)
+
     # ------------------------------------------------------------------ dive
     dres = DiveResult()
     if p.dive and not interrupted and master.phase == 2:
@@ -509,6 +589,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         log.info("dive: %d fixings in %d rounds, %s, %d columns, %.1f s", dres.steps,
                  dres.rounds, "integral" if dres.integral else "not integral",
                  master.n_columns, timings["dive"])
+    take_background(0.0, poll=True)
 
     # the dive's first iterations (before any fixing) may have tightened the bound
     bound = cg.upper_bound
@@ -530,12 +611,6 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         for j in sorted(set(root_x) | dres.positive):
             s = master.pool.sorties[j]
             cand.setdefault(path_key(s), s)
-        # the root LP's paths: with many candidates the only ones (with the hint's and the
-        # start plan's) in the LP the integer master rounds (integer_rounding_root_lp); their
-        # root LP values are rounded when that LP is out of time
-        root_paths: dict[tuple[object, ...], float] = defaultdict(float)
-        for j, v in root_x.items():
-            root_paths[master.pool.path_key(j)] += v
         greedy_sorties, greedy_cls = _plan_sorties(best_plan, fleet)
         if dres.hint:
             hint, hint_cls = list(dres.hint), list(dres.hint_classes)
@@ -562,14 +637,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                  len(cand), "all" if lp_paths is None else len(lp_paths), limit)
         try:
             res = repair(inst, n, list(cand.values()) + greedy_sorties, hint=hint,
-                         hint_classes=hint_cls,
-                         time_limit=limit, gap=p.integer_gap, relay_columns=p.relay_columns,
-                         verbose=verbose, params=None if p.integer_node_limit is None else
-                         {"limits/nodes": p.integer_node_limit}, method="cg", policy=policy,
-                         classes=fleet.classes, relay=p.integer_relay,
-                         rounding=p.integer_rounding,
-                         rounding_max_free=p.integer_rounding_free,
-                         rounding_fallback=root_paths, rounding_lp_paths=lp_paths)
+                         hint_classes=hint_cls, time_limit=limit,
+                         params=node_params or None, rounding_lp_paths=lp_paths, **int_kwargs)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             interrupted, res = True, None
         timings["integer"] = elapsed() - t_int
@@ -590,6 +659,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             log.info("integer master: %s, J %s, %d paths, %.1f s", res.status,
                      "-" if res.objective is None else f"{res.objective:.6f}", res.n_paths,
                      timings["integer"])
+    take_background(0.0, poll=True)
     # ------------------------------------------------------------------ branch-and-price
     tree: TreeResult | None = None
     if p.branching and not skip_bp and not interrupted and master.phase == 2 and \
@@ -626,6 +696,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
 
         def on_node(tr: TreeResult) -> None:
             nonlocal last_bp
+            take_background(0.0, poll=True)    # a better incumbent prunes sooner
             if elapsed() - last_bp < p.log_every_s:
                 return
             last_bp = elapsed()
@@ -649,6 +720,16 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f, %s, %.1f s",
                  tree.nodes, tree.open_nodes, tree.unresolved, bound, tree.stopped_by,
                  timings["branch"])
+    # ------------------------------------------------------------------ concurrent master
+    # it ends with the tree's share: fix-and-reprice starts from the better of the two plans
+    if bg is not None and not interrupted:
+        closed = bound is not None and best_rep is not None and \
+            relative_gap(bound, best_rep.objective) <= GAP_CLOSED
+        try:
+            take_background(0.0 if closed else None if time_limit is None else
+                            max(0.0, time_limit - p.min_integer_s - elapsed()))
+        except KeyboardInterrupt:
+            interrupted = True
     # ------------------------------------------------------------------ fix-and-reprice
     if p.lns_rounds > 0 and not interrupted and master.phase == 2 and best_plan is not None \
             and best_rep is not None and not (bound is not None and relative_gap(
@@ -690,6 +771,18 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             bound = cg.upper_bound if bound is None else min(bound, cg.upper_bound)
     if interrupted:
         message = (message + "; " if message else "") + "interrupted: best plan and bound so far"
+    if bg is not None:
+        if interrupted:           # Ctrl-C reached the child too: its best plan so far
+            try:
+                take_background(2.0)
+            except KeyboardInterrupt:
+                pass
+        if not bg.collected:
+            bg_info["wall_s"] = None
+            log.info("concurrent integer master: stopped before it ended")
+        bg.cancel()
+        if bg_info.get("wall_s") is not None:
+            timings["concurrent"] = bg_info["wall_s"]
     timings["total"] = elapsed()
 
     objective = best_rep.objective if best_plan is not None and best_rep is not None else None
@@ -707,6 +800,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                   cg.stats, timings,
                   {"columns": master.n_columns, "paths": n_paths, "dive_steps": dres.steps,
                    "dive_rounds": dres.rounds, "bp_skipped": int(skip_bp),
+                   "concurrent": int(bg is not None),
                    **({} if tree is None else {
                        "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
                        "bp_unresolved": tree.unresolved, "bp_complete": tree.complete})},

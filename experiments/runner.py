@@ -3,6 +3,7 @@ the count and an ETA, every finished solve stored at once, ``resume`` skipping w
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -29,7 +30,9 @@ def run_tasks(tasks: Sequence[Task], store: ResultStore, *, jobs: int = 1,
     Parameters
     ----------
     jobs
-        Processes (1: in this process, in task order); ignored with ``scheduler``.
+        Processes (1: in this process, in task order); ignored with ``scheduler``. With more
+        than one, or a scheduler, the column generation solves run without their concurrent
+        integer master (:attr:`Task.concurrent`).
     scheduler
         A Dask distributed scheduler (its address, e.g. ``tcp://host:8786``, or a
         ``distributed.Client``/``LocalCluster``): the solves go to its workers (the optional
@@ -40,6 +43,9 @@ def run_tasks(tasks: Sequence[Task], store: ResultStore, *, jobs: int = 1,
         The function that runs one task (a module-level function for ``jobs > 1``).
     """
     todo = [t for t in tasks if not resume or t.key() not in store.done()]
+    if scheduler is not None or jobs > 1:
+        # solves side by side use the cores already: no second process per column generation
+        todo = [dataclasses.replace(t, concurrent=False) for t in todo]
     t0 = time.perf_counter()
     n = 0
     if progress is not None:

@@ -26,7 +26,9 @@ COLUMNS = [
 class Task:
     """One solve: which instance (bundled size and generator seed; ``variant`` names a change
     such as ``s_monitoring=0``), fleet, method and its options (``classes``: the ``fixed``
-    policy's classes in the ``--classes`` syntax, default the paper's thirds), and the limits."""
+    policy's classes in the ``--classes`` syntax, default the paper's thirds), and the limits.
+    ``concurrent`` is :attr:`decomp.solve.SolveParams.concurrent` (the runner turns it off when
+    solves run side by side: they use the cores already); it is no part of the task's key."""
 
     experiment: str
     instance: str
@@ -39,6 +41,7 @@ class Task:
     time_limit_s: float | None = None
     work_limit: int | None = None
     classes: str = ""
+    concurrent: bool = True
 
     def key(self) -> tuple[Any, ...]:
         """What identifies the solve in the results store (for ``--resume``)."""
@@ -96,14 +99,15 @@ def run_task(task: Task) -> dict[str, Any]:
         h = heuristic(inst, task.uavs, setting=task.setting or None)
         plan, status = h.plan, h.status
     elif task.method == "cg":
-        from decomp.solve import solve
+        from decomp.solve import SolveParams, solve
         from decomp.stop import MaxIterations
         from formulations.policy import parse_classes
 
         classes = parse_classes(task.classes, task.uavs) if task.classes else None
         r = solve(inst, task.uavs, policy=task.policy, classes=classes,
                   time_limit=task.time_limit_s,
-                  stop=MaxIterations(task.work_limit) if task.work_limit else None)
+                  stop=MaxIterations(task.work_limit) if task.work_limit else None,
+                  params=SolveParams(concurrent=task.concurrent))
         plan, bound, gap, status = r.plan, r.bound, r.gap, r.status
         limit = {"time_limit": "time", "criterion": "work"}.get(r.stopped_by, r.stopped_by)
     elif task.method == "compact":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -347,3 +348,21 @@ def test_solve_cg_integer_relay_modes(tmp_path: Path, capsys: pytest.CaptureFixt
     with pytest.raises(SystemExit) as exc:        # argparse's usage error
         main(["solve", str(ipath), "--integer-relay", "pessimistic"])
     assert exc.value.code == 2 and "--integer-relay" in capsys.readouterr().err
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
+def test_solve_cg_no_concurrent_switch(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # tiny-relay with 2 UAVs: the root bound 0.33367 is above the start plan (J = 0), so a
+    # concurrent integer master starts unless --no-concurrent; the optimum either way
+    from tests.tiny import TINY, instance_doc
+
+    ipath = tmp_path / "relay.json"
+    ipath.write_text(json.dumps(instance_doc("tiny-relay")))
+    for flag, ran in (("--no-concurrent", 0), (None, 1)):
+        res = tmp_path / f"r{flag}.json"
+        code, _, _ = _run(["solve", str(ipath), "--uavs", "2", "-o", str(res), "-q"]
+                          + ([flag] if flag else []), capsys)
+        assert code == 0
+        doc = json.loads(res.read_text())
+        assert doc["cg"]["counts"]["concurrent"] == ran
+        assert doc["objective"] == pytest.approx(TINY["tiny-relay"][1][2][2], abs=1e-6)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import os
 from typing import Any
 
 import pytest
@@ -111,6 +112,41 @@ def test_the_rounding_lp_holds_the_root_paths_past_a_candidate_count(
     if root_lp is not None:
         assert "(all" not in line
     assert res.objective == pytest.approx(TINY["tiny-relay"][1][2][2], abs=1e-6)
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
+@pytest.mark.parametrize("time_limit", [None, 30.0])
+def test_the_concurrent_integer_master_plans_when_the_integer_master_cannot(
+        time_limit: float | None, monkeypatch: pytest.MonkeyPatch) -> None:
+    # tiny-relay with 2 UAVs: the start plan has J = 0 and the optimum is 0.25025. With every
+    # in-process integer master returning nothing, only the one in the child process (on the
+    # root LP's paths) can find the optimum; without it the start plan stays
+    import importlib
+
+    from formulations.repair import RepairResult
+
+    solve_module = importlib.import_module("decomp.solve")
+    monkeypatch.setattr(solve_module, "repair",
+                        lambda *a, **k: RepairResult("infeasible", None, None, 0.0, 0))
+    inst = instances.parse(instance_doc("tiny-relay"))
+    optimum = TINY["tiny-relay"][1][2][2]
+    params = dataclasses.replace(FAST, branching=False, lns_rounds=0)
+    res = solve(inst, 2, time_limit=time_limit, params=params)
+    _valid(res, inst, optimum)
+    assert res.source == "concurrent-integer-master" and res.counts["concurrent"] == 1
+    assert res.objective == pytest.approx(optimum, abs=1e-6)
+    assert res.timings["concurrent"] > 0
+    alone = solve(inst, 2, time_limit=time_limit,
+                  params=dataclasses.replace(params, concurrent=False))
+    assert alone.counts["concurrent"] == 0 and "concurrent" not in alone.timings
+    assert alone.source == "greedy" and alone.objective == pytest.approx(0.0, abs=1e-12)
+
+
+def test_no_concurrent_integer_master_once_the_root_closes_the_gap() -> None:
+    # tiny-hover with 2 UAVs: the start plan is optimal and the root bound meets it
+    inst = instances.parse(instance_doc("tiny-hover"))
+    res = solve(inst, 2, params=FAST)
+    assert res.status == "optimal" and res.counts["concurrent"] == 0
 
 
 def test_two_hop_relay_plan() -> None:

@@ -1,0 +1,165 @@
+"""The integer master in a separate process, so that it searches while the caller goes on.
+
+SCIP and the labeling are single-threaded: on a machine with two cores, one of them idles for
+most of a column generation solve. :class:`BackgroundRepair` runs
+:func:`~formulations.repair.repair` in a fresh interpreter (``python -m
+formulations.background``); :func:`decomp.solve.solve` starts one at the end of the root column
+generation, on the root LP's paths, while it dives, solves its own integer master and branches
+(docs/benchmarks.md, "A concurrent integer master").
+
+A fresh interpreter rather than :mod:`multiprocessing`: ``fork`` would copy the caller's HiGHS
+and numba threads' state into the child, and ``spawn``/``forkserver`` re-import the caller's
+main module, which breaks scripts that lack an ``if __name__ == "__main__"`` guard. The
+request and the result travel as pickles through temporary files; the plan it returns is an
+ordinary :class:`~formulations.repair.RepairResult`, to be checked like any other.
+"""
+
+from __future__ import annotations
+
+import pickle
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from instances import Instance
+
+from .plan import Sortie
+from .repair import RepairResult, repair
+
+
+class BackgroundRepair:
+    """:func:`~formulations.repair.repair` ``(inst, n_uavs, sorties, **kwargs)`` running in a
+    child process.
+
+    Parameters
+    ----------
+    inst, n_uavs, sorties, **kwargs
+        The arguments of :func:`~formulations.repair.repair` (``time_limit`` among them: the
+        child stops by itself; :meth:`result` waits at most ``grace_s`` longer).
+    grace_s
+        Seconds allowed beyond ``time_limit`` for the child to start, build its model and
+        write the result before :meth:`result` gives up on it.
+
+    Notes
+    -----
+    Ctrl-C reaches the child too (it is in the caller's process group): SCIP stops and the child
+    still writes its best plan, which :meth:`result` then returns.
+    """
+
+    def __init__(self, inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
+                 grace_s: float = 10.0, **kwargs: Any) -> None:
+        self._dir = tempfile.TemporaryDirectory(prefix="uavdecomp-bg-")
+        self._out = Path(self._dir.name) / "result.pkl"
+        request = Path(self._dir.name) / "request.pkl"
+        with request.open("wb") as f:
+            pickle.dump((inst, int(n_uavs), list(sorties), kwargs), f)
+        limit = kwargs.get("time_limit")
+        self.deadline = None if limit is None else time.perf_counter() + float(limit) + grace_s
+        self.started = time.perf_counter()
+        # stderr to a file, not a pipe: a full pipe would block the child
+        self._err = (Path(self._dir.name) / "stderr.txt").open("wb")
+        self._proc: subprocess.Popen[bytes] | None = subprocess.Popen(
+            [sys.executable, "-m", "formulations.background", str(request), str(self._out)],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self._err)
+        #: Whether the result was collected (or the child cancelled): nothing more to wait for.
+        self.collected = False
+        self.error: str | None = None
+        #: Wall seconds from the start to the collected result.
+        self.wall_s: float | None = None
+
+    def done(self) -> bool:
+        """Whether the child has finished (its result can be collected without waiting)."""
+        return self._proc is None or self._proc.poll() is not None
+
+    def result(self, timeout: float | None = 0.0) -> RepairResult | None:
+        """The child's result, waiting at most ``timeout`` seconds (None: until it ends or
+        its deadline passes); None while it runs, after a failure (:attr:`error` says why)
+        or once it was cancelled. A result is returned once; later calls give None."""
+        if self.collected:
+            return None
+        if self._proc is None:
+            return None
+        wait = timeout
+        if self.deadline is not None:
+            left = max(0.0, self.deadline - time.perf_counter())
+            wait = left if wait is None else min(wait, left)
+        try:
+            self._proc.wait(timeout=wait)
+        except subprocess.TimeoutExpired:
+            if self.deadline is None or time.perf_counter() < self.deadline:
+                return None
+            self.error = "the background integer master did not end in time"
+            self.cancel()
+            return None
+        return self._collect()
+
+    def _collect(self) -> RepairResult | None:
+        assert self._proc is not None
+        self.collected = True
+        self.wall_s = time.perf_counter() - self.started
+        self._close()
+        stderr = (Path(self._dir.name) / "stderr.txt").read_text(errors="replace")
+        try:
+            with self._out.open("rb") as f:
+                kind, value = pickle.load(f)
+        except (OSError, EOFError, pickle.UnpicklingError):
+            tail = stderr.strip().splitlines()[-1:] or ["no output"]
+            self.error = f"the background integer master failed: {tail[0]}"
+            return None
+        finally:
+            self._dir.cleanup()
+        if kind != "ok":
+            self.error = f"the background integer master failed: {value}"
+            return None
+        return value
+
+    def cancel(self) -> None:
+        """Stop the child (if it still runs) and discard its result."""
+        self.collected = True
+        if self._proc is not None and self._proc.poll() is None:
+            self._proc.kill()
+            self._proc.wait()
+        self._close()
+        self._dir.cleanup()
+
+    def _close(self) -> None:
+        self._proc = None
+        self._err.close()
+
+    def __del__(self) -> None:
+        if getattr(self, "_proc", None) is not None:
+            self.cancel()
+
+    def __enter__(self) -> BackgroundRepair:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.cancel()
+
+
+def _main(argv: Sequence[str]) -> int:
+    request, out = Path(argv[0]), Path(argv[1])
+    with request.open("rb") as f:
+        inst, n_uavs, sorties, kwargs = pickle.load(f)
+    try:
+        outcome: tuple[str, Any] = ("ok", repair(inst, n_uavs, sorties, **kwargs))
+    except KeyboardInterrupt:            # Ctrl-C before SCIP took over its signal
+        outcome = ("error", "interrupted")
+    except Exception as exc:   # reported to the caller, who goes on without this plan
+        outcome = ("error", f"{type(exc).__name__}: {exc}")
+    tmp = out.with_suffix(".part")
+    with tmp.open("wb") as f:
+        pickle.dump(outcome, f)
+    tmp.replace(out)                      # the caller never reads half a result
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover - run as a child process
+    sys.exit(_main(sys.argv[1:]))
+
+
+__all__ = ["BackgroundRepair"]
