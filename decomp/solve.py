@@ -179,6 +179,15 @@ class SolveParams:
         cuts off (:data:`CONCURRENT_PARAMS`); its plan, checked, replaces the incumbent when
         it is better. SCIP and the labeling use one core each, so the second one otherwise
         idles (docs/benchmarks.md, "A concurrent integer master").
+    concurrent_max_paths
+        The concurrent integer master is not started when the root LP has more paths than
+        this (None: any number). At 300 s on sf-large with 15 UAVs (272-293 root paths, more
+        than ``integer_rounding_root_lp`` candidates, so the in-process integer master rounds
+        nearly the same LP) the in-process plans were worse beside the second process in
+        three runs of three (J 0.2846-0.2991 against 0.3462 and 0.4203 alone), and so were the
+        results (0.3646-0.3949 against 0.4084 and 0.4268); with 10 UAVs (207 root paths) the
+        result was better (0.2409 against 0.1363), as on sf-small (84-125; single runs,
+        docs/benchmarks.md).
     log_every_s
         Progress lines at most this often.
     """
@@ -213,6 +222,7 @@ class SolveParams:
     lns_rounds: int = 2
     lns_repair_s: float = 10.0
     concurrent: bool = True
+    concurrent_max_paths: int | None = 250
     log_every_s: float = 1.0
 
     def __post_init__(self) -> None:
@@ -234,6 +244,8 @@ class SolveParams:
             raise ValueError("integer_rounding_root_lp must be >= 0 or None")
         if self.bp_min_nodes is not None and self.bp_min_nodes < 0:
             raise ValueError("bp_min_nodes must be >= 0 or None")
+        if self.concurrent_max_paths is not None and self.concurrent_max_paths < 0:
+            raise ValueError("concurrent_max_paths must be >= 0 or None")
         if self.integer_relay not in ("exact", "optimistic"):
             raise ValueError(f"integer_relay must be exact or optimistic, not "
                              f"{self.integer_relay!r}")
@@ -531,11 +543,14 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                                                  <= GAP_CLOSED):
         bg_limit = p.integer_time_limit if time_limit is None else \
             (p.lp_share + p.dive_share + p.integer_share + p.bp_share) * time_limit - elapsed()
-        if bg_limit >= p.min_integer_s:
-            root_cand: dict[tuple[object, ...], Sortie] = {}
-            for j in sorted(root_x):
-                s_ = master.pool.sorties[j]
-                root_cand.setdefault(path_key(s_), s_)
+        root_cand: dict[tuple[object, ...], Sortie] = {}
+        for j in sorted(root_x):
+            s_ = master.pool.sorties[j]
+            root_cand.setdefault(path_key(s_), s_)
+        if p.concurrent_max_paths is not None and len(root_cand) > p.concurrent_max_paths:
+            log.info("no concurrent integer master: %d root paths (more than %d)",
+                     len(root_cand), p.concurrent_max_paths)
+        elif bg_limit >= p.min_integer_s:
             start_sorties, start_cls = _plan_sorties(best_plan, fleet)
             bg = BackgroundRepair(inst, n, list(root_cand.values()) + start_sorties,
                                   hint=start_sorties, hint_classes=start_cls,

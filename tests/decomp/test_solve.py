@@ -142,6 +142,19 @@ def test_the_concurrent_integer_master_plans_when_the_integer_master_cannot(
     assert alone.source == "greedy" and alone.objective == pytest.approx(0.0, abs=1e-12)
 
 
+def test_no_concurrent_integer_master_past_its_root_path_count(
+        caplog: pytest.LogCaptureFixture) -> None:
+    # tiny-relay with 2 UAVs starts one by default (test_cli); with a count of 0 its root
+    # paths are too many, the log says so, and the in-process integer master finds the optimum
+    inst = instances.parse(instance_doc("tiny-relay"))
+    with caplog.at_level(logging.INFO, logger="uavdecomp"):
+        res = solve(inst, 2, params=dataclasses.replace(FAST, concurrent_max_paths=0))
+    assert res.counts["concurrent"] == 0
+    assert any(r.getMessage().startswith("no concurrent integer master:") and
+               "(more than 0)" in r.getMessage() for r in caplog.records)
+    assert res.objective == pytest.approx(TINY["tiny-relay"][1][2][2], abs=1e-6)
+
+
 def test_no_concurrent_integer_master_once_the_root_closes_the_gap() -> None:
     # tiny-hover with 2 UAVs: the start plan is optimal and the root bound meets it
     inst = instances.parse(instance_doc("tiny-hover"))
@@ -380,6 +393,7 @@ def test_sf_micro_full_policy(uavs: int) -> None:
     ("bp_min_nodes", -1, "bp_min_nodes must be >= 0"),
     ("integer_rounding_free", -1, "integer_rounding_free must be >= 0"),
     ("integer_rounding_root_lp", -1, "integer_rounding_root_lp must be >= 0"),
+    ("concurrent_max_paths", -1, "concurrent_max_paths must be >= 0"),
     ("integer_rounding", 1.5, "integer_rounding must be None or in"),
     ("lp_share", 0.9, "with a sum of at most 1"),
 ])

@@ -114,3 +114,20 @@ def test_a_dask_cluster_gives_the_same_table(tmp_path: Path) -> None:
         with distributed.Client(cluster) as client:
             assert run_tasks(GRID, dask, scheduler=client, progress=None) == 4
     pd.testing.assert_frame_equal(_table(dask), _table(local))
+
+
+def _concurrent_of(t: Task) -> dict[str, Any]:
+    # a row that records what the runner passed (module level: the pool pickles it)
+    row: dict[str, Any] = {c: None for c in COLUMNS}
+    row.update(experiment=t.experiment, instance=t.instance, uavs=t.uavs, method=t.method,
+               policy=t.policy, setting=t.setting, seed=t.seed, variant=t.variant,
+               classes=t.classes, status="feasible" if t.concurrent else "no_plan")
+    return row
+
+
+@pytest.mark.parametrize(("jobs", "concurrent"), [(1, True), (2, False)])
+def test_solves_side_by_side_run_without_the_concurrent_master(
+        tmp_path: Path, jobs: int, concurrent: bool) -> None:
+    store = ResultStore(tmp_path / f"j{jobs}")
+    assert run_tasks(GRID[:2], store, jobs=jobs, progress=None, solve=_concurrent_of) == 2
+    assert set(store.frame()["status"]) == {"feasible" if concurrent else "no_plan"}
