@@ -573,7 +573,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             return
         bg_info["wall_s"] = bg.wall_s
         if r is None:
-            log.warning("%s", bg.error)
+            (log.info if bg.interrupted else log.warning)("%s", bg.error)
             return
         plan_, rep_ = _agreeing(inst, r.plan, r.objective)
         bg_info["objective"] = None if rep_ is None else rep_.objective

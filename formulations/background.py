@@ -67,7 +67,10 @@ class BackgroundRepair:
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self._err)
         #: Whether the result was collected (or the child cancelled): nothing more to wait for.
         self.collected = False
+        #: Why no result came (None while it runs or after a result).
         self.error: str | None = None
+        #: Whether Ctrl-C stopped the child before SCIP had a plan (then :attr:`error` says so).
+        self.interrupted = False
         #: Wall seconds from the start to the collected result.
         self.wall_s: float | None = None
 
@@ -112,6 +115,10 @@ class BackgroundRepair:
             return None
         finally:
             self._dir.cleanup()
+        if kind == "interrupted":
+            self.interrupted = True
+            self.error = "the background integer master was interrupted before it had a plan"
+            return None
         if kind != "ok":
             self.error = f"the background integer master failed: {value}"
             return None
@@ -148,7 +155,7 @@ def _main(argv: Sequence[str]) -> int:
     try:
         outcome: tuple[str, Any] = ("ok", repair(inst, n_uavs, sorties, **kwargs))
     except KeyboardInterrupt:            # Ctrl-C before SCIP took over its signal
-        outcome = ("error", "interrupted")
+        outcome = ("interrupted", None)
     except Exception as exc:   # reported to the caller, who goes on without this plan
         outcome = ("error", f"{type(exc).__name__}: {exc}")
     tmp = out.with_suffix(".part")

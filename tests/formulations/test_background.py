@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import pickle
+import signal
 import time
+from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -52,3 +56,42 @@ def test_a_running_child_is_polled_then_cancelled() -> None:
     bg.cancel()
     assert bg.collected and bg.done() and bg.result(timeout=None) is None
     assert time.perf_counter() - t0 < 5.0
+
+
+def test_the_child_reports_an_interrupt_before_scip(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the child's entry point in this process: Ctrl-C in repair (before SCIP catches it) is
+    # written as an interrupt, an error as its message, a result as itself
+    import formulations.background as bg_module
+
+    inst = instances.parse(instance_doc("tiny-hover"))
+    request, out = tmp_path / "request.pkl", tmp_path / "result.pkl"
+    request.write_bytes(pickle.dumps((inst, 1, [], {"time_limit": 5})))
+
+    def interrupted(*a: Any, **k: Any) -> Any:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bg_module, "repair", interrupted)
+    assert bg_module._main([str(request), str(out)]) == 0
+    assert pickle.loads(out.read_bytes()) == ("interrupted", None)
+    monkeypatch.setattr(bg_module, "repair", lambda *a, **k: 1 / 0)
+    bg_module._main([str(request), str(out)])
+    assert pickle.loads(out.read_bytes()) == ("error", "ZeroDivisionError: division by zero")
+
+
+def test_ctrl_c_reaches_the_child_and_ends_it_cleanly() -> None:
+    # SIGINT to the child while it builds or solves: it ends by itself, either interrupted
+    # before SCIP had a plan or with SCIP's plan so far (SCIP catches the signal)
+    inst = instances.load("sf-small")
+    pool = [c.sortie for c in lp_bound(inst, 3, time_limit=8).master.columns]
+    bg = BackgroundRepair(inst, 3, pool, time_limit=60, relay="optimistic", rounding=1.0)
+    time.sleep(3.0)                       # past the interpreter's start
+    assert not bg.done()
+    assert bg._proc is not None
+    bg._proc.send_signal(signal.SIGINT)
+    res = bg.result(timeout=30)
+    assert bg.collected
+    if res is None:
+        assert bg.interrupted and "interrupted" in (bg.error or "")
+    else:
+        assert res.status == "userinterrupt"
