@@ -577,6 +577,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             return
         plan_, rep_ = _agreeing(inst, r.plan, r.objective)
         bg_info["objective"] = None if rep_ is None else rep_.objective
+        if r.plan is not None and plan_ is None:
+            log.warning("the concurrent integer master's plan was discarded: the checker "
+                        "rejected it or its J differs from the MILP's")
         if plan_ is not None and rep_ is not None and (
                 best_rep is None or rep_.objective > best_rep.objective + 1e-12):
             best_plan, best_rep, source = plan_, rep_, "concurrent-integer-master"
