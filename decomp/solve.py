@@ -36,7 +36,7 @@ import math
 import os
 import time
 from collections import defaultdict
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -321,6 +321,15 @@ def _plan_sorties(plan: Plan | None, fleet: _Fleet) -> tuple[list[Sortie], list[
     return [s for s, _ in pairs], [c for _, c in pairs]
 
 
+def _distinct_paths(sorties: Sequence[Sortie], idx: Iterable[int]) -> list[Sortie]:
+    """The first sortie of each path among ``sorties[j]`` for ``j`` in ``idx`` (columns that
+    differ only in their service are one path: the integer master re-optimises it)."""
+    out: dict[tuple[object, ...], Sortie] = {}
+    for j in idx:
+        out.setdefault(path_key(sorties[j]), sorties[j])
+    return list(out.values())
+
+
 def _agreeing(inst: Instance, plan: Plan | None, objective: float | None
               ) -> tuple[Plan | None, CheckReport | None]:
     """``plan`` and its report when the checker accepts it with the MILP's own J (else None)."""
@@ -536,28 +545,23 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     node_params = {} if p.integer_node_limit is None else {"limits/nodes": p.integer_node_limit}
     # ------------------------------------------------------------------ concurrent master
     bg: BackgroundRepair | None = None
-    bg_info: dict[str, Any] = {}
     if p.concurrent and not interrupted and master.phase == 2 and root_x and \
             (os.cpu_count() or 1) >= 2 and not (bound is not None and best_rep is not None
                                                  and relative_gap(bound, best_rep.objective)
                                                  <= GAP_CLOSED):
         bg_limit = p.integer_time_limit if time_limit is None else \
             (p.lp_share + p.dive_share + p.integer_share + p.bp_share) * time_limit - elapsed()
-        root_cand: dict[tuple[object, ...], Sortie] = {}
-        for j in sorted(root_x):
-            s_ = master.pool.sorties[j]
-            root_cand.setdefault(path_key(s_), s_)
+        root_cand = _distinct_paths(master.pool.sorties, sorted(root_x))
         if p.concurrent_max_paths is not None and len(root_cand) > p.concurrent_max_paths:
             log.info("no concurrent integer master: %d root paths (more than %d)",
                      len(root_cand), p.concurrent_max_paths)
         elif bg_limit >= p.min_integer_s:
             start_sorties, start_cls = _plan_sorties(best_plan, fleet)
-            bg = BackgroundRepair(inst, n, list(root_cand.values()) + start_sorties,
+            bg = BackgroundRepair(inst, n, root_cand + start_sorties,
                                   hint=start_sorties, hint_classes=start_cls,
                                   time_limit=bg_limit,
                                   **{**int_kwargs, "verbose": False,
                                      "params": {**CONCURRENT_PARAMS, **node_params}})
-            bg_info = {"paths": len(root_cand), "limit_s": bg_limit}
             log.info("concurrent integer master: %d root paths in another process, %.0f s",
                      len(root_cand), bg_limit)
 
@@ -571,12 +575,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         r = bg.result(timeout)
         if not bg.collected:
             return
-        bg_info["wall_s"] = bg.wall_s
         if r is None:
             (log.info if bg.interrupted else log.warning)("%s", bg.error)
             return
         plan_, rep_ = _agreeing(inst, r.plan, r.objective)
-        bg_info["objective"] = None if rep_ is None else rep_.objective
         if r.plan is not None and plan_ is None:
             log.warning("the concurrent integer master's plan was discarded: the checker "
                         "rejected it or its J differs from the MILP's")
@@ -625,10 +627,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     n_paths = 0
     message = lp_message
     if not interrupted and master.phase == 2:
-        cand: dict[tuple[object, ...], Sortie] = {}
-        for j in sorted(set(root_x) | dres.positive):
-            s = master.pool.sorties[j]
-            cand.setdefault(path_key(s), s)
+        cand = _distinct_paths(master.pool.sorties, sorted(set(root_x) | dres.positive))
         greedy_sorties, greedy_cls = _plan_sorties(best_plan, fleet)
         if dres.hint:
             hint, hint_cls = list(dres.hint), list(dres.hint_classes)
@@ -654,7 +653,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         log.info("integer master: %d candidate paths (%s in the rounding's LP), %.0f s",
                  len(cand), "all" if lp_paths is None else len(lp_paths), limit)
         try:
-            res = repair(inst, n, list(cand.values()) + greedy_sorties, hint=hint,
+            res = repair(inst, n, cand + greedy_sorties, hint=hint,
                          hint_classes=hint_cls, time_limit=limit,
                          params=node_params or None, rounding_lp_paths=lp_paths, **int_kwargs)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
@@ -694,13 +693,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
 
         def try_plan(pos: Sequence[int]) -> float | None:
             nonlocal best_plan, best_rep, source
-            cands: dict[tuple[object, ...], Sortie] = {}
-            for j in pos:
-                s_ = master.pool.sorties[j]
-                cands.setdefault(path_key(s_), s_)
+            cands = _distinct_paths(master.pool.sorties, pos)
             inc, inc_cls = _plan_sorties(best_plan, fleet)
             lim = min(p.node_repair_s, max(0.5, bp_end - elapsed()))
-            r = repair(inst, n, list(cands.values()) + inc, hint=inc, hint_classes=inc_cls,
+            r = repair(inst, n, cands + inc, hint=inc, hint_classes=inc_cls,
                        time_limit=lim, relay_columns=p.relay_columns, method="cg",
                        policy=policy, classes=fleet.classes, relay=p.integer_relay)
             plan_, rep_ = _agreeing(inst, r.plan, r.objective)
@@ -796,11 +792,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             except KeyboardInterrupt:
                 pass
         if not bg.collected:
-            bg_info["wall_s"] = None
             log.info("concurrent integer master: stopped before it ended")
         bg.cancel()
-        if bg_info.get("wall_s") is not None:
-            timings["concurrent"] = bg_info["wall_s"]
+        if bg.wall_s is not None:           # set only when its result was collected
+            timings["concurrent"] = bg.wall_s
     timings["total"] = elapsed()
 
     objective = best_rep.objective if best_plan is not None and best_rep is not None else None

@@ -82,9 +82,7 @@ class BackgroundRepair:
         """The child's result, waiting at most ``timeout`` seconds (None: until it ends or
         its deadline passes); None while it runs, after a failure (:attr:`error` says why)
         or once it was cancelled. A result is returned once; later calls give None."""
-        if self.collected:
-            return None
-        if self._proc is None:
+        if self.collected or self._proc is None:
             return None
         wait = timeout
         if self.deadline is not None:
