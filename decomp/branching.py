@@ -100,7 +100,8 @@ class TreeResult:
     open_nodes
         Nodes still open when the search stopped.
     stopped_by
-        ``"complete"``, ``"time_limit"``, ``"node_limit"`` or ``"gap"``.
+        ``"complete"``, ``"time_limit"``, ``"node_limit"`` or ``"gap"`` (:func:`decomp.solve`
+        sets ``"pace"`` when it stopped the tree for its pace).
     positive
         Pool indices positive in some node LP (candidates for a later integer master).
     """

@@ -86,6 +86,12 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         The time expected of the first UAV (e.g. the integer master's).
     rounds
         Passes over the UAVs; a pass without improvement ends early.
+
+    Returns
+    -------
+    tuple
+        The best plan, its J and counts: ``tried`` (UAVs re-optimised) and ``improved`` (of
+        them, those that raised J).
     """
     master = cg.master
     tried = improved = 0

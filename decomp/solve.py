@@ -163,7 +163,10 @@ class SolveParams:
         in it). At 60 s on sf-small the tree solved 1-3 nodes in 16 s; left out, the integer
         master raised J from 0.2395 to 0.3690 (6 UAVs) and from 0.3593 to 0.3956 (9 UAVs).
         At 300 s on sf-large with 15 UAVs it solved 1 node (docs/benchmarks.md; None: always
-        run it).
+        run it). A tree that runs stops, too, once its measured pace (after a tenth of its
+        share, checked between nodes) would solve fewer nodes than this; fix-and-reprice
+        then gets the rest of the time, and the concurrent integer master is asked for its
+        plan so far (:meth:`~formulations.background.BackgroundRepair.interrupt`).
     node_repair_s
         Time limit of the integer master at each branch-and-price node.
     lns_rounds
@@ -589,6 +592,51 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         log.info("concurrent integer master: %s, J %s, %.1f s", r.status,
                  "-" if r.objective is None else f"{r.objective:.6f}", bg.wall_s or 0.0)
 
+    lns_info = {"tried": 0, "improved": 0}
+
+    def reprice(stop_at: float | None) -> None:
+        """Fix-and-reprice from the incumbent until ``stop_at`` s (None: its rounds)."""
+        nonlocal best_plan, best_rep, source, bound, interrupted
+        if p.lns_rounds == 0 or master.phase != 2 or best_plan is None or best_rep is None \
+                or (bound is not None and relative_gap(bound, best_rep.objective) <= GAP_CLOSED):
+            return
+        t_lns = elapsed()
+
+        def lns_deadline() -> bool:
+            return stop_at is not None and elapsed() >= stop_at
+
+        def solve_paths(cands: list[Sortie], required: list[Sortie], req_cls: list[int],
+                        hint: list[Sortie], hint_cls: list[int]
+                        ) -> tuple[Plan | None, float | None]:
+            lim = p.lns_repair_s if time_limit is None else max(
+                0.5, min(p.lns_repair_s, time_limit - elapsed()))
+            r = repair(inst, n, cands, required=required, hint=required + hint,
+                       time_limit=lim, relay_columns=p.relay_columns, method="cg",
+                       policy=policy, classes=fleet.classes, required_classes=req_cls,
+                       hint_classes=req_cls + hint_cls)
+            plan_, rep_ = _agreeing(inst, r.plan, r.objective)
+            return (None, None) if plan_ is None or rep_ is None else (plan_, rep_.objective)
+
+        try:
+            new_plan, new_j, info = improve(
+                cg, best_plan, best_rep.objective, solve_paths, deadline=lns_deadline,
+                rounds=p.lns_rounds,
+                remaining=None if stop_at is None else lambda: stop_at - elapsed(),
+                first_step=min(p.lns_repair_s, timings.get("integer", 0.0)))
+            if best_rep is None or new_j > best_rep.objective + 1e-12:
+                best_plan, best_rep = _checked(inst, new_plan)
+                source = "fix-and-reprice"
+            for k in lns_info:
+                lns_info[k] += info[k]
+            phase_event("reprice")
+            log.info("fix-and-reprice: %d UAVs tried, %d improvements, J %.6f, %.1f s",
+                     info["tried"], info["improved"], new_j, elapsed() - t_lns)
+        except KeyboardInterrupt:
+            interrupted = True
+        timings["lns"] = timings.get("lns", 0.0) + elapsed() - t_lns
+        if cg.upper_bound is not None:
+            bound = cg.upper_bound if bound is None else min(bound, cg.upper_bound)
+
     # ------------------------------------------------------------------ dive
     dres = DiveResult()
     if p.dive and not interrupted and master.phase == 2:
@@ -688,8 +736,13 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         else:
             bp_end = (p.lp_share + p.dive_share + p.integer_share + p.bp_share) * time_limit
 
+        # the tree stops once its measured pace would solve fewer than bp_min_nodes nodes in
+        # its share (a check between nodes, after a tenth of the share): like a tree left out,
+        # it would not move the bound, and fix-and-reprice gets the rest
+        pace = {"slow": False}
+
         def bp_deadline() -> bool:
-            return elapsed() >= bp_end
+            return pace["slow"] or elapsed() >= bp_end
 
         def try_plan(pos: Sequence[int]) -> float | None:
             nonlocal best_plan, best_rep, source
@@ -711,6 +764,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         def on_node(tr: TreeResult) -> None:
             nonlocal last_bp
             take_background(0.0, poll=True)    # a better incumbent prunes sooner
+            used, window = elapsed() - t_bp, bp_end - t_bp
+            if time_limit is not None and p.bp_min_nodes is not None and \
+                    used >= 0.1 * window and tr.nodes * window / used < p.bp_min_nodes:
+                pace["slow"] = True
             if elapsed() - last_bp < p.log_every_s:
                 return
             last_bp = elapsed()
@@ -730,6 +787,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         if tree.bound is not None and math.isfinite(tree.bound):
             bound = min(bound, tree.bound)
         timings["branch"] = elapsed() - t_bp
+        if pace["slow"]:
+            tree.stopped_by = "pace"
+            log.info("branch-and-price stopped: %d nodes in %.0f s, fewer than %d in its "
+                     "share at this pace; fix-and-reprice gets the rest", tree.nodes,
+                     timings["branch"], p.bp_min_nodes)
         phase_event("branch")
         log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f, %s, %.1f s",
                  tree.nodes, tree.open_nodes, tree.unresolved, bound, tree.stopped_by,
@@ -739,50 +801,16 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     if bg is not None and not interrupted:
         closed = bound is not None and best_rep is not None and \
             relative_gap(bound, best_rep.objective) <= GAP_CLOSED
+        if tree is not None and tree.stopped_by == "pace" and not closed:
+            bg.interrupt()        # its plan so far: fix-and-reprice needs it now
         try:
             take_background(0.0 if closed else None if time_limit is None else
                             max(0.0, time_limit - p.min_integer_s - elapsed()))
         except KeyboardInterrupt:
             interrupted = True
     # ------------------------------------------------------------------ fix-and-reprice
-    if p.lns_rounds > 0 and not interrupted and master.phase == 2 and best_plan is not None \
-            and best_rep is not None and not (bound is not None and relative_gap(
-                bound, best_rep.objective) <= GAP_CLOSED):
-        end = None if time_limit is None else time_limit
-        t_lns = elapsed()
-
-        def lns_deadline() -> bool:
-            return end is not None and elapsed() >= end - p.min_integer_s
-
-        def solve_paths(cands: list[Sortie], required: list[Sortie], req_cls: list[int],
-                        hint: list[Sortie], hint_cls: list[int]
-                        ) -> tuple[Plan | None, float | None]:
-            lim = p.lns_repair_s if end is None else max(0.5, min(p.lns_repair_s,
-                                                                   end - elapsed()))
-            r = repair(inst, n, cands, required=required, hint=required + hint,
-                       time_limit=lim, relay_columns=p.relay_columns, method="cg",
-                       policy=policy, classes=fleet.classes, required_classes=req_cls,
-                       hint_classes=req_cls + hint_cls)
-            plan_, rep_ = _agreeing(inst, r.plan, r.objective)
-            return (None, None) if plan_ is None or rep_ is None else (plan_, rep_.objective)
-
-        try:
-            new_plan, new_j, info = improve(
-                cg, best_plan, best_rep.objective, solve_paths, deadline=lns_deadline,
-                rounds=p.lns_rounds,
-                remaining=None if end is None else lambda: end - p.min_integer_s - elapsed(),
-                first_step=min(p.lns_repair_s, timings.get("integer", 0.0)))
-            if new_j > best_rep.objective + 1e-12:
-                best_plan, best_rep = _checked(inst, new_plan)
-                source = "fix-and-reprice"
-            phase_event("reprice")
-            log.info("fix-and-reprice: %d UAVs tried, %d improvements, J %.6f, %.1f s",
-                     info["tried"], info["improved"], new_j, elapsed() - t_lns)
-        except KeyboardInterrupt:
-            interrupted = True
-        timings["lns"] = elapsed() - t_lns
-        if cg.upper_bound is not None:
-            bound = cg.upper_bound if bound is None else min(bound, cg.upper_bound)
+    if not interrupted:
+        reprice(None if time_limit is None else time_limit - p.min_integer_s)
     if interrupted:
         message = (message + "; " if message else "") + "interrupted: best plan and bound so far"
     if bg is not None:
@@ -814,9 +842,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                   {"columns": master.n_columns, "paths": n_paths, "dive_steps": dres.steps,
                    "dive_rounds": dres.rounds, "bp_skipped": int(skip_bp),
                    "concurrent": int(bg is not None),
+                   "lns_tried": lns_info["tried"], "lns_improved": lns_info["improved"],
                    **({} if tree is None else {
                        "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
-                       "bp_unresolved": tree.unresolved, "bp_complete": tree.complete})},
+                       "bp_unresolved": tree.unresolved, "bp_complete": tree.complete,
+                       "bp_paced": int(tree.stopped_by == "pace")})},
                   message)
 
 

@@ -17,6 +17,7 @@ ordinary :class:`~formulations.repair.RepairResult`, to be checked like any othe
 from __future__ import annotations
 
 import pickle
+import signal
 import subprocess
 import sys
 import tempfile
@@ -121,6 +122,12 @@ class BackgroundRepair:
             self.error = f"the background integer master failed: {value}"
             return None
         return value
+
+    def interrupt(self) -> None:
+        """Ask the child to stop now and write its best plan so far (a SIGINT: SCIP stops as
+        on Ctrl-C); :meth:`result` then collects it."""
+        if self._proc is not None and self._proc.poll() is None:
+            self._proc.send_signal(signal.SIGINT)
 
     def cancel(self) -> None:
         """Stop the child (if it still runs) and discard its result."""

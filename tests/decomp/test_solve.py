@@ -87,6 +87,7 @@ def test_a_tree_too_slow_for_its_share_is_left_out() -> None:
     optimum = TINY["tiny-relay"][1][2][2]
     ran = solve(inst, 2, time_limit=30, params=FAST)
     assert ran.status == "optimal" and ran.counts["bp_skipped"] == 0 and ran.counts["bp_nodes"]
+    assert ran.counts["bp_paced"] == 0
     left = solve(inst, 2, time_limit=30, params=dataclasses.replace(FAST, bp_min_nodes=10**9))
     _valid(left, inst, optimum)
     assert left.counts["bp_skipped"] == 1 and "bp_nodes" not in left.counts
@@ -95,6 +96,22 @@ def test_a_tree_too_slow_for_its_share_is_left_out() -> None:
     # without a time limit the tree always gets bp_time_limit
     free = solve(inst, 2, params=dataclasses.replace(FAST, bp_min_nodes=10**9))
     assert free.counts["bp_skipped"] == 0 and free.status == "optimal"
+
+
+def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
+        sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
+    # sf-micro with 2 UAVs: its tree nodes take about 0.4 s. Without the dive there is no
+    # prediction, so the tree starts; after a tenth of its share its pace is far below
+    # bp_min_nodes and it stops between nodes (the concurrent master is asked for its plan so
+    # far); the plan and the bound stay valid, and fix-and-reprice gets the rest
+    with caplog.at_level(logging.INFO, logger="uavdecomp"):
+        res = solve(sf_micro, 2, time_limit=12,
+                    params=dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6))
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert res.counts["bp_skipped"] == 0 and res.counts["bp_paced"] == 1
+    assert res.counts["bp_nodes"] >= 1 and res.timings["lns"] > 0
+    assert any(r.getMessage().startswith("branch-and-price stopped:") for r in caplog.records)
+    assert res.timings["total"] < 12.5
 
 
 @pytest.mark.parametrize(("root_lp", "says"), [(None, "(all in the rounding's LP)"),

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import pickle
-import signal
 import time
 from pathlib import Path
 from typing import Any
@@ -80,17 +79,19 @@ def test_the_child_reports_an_interrupt_before_scip(
 
 
 def test_ctrl_c_reaches_the_child_and_ends_it_cleanly() -> None:
-    # SIGINT to the child while it builds or solves: it ends by itself, either interrupted
-    # before SCIP had a plan or with SCIP's plan so far (SCIP catches the signal)
+    # SIGINT to the child while it builds or solves (Ctrl-C, or interrupt()): it ends by
+    # itself, either interrupted before SCIP had a plan or with SCIP's plan so far (SCIP
+    # catches the signal), long before its time limit
     inst = instances.load("sf-small")
     pool = [c.sortie for c in lp_bound(inst, 3, time_limit=8).master.columns]
     bg = BackgroundRepair(inst, 3, pool, time_limit=60, relay="optimistic", rounding=1.0)
     time.sleep(3.0)                       # past the interpreter's start
     assert not bg.done()
-    assert bg._proc is not None
-    bg._proc.send_signal(signal.SIGINT)
+    t0 = time.perf_counter()
+    bg.interrupt()
     res = bg.result(timeout=30)
-    assert bg.collected
+    assert bg.collected and time.perf_counter() - t0 < 30
+    bg.interrupt()                        # nothing left to interrupt: no error
     if res is None:
         assert bg.interrupted and "interrupted" in (bg.error or "")
     else:
