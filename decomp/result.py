@@ -66,8 +66,11 @@ class Result:
         ``concurrent``: the concurrent integer master's wall time, ``total``).
     counts
         Sizes: ``columns`` in the pool, ``paths`` of the integer master, ``dive_steps``,
-        ``dive_rounds``, ``bp_skipped``, ``concurrent`` (1 when a concurrent integer master ran)
-        and the tree's ``bp_nodes``, ``bp_open``, ``bp_unresolved``, ``bp_complete``.
+        ``dive_rounds``, ``bp_skipped`` (1 when the tree was left out), ``bp_to_lns`` (1 when
+        its share went to fix-and-reprice), ``concurrent`` (1 when a concurrent integer master
+        ran), ``lns_tried`` and ``lns_improved`` (UAVs fix-and-reprice re-optimised, and
+        those that raised J), and the tree's ``bp_nodes``, ``bp_open``, ``bp_unresolved``,
+        ``bp_complete`` and ``bp_paced`` (1 when it stopped for its pace).
     message
         A note for the user (what stopped, what was skipped).
     """

@@ -71,6 +71,10 @@ POLICIES = ("flexible", "full", "fixed")
 #: (0.3096 against 0.3633 in 30 s): a second search unlike the first (docs/benchmarks.md).
 CONCURRENT_PARAMS: dict[str, Any] = {"separating/maxroundsroot": 0}
 
+#: A tree left out beside the concurrent integer master gives its share to fix-and-reprice
+#: when that share holds this many of its small integer masters (``lns_repair_s`` each).
+LNS_MIN_UAVS = 3
+
 
 @dataclass(frozen=True)
 class SolveParams:
@@ -664,13 +668,19 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     # a tree that would solve only a few nodes cannot move a wide gap: the integer master
     # gets its time instead (a dive round, one re-optimisation after bound changes, is the
     # nearest measure of a node's cost at hand)
-    skip_bp = False
+    skip_bp = bp_to_lns = False
     if time_limit is not None and p.branching and p.bp_min_nodes is not None and dres.rounds:
         bp_nodes_expected = p.bp_share * time_limit / max(1e-9, timings["dive"] / dres.rounds)
         skip_bp = bp_nodes_expected < p.bp_min_nodes
+        # beside the concurrent master, its share goes to fix-and-reprice instead when that
+        # can try a few UAVs in it: the in-process integer master found less than the
+        # concurrent one on sf-large with 10 UAVs in every run (docs/benchmarks.md)
+        bp_to_lns = skip_bp and bg is not None and p.lns_rounds > 0 and \
+            p.bp_share * time_limit >= LNS_MIN_UAVS * p.lns_repair_s
         if skip_bp:
-            log.info("branch-and-price left out: about %.0f nodes in its share (fewer than %d); "
-                     "the integer master gets its time", bp_nodes_expected, p.bp_min_nodes)
+            log.info("branch-and-price left out: about %.0f nodes in its share (fewer than "
+                     "%d); %s gets its time", bp_nodes_expected, p.bp_min_nodes,
+                     "fix-and-reprice" if bp_to_lns else "the integer master")
     # ------------------------------------------------------------------ integer master
     n_paths = 0
     message = lp_message
@@ -689,12 +699,13 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             limit = p.integer_time_limit
         else:
             end_int = (p.lp_share + p.dive_share + p.integer_share
-                       + (p.bp_share if skip_bp else 0.0)) * time_limit
+                       + (p.bp_share if skip_bp and not bp_to_lns else 0.0)) * time_limit
             # fix-and-reprice does not start a UAV in less time than the integer master
             # took (capped at lns_repair_s): when it would not start, its time is the integer
             # master's too, not idle at the end (6 s of 60 on sf-small)
-            if skip_bp and (p.lns_rounds == 0 or time_limit - p.min_integer_s - end_int
-                            < min(p.lns_repair_s, end_int - elapsed())):
+            if skip_bp and not bp_to_lns and (
+                    p.lns_rounds == 0 or time_limit - p.min_integer_s - end_int
+                    < min(p.lns_repair_s, end_int - elapsed())):
                 end_int = time_limit - p.min_integer_s
             limit = max(p.min_integer_s, end_int - elapsed())
         t_int = elapsed()
@@ -737,9 +748,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             bp_end = (p.lp_share + p.dive_share + p.integer_share + p.bp_share) * time_limit
 
         # the tree stops once its measured pace would solve fewer than bp_min_nodes nodes in
-        # its share (a check between nodes, after a tenth of the share): like a tree left out,
-        # it would not move the bound, and fix-and-reprice gets the rest
-        pace = {"slow": False}
+        # its share (a check between nodes, after a tenth of the share and three nodes): like
+        # a tree left out, it would not move the bound, and fix-and-reprice gets the rest. The
+        # first node is left out of the pace: it took 1.9 s where the next ones took about
+        # 0.35 s on sf-micro with 2 UAVs
+        pace: dict[str, Any] = {"slow": False, "first": None}
 
         def bp_deadline() -> bool:
             return pace["slow"] or elapsed() >= bp_end
@@ -764,9 +777,13 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         def on_node(tr: TreeResult) -> None:
             nonlocal last_bp
             take_background(0.0, poll=True)    # a better incumbent prunes sooner
-            used, window = elapsed() - t_bp, bp_end - t_bp
-            if time_limit is not None and p.bp_min_nodes is not None and \
-                    used >= 0.1 * window and tr.nodes * window / used < p.bp_min_nodes:
+            now = elapsed()
+            if pace["first"] is None:
+                pace["first"] = now
+            elif time_limit is not None and p.bp_min_nodes is not None and tr.nodes >= 3 and \
+                    now - t_bp >= 0.1 * (bp_end - t_bp) and 1 + (tr.nodes - 1) * (
+                        bp_end - pace["first"]) / max(1e-9, now - pace["first"]) \
+                    < p.bp_min_nodes:
                 pace["slow"] = True
             if elapsed() - last_bp < p.log_every_s:
                 return
@@ -801,7 +818,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     if bg is not None and not interrupted:
         closed = bound is not None and best_rep is not None and \
             relative_gap(bound, best_rep.objective) <= GAP_CLOSED
-        if tree is not None and tree.stopped_by == "pace" and not closed:
+        if (bp_to_lns or (tree is not None and tree.stopped_by == "pace")) and not closed:
             bg.interrupt()        # its plan so far: fix-and-reprice needs it now
         try:
             take_background(0.0 if closed else None if time_limit is None else
@@ -841,6 +858,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                   cg.stats, timings,
                   {"columns": master.n_columns, "paths": n_paths, "dive_steps": dres.steps,
                    "dive_rounds": dres.rounds, "bp_skipped": int(skip_bp),
+                   "bp_to_lns": int(bp_to_lns),
                    "concurrent": int(bg is not None),
                    "lns_tried": lns_info["tried"], "lns_improved": lns_info["improved"],
                    **({} if tree is None else {

@@ -98,20 +98,38 @@ def test_a_tree_too_slow_for_its_share_is_left_out() -> None:
     assert free.counts["bp_skipped"] == 0 and free.status == "optimal"
 
 
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
+def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and_reprice(
+        ) -> None:
+    # tiny-relay with 2 UAVs, the tree left out: its share (0.25 · 60 s) holds three of
+    # fix-and-reprice's 5 s integer masters, so it goes there when the concurrent master runs,
+    # and to the integer master when it does not, or when the share is smaller (30 s)
+    inst = instances.parse(instance_doc("tiny-relay"))
+    optimum = TINY["tiny-relay"][1][2][2]
+    params = dataclasses.replace(FAST, bp_min_nodes=10**9)
+    for time_limit, concurrent, to_lns in [(60, True, 1), (60, False, 0), (30, True, 0)]:
+        res = solve(inst, 2, time_limit=time_limit,
+                    params=dataclasses.replace(params, concurrent=concurrent))
+        _valid(res, inst, optimum)
+        assert res.objective == pytest.approx(optimum, abs=1e-6)
+        assert res.counts["bp_skipped"] == 1 and res.counts["bp_to_lns"] == to_lns
+        assert res.counts["concurrent"] == int(concurrent)
+
+
 def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
         sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
-    # sf-micro with 2 UAVs: its tree nodes take about 0.4 s. Without the dive there is no
-    # prediction, so the tree starts; after a tenth of its share its pace is far below
-    # bp_min_nodes and it stops between nodes (the concurrent master is asked for its plan so
-    # far); the plan and the bound stay valid, and fix-and-reprice gets the rest
+    # sf-micro with 2 UAVs: its tree nodes take about 0.4 s (the first about 2 s). Without
+    # the dive there is no prediction, so the tree starts; after three nodes its pace is far
+    # below bp_min_nodes and it stops between nodes (the concurrent master is asked for its
+    # plan so far); the plan and the bound stay valid, and fix-and-reprice gets the rest
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
-        res = solve(sf_micro, 2, time_limit=12,
+        res = solve(sf_micro, 2, time_limit=20,
                     params=dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6))
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["bp_skipped"] == 0 and res.counts["bp_paced"] == 1
-    assert res.counts["bp_nodes"] >= 1 and res.timings["lns"] > 0
+    assert res.counts["bp_nodes"] == 3 and res.timings["lns"] > 0
     assert any(r.getMessage().startswith("branch-and-price stopped:") for r in caplog.records)
-    assert res.timings["total"] < 12.5
+    assert res.timings["total"] < 20.5
 
 
 @pytest.mark.parametrize(("root_lp", "says"), [(None, "(all in the rounding's LP)"),
