@@ -601,51 +601,6 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         log.info("concurrent integer master: %s, J %s, %.1f s", r.status,
                  "-" if r.objective is None else f"{r.objective:.6f}", bg.wall_s or 0.0)
 
-    lns_info = {"tried": 0, "improved": 0}
-
-    def reprice(stop_at: float | None) -> None:
-        """Fix-and-reprice from the incumbent until ``stop_at`` s (None: its rounds)."""
-        nonlocal best_plan, best_rep, source, bound, interrupted
-        if p.lns_rounds == 0 or master.phase != 2 or best_plan is None or best_rep is None \
-                or (bound is not None and relative_gap(bound, best_rep.objective) <= GAP_CLOSED):
-            return
-        t_lns = elapsed()
-
-        def lns_deadline() -> bool:
-            return stop_at is not None and elapsed() >= stop_at
-
-        def solve_paths(cands: list[Sortie], required: list[Sortie], req_cls: list[int],
-                        hint: list[Sortie], hint_cls: list[int]
-                        ) -> tuple[Plan | None, float | None]:
-            lim = p.lns_repair_s if time_limit is None else max(
-                0.5, min(p.lns_repair_s, time_limit - elapsed()))
-            r = repair(inst, n, cands, required=required, hint=required + hint,
-                       time_limit=lim, relay_columns=p.relay_columns, method="cg",
-                       policy=policy, classes=fleet.classes, required_classes=req_cls,
-                       hint_classes=req_cls + hint_cls)
-            plan_, rep_ = _agreeing(inst, r.plan, r.objective)
-            return (None, None) if plan_ is None or rep_ is None else (plan_, rep_.objective)
-
-        try:
-            new_plan, new_j, info = improve(
-                cg, best_plan, best_rep.objective, solve_paths, deadline=lns_deadline,
-                rounds=p.lns_rounds,
-                remaining=None if stop_at is None else lambda: stop_at - elapsed(),
-                first_step=min(p.lns_repair_s, timings.get("integer", 0.0)))
-            if best_rep is None or new_j > best_rep.objective + 1e-12:
-                best_plan, best_rep = _checked(inst, new_plan)
-                source = "fix-and-reprice"
-            for k in lns_info:
-                lns_info[k] += info[k]
-            phase_event("reprice")
-            log.info("fix-and-reprice: %d UAVs tried, %d improvements, J %.6f, %.1f s",
-                     info["tried"], info["improved"], new_j, elapsed() - t_lns)
-        except KeyboardInterrupt:
-            interrupted = True
-        timings["lns"] = timings.get("lns", 0.0) + elapsed() - t_lns
-        if cg.upper_bound is not None:
-            bound = cg.upper_bound if bound is None else min(bound, cg.upper_bound)
-
     # ------------------------------------------------------------------ dive
     dres = DiveResult()
     if p.dive and not interrupted and master.phase == 2:
@@ -757,10 +712,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         # a tree left out, it would not move the bound, and fix-and-reprice gets the rest. The
         # first node is left out of the pace: it took 1.9 s where the next ones took about
         # 0.35 s on sf-micro with 2 UAVs
-        pace: dict[str, Any] = {"slow": False, "first": None}
+        slow = False
+        first_node_at: float | None = None
 
         def bp_deadline() -> bool:
-            return pace["slow"] or elapsed() >= bp_end
+            return slow or elapsed() >= bp_end
 
         def try_plan(pos: Sequence[int]) -> float | None:
             nonlocal best_plan, best_rep, source
@@ -780,16 +736,16 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         last_bp = -1e9
 
         def on_node(tr: TreeResult) -> None:
-            nonlocal last_bp
+            nonlocal last_bp, slow, first_node_at
             take_background(0.0, poll=True)    # a better incumbent prunes sooner
             now = elapsed()
-            if pace["first"] is None:
-                pace["first"] = now
+            if first_node_at is None:
+                first_node_at = now
             elif time_limit is not None and p.bp_min_nodes is not None and tr.nodes >= 3 and \
                     now - t_bp >= 0.1 * (bp_end - t_bp) and 1 + (tr.nodes - 1) * (
-                        bp_end - pace["first"]) / max(1e-9, now - pace["first"]) \
+                        bp_end - first_node_at) / max(1e-9, now - first_node_at) \
                     < p.bp_min_nodes:
-                pace["slow"] = True
+                slow = True
             if elapsed() - last_bp < p.log_every_s:
                 return
             last_bp = elapsed()
@@ -809,7 +765,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         if tree.bound is not None and math.isfinite(tree.bound):
             bound = min(bound, tree.bound)
         timings["branch"] = elapsed() - t_bp
-        if pace["slow"]:
+        if slow:
             tree.stopped_by = "pace"
             log.info("branch-and-price stopped: %d nodes in %.0f s, fewer than %d in its "
                      "share at this pace; fix-and-reprice gets the rest", tree.nodes,
@@ -831,8 +787,45 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         except KeyboardInterrupt:
             interrupted = True
     # ------------------------------------------------------------------ fix-and-reprice
-    if not interrupted:
-        reprice(None if time_limit is None else time_limit - p.min_integer_s)
+    lns_info = {"tried": 0, "improved": 0}
+    if p.lns_rounds > 0 and not interrupted and master.phase == 2 and best_plan is not None \
+            and best_rep is not None and not (bound is not None and relative_gap(
+                bound, best_rep.objective) <= GAP_CLOSED):
+        end = None if time_limit is None else time_limit
+        t_lns = elapsed()
+
+        def lns_deadline() -> bool:
+            return end is not None and elapsed() >= end - p.min_integer_s
+
+        def solve_paths(cands: list[Sortie], required: list[Sortie], req_cls: list[int],
+                        hint: list[Sortie], hint_cls: list[int]
+                        ) -> tuple[Plan | None, float | None]:
+            lim = p.lns_repair_s if end is None else max(0.5, min(p.lns_repair_s,
+                                                                   end - elapsed()))
+            r = repair(inst, n, cands, required=required, hint=required + hint,
+                       time_limit=lim, relay_columns=p.relay_columns, method="cg",
+                       policy=policy, classes=fleet.classes, required_classes=req_cls,
+                       hint_classes=req_cls + hint_cls)
+            plan_, rep_ = _agreeing(inst, r.plan, r.objective)
+            return (None, None) if plan_ is None or rep_ is None else (plan_, rep_.objective)
+
+        try:
+            new_plan, new_j, lns_info = improve(
+                cg, best_plan, best_rep.objective, solve_paths, deadline=lns_deadline,
+                rounds=p.lns_rounds,
+                remaining=None if end is None else lambda: end - p.min_integer_s - elapsed(),
+                first_step=min(p.lns_repair_s, timings.get("integer", 0.0)))
+            if new_j > best_rep.objective + 1e-12:
+                best_plan, best_rep = _checked(inst, new_plan)
+                source = "fix-and-reprice"
+            phase_event("reprice")
+            log.info("fix-and-reprice: %d UAVs tried, %d improvements, J %.6f, %.1f s",
+                     lns_info["tried"], lns_info["improved"], new_j, elapsed() - t_lns)
+        except KeyboardInterrupt:
+            interrupted = True
+        timings["lns"] = elapsed() - t_lns
+        if cg.upper_bound is not None:
+            bound = cg.upper_bound if bound is None else min(bound, cg.upper_bound)
     if interrupted:
         message = (message + "; " if message else "") + "interrupted: best plan and bound so far"
     if bg is not None:

@@ -30,10 +30,10 @@ from decomp import solve
 from decomp.branching import BranchAndPrice
 from decomp.duals import Duals
 from decomp.generation import ColumnGeneration
-from decomp.master import END, START, VISIT, MasterLP
-from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
+from decomp.master import END, START, VISIT
 from decomp.solve import SolveParams
 from formulations.check import check
+from tests.decomp.roots import converged_root
 from tests.decomp.test_pricing_fast import _assert_same, _random_duals
 from tests.formulations.optima import SF_MICRO_OPTIMUM
 from tests.tiny import _base
@@ -55,20 +55,11 @@ def split() -> instances.Instance:
     return instances.parse(_split_doc())
 
 
-def _converged(inst: instances.Instance, n: int) -> ColumnGeneration:
-    master = MasterLP(inst, n)
-    cg = ColumnGeneration(inst, master, [list(ALL_EQUIPMENT_SETS)], beta=0.0)
-    for _ in range(500):
-        if cg.iterate().converged:
-            return cg
-    raise AssertionError("root column generation did not converge")
-
-
 # ----------------------------------------------------------------------------- the rows
 @pytest.fixture(scope="module")
 def micro_branched(sf_micro: instances.Instance) -> ColumnGeneration:
     """sf-micro with 2 UAVs at convergence, then one bound on each kind of branching row."""
-    cg = _converged(sf_micro, 2)
+    cg = converged_root(sf_micro, 2)
     m = cg.master
     m.enable_penalties()
     x = m.solution.x
@@ -149,10 +140,10 @@ def test_split_branch_and_price_proves_the_optimum(split: instances.Instance) ->
 
 def test_split_children_bounds_by_hand(split: instances.Instance) -> None:
     """The root and its two children on the departures in epoch 0 (module doc)."""
-    root = _converged(split, 1)
+    root = converged_root(split, 1)
     assert root.master.solution.objective == pytest.approx(2 / 3 + J_SPLIT, abs=1e-9)
     for lo, up, want in ((1.0, math.inf, 0.5 + J_SPLIT), (-math.inf, 0.0, J_SPLIT)):
-        cg = _converged(split, 1)
+        cg = converged_root(split, 1)
         m = cg.master
         m.enable_penalties()
         m.set_branch_bounds(START, 0, 0, 0, lo, up)
@@ -166,7 +157,7 @@ def test_split_children_bounds_by_hand(split: instances.Instance) -> None:
 
 
 def test_tree_bound_valid_and_falling_on_sf_micro(sf_micro: instances.Instance) -> None:
-    cg = _converged(sf_micro, 2)
+    cg = converged_root(sf_micro, 2)
     root = cg.upper_bound
     assert root is not None
     seen: list[float] = []
@@ -191,7 +182,7 @@ def test_solve_with_branch_and_price_on_sf_micro(sf_micro: instances.Instance) -
 
 def test_interrupt_in_the_tree_leaves_the_root_master_and_a_valid_bound(
         sf_micro: instances.Instance) -> None:
-    cg = _converged(sf_micro, 2)
+    cg = converged_root(sf_micro, 2)
     root, root_lp = cg.upper_bound, cg.master.solution.objective
     assert root is not None
     calls = {"n": 0}

@@ -6,24 +6,14 @@ import pytest
 
 import instances
 from decomp.dive import dive
-from decomp.generation import ColumnGeneration
-from decomp.master import MasterLP
-from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
 from formulations.repair import path_key
-
-
-def _root(inst: instances.Instance, n: int) -> ColumnGeneration:
-    cg = ColumnGeneration(inst, MasterLP(inst, n), [list(ALL_EQUIPMENT_SETS)], beta=0.0)
-    for _ in range(500):
-        if cg.iterate().converged:
-            return cg
-    raise AssertionError("root did not converge")
+from tests.decomp.roots import converged_root
 
 
 @pytest.mark.parametrize("threshold", [None, 0.8, 0.0])
 def test_dive_releases_its_fixings_and_counts_rounds(sf_micro: instances.Instance,
                                                      threshold: float | None) -> None:
-    cg = _root(sf_micro, 2)
+    cg = converged_root(sf_micro, 2)
     res = dive(cg, deadline=lambda: False, batch_threshold=threshold)
     assert cg.master.lower_bounds == {}
     assert res.steps >= 1 and 1 <= res.rounds <= res.steps

@@ -7,24 +7,14 @@ from typing import Any
 import pytest
 
 import instances
-from decomp.generation import ColumnGeneration
 from decomp.lns import improve, plan_columns
-from decomp.master import MasterLP
-from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
 from formulations.check import check
 from formulations.plan import Plan, Sortie, plan_from_dict
 from formulations.repair import repair
+from tests.decomp.roots import converged_root
 from tests.tiny import TINY, instance_doc, plan_doc
 
 RELAY_OPTIMUM = TINY["tiny-relay"][1][2][2]          # 0.25025
-
-
-def _root(inst: instances.Instance, n: int) -> ColumnGeneration:
-    cg = ColumnGeneration(inst, MasterLP(inst, n), [list(ALL_EQUIPMENT_SETS)], beta=0.0)
-    for _ in range(500):
-        if cg.iterate().converged:
-            return cg
-    raise AssertionError("root did not converge")
 
 
 def _solve_paths(inst: instances.Instance, n: int) -> Any:
@@ -69,7 +59,7 @@ def test_repricing_the_idle_uav_against_the_camera_uav_finds_the_relay() -> None
     inst = instances.parse(instance_doc("tiny-relay"))
     start = _camera_alone(inst)
     assert check(inst, start).objective == pytest.approx(0.0, abs=1e-12)
-    cg = _root(inst, 2)
+    cg = converged_root(inst, 2)
     plan, j, info = improve(cg, start, 0.0, _solve_paths(inst, 2), deadline=lambda: False)
     assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
     assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
@@ -80,7 +70,7 @@ def test_repricing_the_idle_uav_against_the_camera_uav_finds_the_relay() -> None
 def test_nothing_is_tried_past_the_deadline() -> None:
     inst = instances.parse(instance_doc("tiny-relay"))
     start = _camera_alone(inst)
-    cg = _root(inst, 2)
+    cg = converged_root(inst, 2)
     plan, j, info = improve(cg, start, 0.0, _solve_paths(inst, 2), deadline=lambda: True)
     assert plan is start and j == 0.0 and info == {"tried": 0, "improved": 0}
     # a UAV is not started when the last one (here: the expected first one) took longer than

@@ -10,17 +10,12 @@ import instances
 from decomp.generation import ColumnGeneration
 from decomp.master import VISIT, MasterLP
 from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
+from tests.decomp.roots import converged_root
 from tests.formulations.optima import SF_MICRO_OPTIMUM
 
 
 def _converged(n: int, **kw: object) -> ColumnGeneration:
-    inst = instances.load("sf-micro")
-    cg = ColumnGeneration(inst, MasterLP(inst, n), [list(ALL_EQUIPMENT_SETS)], beta=0.0,
-                          **kw)  # type: ignore[arg-type]
-    for _ in range(500):
-        if cg.iterate().converged:
-            return cg
-    raise AssertionError("no convergence in 500 iterations")
+    return converged_root(instances.load("sf-micro"), n, **kw)
 
 
 def test_purge_keeps_the_optimum_and_the_basis() -> None:
