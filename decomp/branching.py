@@ -101,7 +101,8 @@ class TreeResult:
         Nodes still open when the search stopped.
     stopped_by
         ``"complete"``, ``"time_limit"``, ``"node_limit"`` or ``"gap"`` (:func:`decomp.solve`
-        sets ``"pace"`` when it stopped the tree for its pace).
+        sets ``"pace"`` or ``"progress"`` when it stopped the tree for its pace or for its
+        bound's slow fall).
     positive
         Pool indices positive in some node LP (candidates for a later integer master).
     """

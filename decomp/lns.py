@@ -12,15 +12,19 @@ while over a few dozen paths SCIP solves it in seconds. So, for each UAV ``d`` o
    paths (their service still re-optimised) and the positive columns of step 2 as candidates;
 4. a plan with a higher J replaces the incumbent.
 
-Lower bounds are released after each UAV, so the master is the root master again.
+Lower bounds are released after each UAV, so the master is the root master again. Once a pass
+over the UAVs gains less than :data:`MIN_GAIN`, the incumbent is a local optimum for one free
+UAV, and the same steps free two UAVs at once (every pair, in the order of a round-robin
+tournament, so that consecutive pairs are disjoint); a pair that improves J starts single
+passes again.
 """
 
 from __future__ import annotations
 
 import time
 from collections import Counter
-from collections.abc import Callable
-from typing import Any
+from collections.abc import Callable, Collection
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -31,10 +35,16 @@ from instances import MISSIONS, Instance
 from .columns import Column
 from .generation import ColumnGeneration
 
+#: A pass whose improvements add up to less than this (in J) ends the single-UAV passes: gains
+#: of the tie-break's order (1e-6 on sf-small with 6 UAVs) would otherwise keep them going.
+MIN_GAIN = 1e-5
 
-def plan_columns(inst: Instance, plan: Plan, skip: int | None = None) -> list[Column]:
-    """One column per sortie of ``plan`` (UAV ``skip`` left out) with the plan's own service as
-    its capacity (and the UAV's class index under ``fixed``)."""
+
+def plan_columns(inst: Instance, plan: Plan,
+                 skip: int | Collection[int] | None = None) -> list[Column]:
+    """One column per sortie of ``plan`` (UAV or UAVs ``skip`` left out) with the plan's own
+    service as its capacity (and the UAV's class index under ``fixed``)."""
+    skipped = set() if skip is None else {skip} if isinstance(skip, int) else set(skip)
     cls_index = {c.name: i for i, c in enumerate(plan.classes)}
     q = np.asarray(inst.quality)
     mu: dict[tuple[int, int], list[tuple[int, int, float]]] = {}
@@ -44,7 +54,7 @@ def plan_columns(inst: Instance, plan: Plan, skip: int | None = None) -> list[Co
                                                        e.value))
     out: list[Column] = []
     for d, u in enumerate(plan.uavs):
-        if d == skip:
+        if d in skipped:
             continue
         for s in u.sorties:
             if not s.path:
@@ -60,12 +70,69 @@ def plan_columns(inst: Instance, plan: Plan, skip: int | None = None) -> list[Co
     return out
 
 
+#: The integer master's arguments: ``(candidates, required, required_classes, hint,
+#: hint_classes)``.
+Request = tuple[list[Sortie], list[Sortie], list[int], list[Sortie], list[int]]
+#: A checked plan and its J, or ``(None, None)``.
+Outcome = tuple[Plan | None, float | None]
+
+
+class Pending(Protocol):
+    """An integer master solving elsewhere (e.g. in another process)."""
+
+    def result(self) -> Outcome:
+        """Wait for it and return its checked plan and J, or ``(None, None)``."""
+
+    def cancel(self) -> None:
+        """Stop it and discard its result."""
+
+
+def round_robin(n: int) -> list[tuple[int, int]]:
+    """Every pair of ``n`` items, in the rounds of a round-robin tournament (the circle
+    method): each round of ``n // 2`` pairs is disjoint."""
+    items: list[int | None] = list(range(n)) + ([None] if n % 2 else [])
+    m = len(items)
+    out: list[tuple[int, int]] = []
+    for _ in range(m - 1):
+        for i in range(m // 2):
+            a, b = items[i], items[m - 1 - i]
+            if a is not None and b is not None:
+                out.append((min(a, b), max(a, b)))
+        items = [items[0], items[-1], *items[1:-1]]
+    return out
+
+
+def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner: int,
+             deadline: Callable[[], bool]) -> Request | None:
+    """Re-price the UAVs ``free`` of ``plan`` against the others fixed in the master (module
+    doc, steps 1-2); the integer master's request, or None when the re-optimisation did not
+    end."""
+    master = cg.master
+    others = plan_columns(inst=cg.inst, plan=plan, skip=free)
+    idx = master.add_columns(others)
+    try:
+        for j, c in Counter(idx).items():
+            master.set_lower(j, float(c))
+        sol = cg.reoptimise("lns", max_inner, deadline)
+    finally:
+        master.clear_lower()
+    if sol is None or sol.status != "optimal" or deadline():
+        return None
+    fixed = set(idx)
+    cand = {path_key(master.pool.sorties[j]): master.pool.sorties[j]
+            for j, v in enumerate(sol.x) if v > 1e-9 and j not in fixed}
+    cls_index = {c.name: i for i, c in enumerate(plan.classes)}
+    hint = [(s, cls_index.get(plan.uavs[d].uav_class or "", 0))
+            for d in free for s in plan.uavs[d].sorties if s.path]
+    return (list(cand.values()) + [s for s, _ in hint], [c.sortie for c in others],
+            [c.uav_class for c in others], [s for s, _ in hint], [c for _, c in hint])
+
+
 def improve(cg: ColumnGeneration, plan: Plan, objective: float,
-            solve_paths: Callable[[list[Sortie], list[Sortie], list[int], list[Sortie],
-                                   list[int]], tuple[Plan | None, float | None]],
-            *, deadline: Callable[[], bool], rounds: int = 1,
-            max_inner: int = 50, remaining: Callable[[], float] | None = None,
-            first_step: float = 0.0) -> tuple[Plan, float, dict[str, Any]]:
+            solve_paths: Callable[..., Outcome], *, deadline: Callable[[], bool],
+            rounds: int = 1, max_inner: int = 50, remaining: Callable[[], float] | None = None,
+            first_step: float = 0.0, launch: Callable[..., Pending] | None = None,
+            pairs: bool = True) -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
 
     Parameters
@@ -80,12 +147,23 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     deadline
         True when the time share is used.
     remaining
-        Seconds left in the share: a UAV is not started when the previous one took longer
-        (one step is a column generation and an integer master, neither cut short midway).
+        Seconds left in the share: a step is not started when the previous one took longer
+        (one step is a column generation and an integer master per UAV, neither cut short
+        midway).
     first_step
-        The time expected of the first UAV (e.g. the integer master's).
+        The time expected of the first step (e.g. the integer master's).
     rounds
-        Passes over the UAVs; a pass without improvement ends early.
+        Single-UAV passes in a row (a pass that gains less than :data:`MIN_GAIN` ends them
+        early), and passes over the pairs of UAVs in all.
+    pairs
+        Free two UAVs at once when single UAVs no longer improve J (module doc).
+    launch
+        The same integer master started elsewhere (another process), returning a
+        :class:`Pending`. Given, the UAVs are taken two at a time: both are re-priced against
+        the incumbent, one integer master runs through ``launch`` while the other runs
+        through ``solve_paths``, and the better of the two plans is kept. The integer
+        masters hit their time limit on sf-small (10 s against 2-4 s of re-pricing), so a
+        pair takes little longer than one UAV.
 
     Returns
     -------
@@ -93,43 +171,56 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         The best plan, its J and counts: ``tried`` (UAVs re-optimised) and ``improved`` (of
         them, those that raised J).
     """
-    master = cg.master
     tried = improved = 0
-    step = first_step              # seconds the last UAV took
-    for _ in range(rounds):
-        better = False
-        for d in range(plan.n_uavs):
+    step = first_step              # seconds the last step took
+    width = 1 if launch is None else 2
+    single = True                  # one free UAV per step, or two
+    singles = cycles = 0
+    while True:
+        groups: list[tuple[int, ...]] = [(d,) for d in range(plan.n_uavs)] if single \
+            else list(round_robin(plan.n_uavs))
+        gain = 0.0
+        for at in range(0, len(groups), width):
             if deadline() or (remaining is not None and remaining() < step):
                 return plan, objective, {"tried": tried, "improved": improved}
             t_step = time.perf_counter()
-            others = plan_columns(inst=cg.inst, plan=plan, skip=d)
-            idx = master.add_columns(others)
+            requests = [r for g in groups[at:at + width]
+                        if (r := _request(cg, plan, g, max_inner, deadline)) is not None]
+            if not requests or deadline():
+                continue          # (past the deadline the loop ends at the next step)
+            tried += len(requests)
+            pending = None if len(requests) == 1 or launch is None else launch(*requests[0])
             try:
-                for j, c in Counter(idx).items():
-                    master.set_lower(j, float(c))
-                sol = cg.reoptimise("lns", max_inner, deadline)
+                outcomes = [solve_paths(*requests[-1])]
+                if pending is not None:
+                    outcomes.append(pending.result())
             finally:
-                master.clear_lower()
-            if sol is None or sol.status != "optimal" or deadline():
-                continue          # (past the deadline the loop ends at the next UAV)
-            fixed = set(idx)
-            cand = {path_key(master.pool.sorties[j]): master.pool.sorties[j]
-                    for j, v in enumerate(sol.x) if v > 1e-9 and j not in fixed}
-            required = [c.sortie for c in others]
-            req_cls = [c.uav_class for c in others]
-            hint = [s for s in plan.uavs[d].sorties if s.path]
-            d_cls = {c.name: i for i, c in enumerate(plan.classes)}.get(plan.uavs[d].uav_class
-                                                                       or "", 0)
-            tried += 1
-            new_plan, new_j = solve_paths(list(cand.values()) + hint, required, req_cls, hint,
-                                          [d_cls] * len(hint))
-            if new_plan is not None and new_j is not None and new_j > objective + 1e-9:
-                plan, objective, better = new_plan, new_j, True
-                improved += 1
+                if pending is not None:
+                    pending.cancel()       # (a no-op once its result is in)
+            gains = [(j, p) for p, j in outcomes if p is not None and j is not None
+                     and j > objective + 1e-9]
+            if gains:
+                best_j, best_p = max(gains, key=lambda g: g[0])
+                gain += best_j - objective
+                objective, plan = best_j, best_p
+                improved += len(gains)
             step = time.perf_counter() - t_step
-        if not better:
-            break
+            if not single and gain >= MIN_GAIN:
+                break             # a pair moved the plan: single UAVs again
+        if single:
+            singles += 1
+            if gain >= MIN_GAIN and singles < rounds:
+                continue
+            single, singles = not pairs or plan.n_uavs < 2, 0
+            if single:          # no pairs to try: done
+                break
+        else:
+            cycles += 1
+            if gain < MIN_GAIN or cycles >= rounds:
+                break
+            single = True
     return plan, objective, {"tried": tried, "improved": improved}
 
 
-__all__ = ["improve", "plan_columns"]
+__all__ = ["MIN_GAIN", "Outcome", "Pending", "Request", "improve", "plan_columns",
+           "round_robin"]

@@ -47,14 +47,14 @@ from formulations.heuristic import heuristic
 from formulations.insertion import SETTINGS
 from formulations.plan import SERVICE_MISSIONS, Plan, Sortie, UavClass, UavSchedule
 from formulations.policy import default_classes
-from formulations.repair import path_key, repair
+from formulations.repair import RepairResult, path_key, repair
 from formulations.route_graph import RouteGraph
 from instances import InputError, Instance
 
 from .branching import BranchAndPrice, TreeResult
 from .dive import DiveResult, dive
 from .generation import ColumnGeneration, Iteration, Pricer
-from .lns import improve
+from .lns import Outcome, improve
 from .master import MasterLP
 from .pricing.labeling import ALL_EQUIPMENT_SETS
 from .result import GAP_CLOSED, Result
@@ -111,6 +111,13 @@ class SolveParams:
         Seconds for the integer master when the solve has no ``time_limit``.
     min_integer_s
         The integer master always gets at least this.
+    integer_stall_s
+        With a ``time_limit``, the integer master and the concurrent one stop once SCIP has
+        a plan and has not improved it for this many seconds
+        (:class:`formulations.scip.StallWatch`); the time goes to the phases after them
+        (None: each runs to its share's end). On sf-small with 9 UAVs at 300 s the integer
+        master found its last plan at 64 s of its 160 s, and fix-and-reprice was still
+        improving J when the time ran out.
     integer_gap
         SCIP's relative gap limit on the integer master (None: 0).
     integer_node_limit
@@ -176,11 +183,20 @@ class SolveParams:
         (:meth:`~formulations.background.BackgroundRepair.interrupt`). At 300 s on sf-small
         that raised J from 0.6181 to 0.6366 (9 UAVs, three runs each) and to 0.4043 against
         0.3633-0.3869 (6 UAVs; docs/benchmarks.md).
-    node_repair_s
-        Time limit of the integer master at each branch-and-price node.
+    bp_min_progress
+        With a ``time_limit``, a running branch-and-price tree also stops (checked with the
+        pace, above) once the bound's fall since its first node, projected linearly over its
+        share, would close less than this fraction of the gap left (bound minus J); None:
+        never on progress. On sf-small with 9 UAVs at 300 s the tree lowered the bound by
+        0.0011 in 75 s against a gap of 0.096, while on sf-micro with 2 UAVs at 30 s it
+        lowered it by 0.0135 in 15 s against 0.089 (and found the compact optimum).
     lns_rounds
-        Passes of fix-and-reprice over the UAVs after the integer master (:mod:`decomp.lns`;
-        0: none). It shares the integer master's time.
+        Fix-and-reprice after the integer master (:mod:`decomp.lns`; 0: none): at most this
+        many single-UAV passes in a row, and passes over the pairs of UAVs in all (each ends
+        early when it gains less than :data:`decomp.lns.MIN_GAIN`). It shares the integer
+        master's time, and it stops when the time is used.
+    lns_pairs
+        Free two UAVs at once in fix-and-reprice once single UAVs no longer improve J.
     lns_repair_s
         Time limit of each of its small integer masters.
     concurrent
@@ -217,6 +233,7 @@ class SolveParams:
     dive_batch: float | None = 0.3
     integer_time_limit: float = 60.0
     min_integer_s: float = 2.0
+    integer_stall_s: float | None = 30.0
     integer_gap: float | None = None
     integer_node_limit: int | None = None
     relay_columns: bool = True
@@ -230,8 +247,10 @@ class SolveParams:
     bp_time_limit: float = 60.0
     bp_node_limit: int | None = None
     bp_min_nodes: int | None = 20
+    bp_min_progress: float | None = 0.1
     node_repair_s: float = 2.0
-    lns_rounds: int = 2
+    lns_rounds: int = 10
+    lns_pairs: bool = True
     lns_repair_s: float = 10.0
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
@@ -256,6 +275,8 @@ class SolveParams:
             raise ValueError("integer_rounding_root_lp must be >= 0 or None")
         if self.bp_min_nodes is not None and self.bp_min_nodes < 0:
             raise ValueError("bp_min_nodes must be >= 0 or None")
+        if self.bp_min_progress is not None and self.bp_min_progress < 0:
+            raise ValueError("bp_min_progress must be >= 0 or None")
         if self.concurrent_max_paths is not None and self.concurrent_max_paths < 0:
             raise ValueError("concurrent_max_paths must be >= 0 or None")
         if self.integer_relay not in ("exact", "optimistic"):
@@ -553,7 +574,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         gap=p.integer_gap, relay_columns=p.relay_columns, verbose=verbose, method="cg",
         policy=policy, classes=fleet.classes, relay=p.integer_relay,
         rounding=p.integer_rounding, rounding_max_free=p.integer_rounding_free,
-        rounding_fallback=root_paths)
+        rounding_fallback=root_paths,
+        stall_s=None if time_limit is None else p.integer_stall_s)
     node_params = {} if p.integer_node_limit is None else {"limits/nodes": p.integer_node_limit}
     # ------------------------------------------------------------------ concurrent master
     bg: BackgroundRepair | None = None
@@ -712,11 +734,12 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         # a tree left out, it would not move the bound, and fix-and-reprice gets the rest. The
         # first node is left out of the pace: it took 1.9 s where the next ones took about
         # 0.35 s on sf-micro with 2 UAVs
-        slow = False
+        slow: str | None = None            # why the tree stopped early: pace or progress
         first_node_at: float | None = None
+        first_bound = math.inf
 
         def bp_deadline() -> bool:
-            return slow or elapsed() >= bp_end
+            return slow is not None or elapsed() >= bp_end
 
         def try_plan(pos: Sequence[int]) -> float | None:
             nonlocal best_plan, best_rep, source
@@ -736,16 +759,23 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         last_bp = -1e9
 
         def on_node(tr: TreeResult) -> None:
-            nonlocal last_bp, slow, first_node_at
+            nonlocal last_bp, slow, first_node_at, first_bound
             take_background(0.0, poll=True)    # a better incumbent prunes sooner
             now = elapsed()
             if first_node_at is None:
                 first_node_at = now
-            elif time_limit is not None and p.bp_min_nodes is not None and tr.nodes >= 3 and \
-                    now - t_bp >= 0.1 * (bp_end - t_bp) and 1 + (tr.nodes - 1) * (
-                        bp_end - first_node_at) / max(1e-9, now - first_node_at) \
-                    < p.bp_min_nodes:
-                slow = True
+                first_bound = math.inf if tr.bound is None else tr.bound
+            elif time_limit is not None and tr.nodes >= 3 and \
+                    now - t_bp >= 0.1 * (bp_end - t_bp):
+                # both projections are linear in the time since the first node
+                ahead = (bp_end - first_node_at) / max(1e-9, now - first_node_at)
+                bj = best_j()
+                if p.bp_min_nodes is not None and 1 + (tr.nodes - 1) * ahead < p.bp_min_nodes:
+                    slow = "pace"
+                elif p.bp_min_progress is not None and bj is not None and \
+                        tr.bound is not None and math.isfinite(first_bound) and \
+                        (first_bound - tr.bound) * ahead < p.bp_min_progress * (tr.bound - bj):
+                    slow = "progress"
             if elapsed() - last_bp < p.log_every_s:
                 return
             last_bp = elapsed()
@@ -765,11 +795,17 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         if tree.bound is not None and math.isfinite(tree.bound):
             bound = min(bound, tree.bound)
         timings["branch"] = elapsed() - t_bp
-        if slow:
-            tree.stopped_by = "pace"
+        if slow == "pace":
             log.info("branch-and-price stopped: %d nodes in %.0f s, fewer than %d in its "
                      "share at this pace; fix-and-reprice gets the rest", tree.nodes,
                      timings["branch"], p.bp_min_nodes)
+        elif slow == "progress":
+            log.info("branch-and-price stopped: %d nodes in %.0f s lowered the bound to %.6f, "
+                     "less than %.0f%% of the gap in its share at this rate; fix-and-reprice "
+                     "gets the rest", tree.nodes, timings["branch"], tree.bound,
+                     100 * (p.bp_min_progress or 0.0))
+        if slow is not None:
+            tree.stopped_by = slow
         phase_event("branch")
         log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f, %s, %.1f s",
                  tree.nodes, tree.open_nodes, tree.unresolved, bound, tree.stopped_by,
@@ -779,7 +815,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     if bg is not None and not interrupted:
         closed = bound is not None and best_rep is not None and \
             relative_gap(bound, best_rep.objective) <= GAP_CLOSED
-        if (bp_to_lns or (tree is not None and tree.stopped_by == "pace")) and not closed:
+        if (bp_to_lns or (tree is not None and tree.stopped_by in ("pace", "progress"))) \
+                and not closed:
             bg.interrupt()        # its plan so far: fix-and-reprice needs it now
         try:
             take_background(0.0 if closed else None if time_limit is None else
@@ -797,24 +834,45 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         def lns_deadline() -> bool:
             return end is not None and elapsed() >= end - p.min_integer_s
 
-        def solve_paths(cands: list[Sortie], required: list[Sortie], req_cls: list[int],
-                        hint: list[Sortie], hint_cls: list[int]
-                        ) -> tuple[Plan | None, float | None]:
+        def lns_kwargs(required: list[Sortie], req_cls: list[int], hint: list[Sortie],
+                       hint_cls: list[int]) -> dict[str, Any]:
             lim = p.lns_repair_s if end is None else max(0.5, min(p.lns_repair_s,
                                                                    end - elapsed()))
-            r = repair(inst, n, cands, required=required, hint=required + hint,
-                       time_limit=lim, relay_columns=p.relay_columns, method="cg",
-                       policy=policy, classes=fleet.classes, required_classes=req_cls,
-                       hint_classes=req_cls + hint_cls)
-            plan_, rep_ = _agreeing(inst, r.plan, r.objective)
+            return {"required": required, "hint": required + hint, "time_limit": lim,
+                    "relay_columns": p.relay_columns, "method": "cg", "policy": policy,
+                    "classes": fleet.classes, "required_classes": req_cls,
+                    "hint_classes": req_cls + hint_cls}
+
+        def outcome(r: RepairResult | None) -> Outcome:
+            plan_, rep_ = (None, None) if r is None else _agreeing(inst, r.plan, r.objective)
             return (None, None) if plan_ is None or rep_ is None else (plan_, rep_.objective)
+
+        def solve_paths(cands: list[Sortie], *args: Any) -> Outcome:
+            return outcome(repair(inst, n, cands, **lns_kwargs(*args)))
+
+        class Launched:
+            """A fix-and-reprice integer master in a child process."""
+
+            def __init__(self, cands: list[Sortie], *args: Any) -> None:
+                self.bg = BackgroundRepair(inst, n, cands, **lns_kwargs(*args))
+
+            def result(self) -> Outcome:
+                return outcome(self.bg.result(None))
+
+            def cancel(self) -> None:
+                self.bg.cancel()
+
+        # the second core idles here (the concurrent master has ended): it solves every
+        # other UAV's integer master
+        two = p.concurrent and (os.cpu_count() or 1) >= 2
 
         try:
             new_plan, new_j, lns_info = improve(
                 cg, best_plan, best_rep.objective, solve_paths, deadline=lns_deadline,
                 rounds=p.lns_rounds,
                 remaining=None if end is None else lambda: end - p.min_integer_s - elapsed(),
-                first_step=min(p.lns_repair_s, timings.get("integer", 0.0)))
+                first_step=min(p.lns_repair_s, timings.get("integer", 0.0)),
+                launch=Launched if two else None, pairs=p.lns_pairs)
             if new_j > best_rep.objective + 1e-12:
                 best_plan, best_rep = _checked(inst, new_plan)
                 source = "fix-and-reprice"
@@ -862,7 +920,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                    **({} if tree is None else {
                        "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
                        "bp_unresolved": tree.unresolved, "bp_complete": tree.complete,
-                       "bp_paced": int(tree.stopped_by == "pace")})},
+                       "bp_paced": int(tree.stopped_by == "pace"),
+                       "bp_stalled": int(tree.stopped_by == "progress")})},
                   message)
 
 

@@ -68,7 +68,7 @@ from .plan import (
     UavSchedule,
 )
 from .rounding import Rounding, restore_bounds, restrict_to_rounding
-from .scip import configure
+from .scip import StallWatch, configure
 
 EPS = 1e-9
 
@@ -217,8 +217,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            rounding: float | None = None,
            rounding_max_free: int | None = None,
            rounding_fallback: Mapping[tuple[object, ...], float] | None = None,
-           rounding_lp_paths: Collection[tuple[object, ...]] | None = None
-           ) -> RepairResult:
+           rounding_lp_paths: Collection[tuple[object, ...]] | None = None,
+           stall_s: float | None = None) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -289,6 +289,9 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         Only these candidates (by ``(class index, *path_key(sortie))``) and the relay
         candidates are in the rounding's LP; the others are 0 there (a smaller LP, whose
         solution is one of the whole relaxation). None: all.
+    stall_s
+        Stop SCIP's search once it has a plan and has not improved it for this many seconds
+        (:class:`formulations.scip.StallWatch`; the status is then ``stalled``). None: never.
 
     Raises
     ------
@@ -387,6 +390,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
 
     m = Model(f"integer-master-{inst.name}-{n_uavs}")
     configure(m, verbose=verbose, time_limit=time_limit, gap=gap)
+    watch = None if stall_s is None else StallWatch(m, stall_s)
     if aggressive_heuristics:
         from pyscipopt import SCIP_PARAMSETTING
         m.setHeuristics(SCIP_PARAMSETTING.AGGRESSIVE)
@@ -617,6 +621,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             m.setParam("limits/time", left())
         m.optimize()
     status = str(m.getStatus())
+    if watch is not None and watch.fired and status == "userinterrupt":   # (of the last solve)
+        status = "stalled"
     restricted = narrowed and not widened
     if restricted and status == "optimal":
         status = "rounding_optimal"       # optimal over the rounding only
@@ -652,7 +658,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                       hint=[s_ for s_, _ in chosen],
                       hint_classes=[c_ for _, c_ in chosen] if C > 1 else None,
                       time_limit=rest, relay_columns=False, verbose=verbose,
-                      method=method, policy=policy, classes=classes)
+                      method=method, policy=policy, classes=classes, stall_s=stall_s)
         return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
                             milp_objective=done.milp_objective, bound=None,
                             meta={**done.meta, **rmeta, "selection_status": status,

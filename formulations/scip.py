@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
 from typing import Any
 
@@ -27,3 +28,44 @@ def configure(model: Any, *, verbose: bool = False, time_limit: float | None = N
         model.setParam("lp/threads", int(threads))
     for name, value in (params or {}).items():
         model.setParam(name, value)
+
+
+class StallWatch:
+    """Interrupts a pyscipopt ``model``'s solves once its incumbent has not improved for
+    ``stall_s`` seconds (checked at new incumbents, solved LPs and solved nodes; measured from
+    the start of each solve).
+
+    A search that has a plan and stopped finding better ones gives its time back to the
+    caller; a solve without a plan is never interrupted. :attr:`fired` tells whether it
+    interrupted the last solve (SCIP's status is then ``userinterrupt``, as on Ctrl-C).
+    """
+
+    def __init__(self, model: Any, stall_s: float) -> None:
+        from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
+
+        events = SCIP_EVENTTYPE.BESTSOLFOUND | SCIP_EVENTTYPE.LPSOLVED | \
+            SCIP_EVENTTYPE.NODESOLVED
+        best = SCIP_EVENTTYPE.BESTSOLFOUND
+        watch = self
+        self.stall_s = float(stall_s)
+        self.fired = False
+        self._last = time.perf_counter()
+
+        class _Handler(Eventhdlr):
+            def eventinit(self) -> None:
+                watch.fired, watch._last = False, time.perf_counter()
+                self.model.catchEvent(events, self)
+
+            def eventexit(self) -> None:
+                self.model.dropEvent(events, self)
+
+            def eventexec(self, event: Any) -> None:
+                now = time.perf_counter()
+                if event.getType() == best:
+                    watch._last = now
+                elif not watch.fired and now - watch._last > watch.stall_s and \
+                        self.model.getNSols() > 0:
+                    watch.fired = True
+                    self.model.interruptSolve()
+
+        model.includeEventhdlr(_Handler(), "uavdecomp_stall", "stop a search that stalls")

@@ -7,7 +7,7 @@ from typing import Any
 import pytest
 
 import instances
-from decomp.lns import improve, plan_columns
+from decomp.lns import improve, plan_columns, round_robin
 from formulations.check import check
 from formulations.plan import Plan, Sortie, plan_from_dict
 from formulations.repair import repair
@@ -54,13 +54,15 @@ def test_plan_columns_carry_the_plans_own_service() -> None:
 
 
 def test_repricing_the_idle_uav_against_the_camera_uav_finds_the_relay() -> None:
-    # UAV 0 re-optimised alone (UAV 1 idle) can do no better than J = 0 (the 1-UAV optimum);
-    # UAV 1 re-optimised beside UAV 0's sortie becomes its relay at R: the 2-UAV optimum
+    # UAV 0 re-optimised (UAV 1 idle, so no sortie is required) takes both UAVs: the camera
+    # sortie and its relay at R, the 2-UAV optimum; UAV 1, re-optimised next beside that plan,
+    # cannot improve it
     inst = instances.parse(instance_doc("tiny-relay"))
     start = _camera_alone(inst)
     assert check(inst, start).objective == pytest.approx(0.0, abs=1e-12)
     cg = converged_root(inst, 2)
-    plan, j, info = improve(cg, start, 0.0, _solve_paths(inst, 2), deadline=lambda: False)
+    plan, j, info = improve(cg, start, 0.0, _solve_paths(inst, 2), deadline=lambda: False,
+                            pairs=False)
     assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
     assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
     assert info == {"tried": 2, "improved": 1}
@@ -78,3 +80,75 @@ def test_nothing_is_tried_past_the_deadline() -> None:
     plan, j, info = improve(cg, start, 0.0, _solve_paths(inst, 2), deadline=lambda: False,
                             remaining=lambda: 1.0, first_step=5.0)
     assert plan is start and info["tried"] == 0
+
+
+class _Later:
+    """A :class:`decomp.lns.Pending` that solves when its result is asked for."""
+
+    def __init__(self, log: list[str], solve: Any, *args: Any) -> None:
+        self.log, self.solve, self.args = log, solve, args
+        self.log.append("launched")
+
+    def result(self) -> tuple[Plan | None, float | None]:
+        self.log.append("result")
+        return self.solve(*self.args)
+
+    def cancel(self) -> None:
+        self.log.append("cancel")
+
+
+def test_two_uavs_at_a_time_keep_the_better_plan() -> None:
+    # both UAVs are re-priced against the camera-only plan, and both integer masters (UAV 0's
+    # launched, UAV 1's in process) find the 2-UAV optimum; the second pass, from it, finds
+    # nothing better and ends; the pair pass (both UAVs free, a single integer master, in
+    # process) finds nothing better either
+    inst = instances.parse(instance_doc("tiny-relay"))
+    start = _camera_alone(inst)
+    cg = converged_root(inst, 2)
+    log: list[str] = []
+    solve = _solve_paths(inst, 2)
+    plan, j, info = improve(cg, start, 0.0, solve, deadline=lambda: False, rounds=2,
+                            launch=lambda *a: _Later(log, solve, *a))
+    assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
+    assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
+    assert info == {"tried": 5, "improved": 2}
+    assert log == ["launched", "result", "cancel"] * 2
+    assert cg.master.lower_bounds == {}
+
+
+def test_round_robin_lists_every_pair_in_disjoint_rounds() -> None:
+    assert round_robin(1) == [] and round_robin(2) == [(0, 1)]
+    for n in (3, 4, 5, 6, 9):
+        pairs = round_robin(n)
+        assert sorted(pairs) == [(a, b) for a in range(n) for b in range(a + 1, n)]
+        per_round = n // 2
+        for r in range(0, len(pairs), per_round):
+            uavs = [d for pair in pairs[r:r + per_round] for d in pair]
+            assert len(uavs) == len(set(uavs))
+
+
+def test_a_pair_of_uavs_moves_a_plan_no_single_uav_can(monkeypatch: pytest.MonkeyPatch) -> None:
+    # tiny-relay, 2 UAVs, from the camera-only plan: with both UAVs free the pair step alone
+    # reaches the optimum. Single steps are made to fail (their re-pricing "does not end"), so
+    # the gain must come from the pair: tried 2 singles (no request), then the pair
+    import decomp.lns as lns
+
+    inst = instances.parse(instance_doc("tiny-relay"))
+    start = _camera_alone(inst)
+    cg = converged_root(inst, 2)
+    real = lns._request
+    seen: list[tuple[int, ...]] = []
+
+    def only_pairs(cg_: Any, plan: Plan, free: tuple[int, ...], *a: Any) -> Any:
+        seen.append(free)
+        return real(cg_, plan, free, *a) if len(free) == 2 else None
+
+    monkeypatch.setattr(lns, "_request", only_pairs)
+    plan, j, info = improve(cg, start, 0.0, _solve_paths(inst, 2), deadline=lambda: False,
+                            rounds=2)
+    assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
+    assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
+    # singles (nothing), the pair (the optimum), singles again (nothing), the pair (nothing)
+    assert seen == [(0,), (1,), (0, 1), (0,), (1,), (0, 1)]
+    assert info == {"tried": 2, "improved": 1}
+    assert cg.master.lower_bounds == {}

@@ -87,7 +87,7 @@ def test_a_tree_too_slow_for_its_share_is_left_out() -> None:
     optimum = TINY["tiny-relay"][1][2][2]
     ran = solve(inst, 2, time_limit=30, params=FAST)
     assert ran.status == "optimal" and ran.counts["bp_skipped"] == 0 and ran.counts["bp_nodes"]
-    assert ran.counts["bp_paced"] == 0
+    assert ran.counts["bp_paced"] == 0 and ran.counts["bp_stalled"] == 0
     left = solve(inst, 2, time_limit=30, params=dataclasses.replace(FAST, bp_min_nodes=10**9))
     _valid(left, inst, optimum)
     assert left.counts["bp_skipped"] == 1 and "bp_nodes" not in left.counts
@@ -130,6 +130,26 @@ def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
     assert res.counts["bp_nodes"] == 3 and res.timings["lns"] > 0
     assert any(r.getMessage().startswith("branch-and-price stopped:") for r in caplog.records)
     assert res.timings["total"] < 20.5
+
+
+def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
+        sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
+    # the same tree judged on its bound instead of its pace: asked to close a million times
+    # the gap in its share, it stops after three nodes; asked for nothing (0), it runs on
+    def run(progress: float) -> Result:
+        return solve(sf_micro, 2, time_limit=20,
+                     params=dataclasses.replace(FAST, dive=False, bp_min_nodes=None,
+                                                bp_min_progress=progress))
+
+    with caplog.at_level(logging.INFO, logger="uavdecomp"):
+        res = run(1e6)
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert res.counts["bp_stalled"] == 1 and res.counts["bp_paced"] == 0
+    assert res.counts["bp_nodes"] == 3 and res.timings["lns"] > 0
+    assert any("lowered the bound" in r.getMessage() for r in caplog.records)
+    ran = run(0.0)
+    _valid(ran, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert ran.counts["bp_stalled"] == 0 and ran.counts["bp_nodes"] > 3
 
 
 @pytest.mark.parametrize(("root_lp", "says"), [(None, "(all in the rounding's LP)"),

@@ -59,6 +59,19 @@ def test_sf_micro_three_uavs_is_feasible() -> None:
           f"{res.wall_time_s:.1f} s, {res.n_paths} paths)")
 
 
+def test_a_stalled_search_returns_its_checked_plan() -> None:
+    # tiny-relay2 with 2 UAVs: SCIP's first plan is the optimum J = 0 (no relay chain fits), and
+    # with stall_s = 0 the search stops at the next event after it
+    inst = instances.parse(instance_doc("tiny-relay2"))
+    pool = lp_bound(inst, 2, time_limit=15).master
+    res = repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15, stall_s=0.0)
+    assert res.status == "stalled" and res.plan is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible and rep.objective == pytest.approx(res.objective, abs=1e-9)
+    assert res.objective == pytest.approx(TINY["tiny-relay2"][1][2][2], abs=1e-9)
+    assert repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15).status == "optimal"
+
+
 # ------------------------------------------------------------------ optimistic selection
 @pytest.mark.parametrize(("name", "uavs"), CASES)
 def test_optimistic_selection_is_completed_exactly(name: str, uavs: int) -> None:
