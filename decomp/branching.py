@@ -163,8 +163,8 @@ class BranchAndPrice:
         self.max_node_iterations = max_node_iterations
         self.plan_every = plan_every
         self.master.enable_penalties(penalty)
+        self._node_beta, self._node_tol = node_beta, node_lp_tol
         self._root_beta, self._root_tol = cg.beta, cg.lp_tol
-        cg.beta, cg.lp_tol = node_beta, node_lp_tol
         self._heap: list[tuple[tuple[float, int, int], Node]] = []
         self._next = 0
         self._unresolved: list[float] = []
@@ -258,10 +258,15 @@ class BranchAndPrice:
     # ------------------------------------------------------------------ the search
     def run(self, deadline: Callable[[], bool], max_nodes: int | None = None,
             on_node: Callable[[TreeResult], None] | None = None) -> TreeResult:
-        """Search until the tree is done, ``deadline()`` or ``max_nodes`` nodes.
+        """Search until the tree is done, ``deadline()`` or ``max_nodes`` nodes (in all).
 
-        The master is left with its branching rows free (the root master, with more columns)."""
+        The master is left with its branching rows free (the root master, with more columns).
+        A later call goes on with the open nodes: columns added to the master meanwhile are
+        sorties like any other, so the nodes' bounds stay valid."""
         res = self.result
+        cg = self.cg
+        self._root_beta, self._root_tol = cg.beta, cg.lp_tol
+        cg.beta, cg.lp_tol = self._node_beta, self._node_tol
         try:
             while self._heap:
                 if deadline():

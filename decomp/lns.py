@@ -13,10 +13,10 @@ while over a few dozen paths SCIP solves it in seconds. So, for each UAV ``d`` o
 4. a plan with a higher J replaces the incumbent.
 
 Lower bounds are released after each UAV, so the master is the root master again. Once a pass
-over the UAVs gains less than :data:`MIN_GAIN`, the incumbent is a local optimum for one free
-UAV, and the same steps free two UAVs at once (every pair, in the order of a round-robin
-tournament, so that consecutive pairs are disjoint); a pair that improves J starts single
-passes again.
+over the UAVs gains less than :data:`MIN_GAIN` of J, the incumbent is nearly a local optimum
+for one free UAV, and the same steps free two UAVs at once (every pair, in the order of a
+round-robin tournament, so that consecutive pairs are disjoint); a pair that improves J starts
+single passes again.
 """
 
 from __future__ import annotations
@@ -35,9 +35,11 @@ from instances import MISSIONS, Instance
 from .columns import Column
 from .generation import ColumnGeneration
 
-#: A pass whose improvements add up to less than this (in J) ends the single-UAV passes: gains
-#: of the tie-break's order (1e-6 on sf-small with 6 UAVs) would otherwise keep them going.
-MIN_GAIN = 1e-5
+#: A pass whose improvements add up to less than this fraction of J ends the single-UAV
+#: passes. On sf-small with 9 UAVs at 300 s the passes gained 0.011, then 0.00023, then 2e-6
+#: (the tie-break's order) from J = 0.618: two passes nearly reach the local optimum, and the
+#: third would only take the pairs' time.
+MIN_GAIN = 1e-3
 
 
 def plan_columns(inst: Instance, plan: Plan,
@@ -153,8 +155,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     first_step
         The time expected of the first step (e.g. the integer master's).
     rounds
-        Single-UAV passes in a row (a pass that gains less than :data:`MIN_GAIN` ends them
-        early), and passes over the pairs of UAVs in all.
+        Single-UAV passes in a row (a pass that gains less than :data:`MIN_GAIN` of J ends
+        them early), and passes over the pairs of UAVs in all.
     pairs
         Free two UAVs at once when single UAVs no longer improve J (module doc).
     launch
@@ -175,6 +177,10 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     step = first_step              # seconds the last step took
     width = 1 if launch is None else 2
     single = True                  # one free UAV per step, or two
+
+    def moved(gain: float) -> bool:
+        return gain > 1e-9 and gain >= MIN_GAIN * objective
+
     singles = cycles = 0
     while True:
         groups: list[tuple[int, ...]] = [(d,) for d in range(plan.n_uavs)] if single \
@@ -205,18 +211,18 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                 objective, plan = best_j, best_p
                 improved += len(gains)
             step = time.perf_counter() - t_step
-            if not single and gain >= MIN_GAIN:
+            if not single and moved(gain):
                 break             # a pair moved the plan: single UAVs again
         if single:
             singles += 1
-            if gain >= MIN_GAIN and singles < rounds:
+            if moved(gain) and singles < rounds:
                 continue
             single, singles = not pairs or plan.n_uavs < 2, 0
             if single:          # no pairs to try: done
                 break
         else:
             cycles += 1
-            if gain < MIN_GAIN or cycles >= rounds:
+            if not moved(gain) or cycles >= rounds:
                 break
             single = True
     return plan, objective, {"tried": tried, "improved": improved}

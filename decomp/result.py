@@ -70,8 +70,9 @@ class Result:
         its share went to fix-and-reprice), ``concurrent`` (1 when a concurrent integer master
         ran), ``lns_tried`` and ``lns_improved`` (UAVs fix-and-reprice re-optimised, and
         those that raised J), and the tree's ``bp_nodes``, ``bp_open``, ``bp_unresolved``,
-        ``bp_complete``, ``bp_paced`` (1 when it stopped for its pace) and ``bp_stalled`` (1
-        when it stopped because its bound fell too slowly).
+        ``bp_complete``, ``bp_paced`` (1 when it stopped for its pace), ``bp_stalled`` (1
+        when it stopped because its bound fell too slowly) and ``bp_resumed`` (1 when it went
+        on after fix-and-reprice, in the time that left).
     message
         A note for the user (what stopped, what was skipped).
     """

@@ -75,6 +75,9 @@ CONCURRENT_PARAMS: dict[str, Any] = {"separating/maxroundsroot": 0}
 #: when that share holds this many of its small integer masters (``lns_repair_s`` each).
 LNS_MIN_UAVS = 3
 
+#: A tree stopped for fix-and-reprice resumes when that leaves at least this many seconds.
+RESUME_MIN_S = 10.0
+
 
 @dataclass(frozen=True)
 class SolveParams:
@@ -190,10 +193,16 @@ class SolveParams:
         never on progress. On sf-small with 9 UAVs at 300 s the tree lowered the bound by
         0.0011 in 75 s against a gap of 0.096, while on sf-micro with 2 UAVs at 30 s it
         lowered it by 0.0135 in 15 s against 0.089 (and found the compact optimum).
+    bp_resume
+        A tree stopped for its pace or progress goes on from its open nodes when
+        fix-and-reprice ends with at least :data:`RESUME_MIN_S` left (its neighbourhoods found
+        nothing more: 77 s of 300 were left on sf-small with 3 UAVs).
+    node_repair_s
+        Time limit of the integer master at each branch-and-price node.
     lns_rounds
         Fix-and-reprice after the integer master (:mod:`decomp.lns`; 0: none): at most this
         many single-UAV passes in a row, and passes over the pairs of UAVs in all (each ends
-        early when it gains less than :data:`decomp.lns.MIN_GAIN`). It shares the integer
+        early when it gains less than :data:`decomp.lns.MIN_GAIN` of J). It shares the integer
         master's time, and it stops when the time is used.
     lns_pairs
         Free two UAVs at once in fix-and-reprice once single UAVs no longer improve J.
@@ -248,6 +257,7 @@ class SolveParams:
     bp_node_limit: int | None = None
     bp_min_nodes: int | None = 20
     bp_min_progress: float | None = 0.1
+    bp_resume: bool = True
     node_repair_s: float = 2.0
     lns_rounds: int = 10
     lns_pairs: bool = True
@@ -620,7 +630,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 best_rep is None or rep_.objective > best_rep.objective + 1e-12):
             best_plan, best_rep, source = plan_, rep_, "concurrent-integer-master"
             phase_event("concurrent")
-        log.info("concurrent integer master: %s, J %s, %.1f s", r.status,
+        sel = r.meta.get("selection_status")
+        log.info("concurrent integer master: %s, J %s, %.1f s",
+                 r.status if sel is None else f"selection {sel}, completion {r.status}",
                  "-" if r.objective is None else f"{r.objective:.6f}", bg.wall_s or 0.0)
 
     # ------------------------------------------------------------------ dive
@@ -714,12 +726,16 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                     best_rep is None or rep.objective > best_rep.objective + 1e-12):
                 best_plan, best_rep, source = plan, rep, "integer-master"
             phase_event("integer")
-            log.info("integer master: %s, J %s, %d paths, %.1f s", res.status,
+            sel = res.meta.get("selection_status")
+            log.info("integer master: %s, J %s, %d paths, %.1f s",
+                     res.status if sel is None else f"selection {sel}, completion {res.status}",
                      "-" if res.objective is None else f"{res.objective:.6f}", res.n_paths,
                      timings["integer"])
     take_background(0.0, poll=True)
     # ------------------------------------------------------------------ branch-and-price
     tree: TreeResult | None = None
+    bp: BranchAndPrice | None = None
+    slow: str | None = None            # why the tree stopped early: pace or progress
     if p.branching and not skip_bp and not interrupted and master.phase == 2 and \
             bound is not None and not (best_rep is not None and relative_gap(
                 bound, best_rep.objective) <= GAP_CLOSED):
@@ -734,7 +750,6 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         # a tree left out, it would not move the bound, and fix-and-reprice gets the rest. The
         # first node is left out of the pace: it took 1.9 s where the next ones took about
         # 0.35 s on sf-micro with 2 UAVs
-        slow: str | None = None            # why the tree stopped early: pace or progress
         first_node_at: float | None = None
         first_bound = math.inf
 
@@ -765,7 +780,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             if first_node_at is None:
                 first_node_at = now
                 first_bound = math.inf if tr.bound is None else tr.bound
-            elif time_limit is not None and tr.nodes >= 3 and \
+            elif time_limit is not None and slow is None and tr.nodes >= 3 and \
                     now - t_bp >= 0.1 * (bp_end - t_bp):
                 # both projections are linear in the time since the first node
                 ahead = (bp_end - first_node_at) / max(1e-9, now - first_node_at)
@@ -884,6 +899,33 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         timings["lns"] = elapsed() - t_lns
         if cg.upper_bound is not None:
             bound = cg.upper_bound if bound is None else min(bound, cg.upper_bound)
+    # ------------------------------------------------------------------ the tree again
+    # fix-and-reprice ended with time left (no neighbourhood improved J any more): a tree
+    # stopped for its pace or progress goes on from its open nodes, its bound still valid
+    resumed = False
+    if p.bp_resume and bp is not None and tree is not None and slow is not None \
+            and time_limit is not None and not interrupted and tree.open_nodes \
+            and bound is not None \
+            and time_limit - p.min_integer_s - elapsed() >= RESUME_MIN_S \
+            and not (best_rep is not None
+                     and relative_gap(bound, best_rep.objective) <= GAP_CLOSED):
+        resumed = True
+        t_re = elapsed()
+        bp_end = time_limit - p.min_integer_s
+        log.info("branch-and-price resumed: %.0f s left after fix-and-reprice", bp_end - t_re)
+        try:
+            tree = bp.run(lambda: elapsed() >= bp_end, max_nodes=p.bp_node_limit,
+                          on_node=on_node)
+        except KeyboardInterrupt:
+            interrupted = True
+            tree = bp.result
+            tree.bound = bp.bound()
+        if tree.bound is not None and math.isfinite(tree.bound):
+            bound = min(bound, tree.bound)
+        timings["branch"] = timings.get("branch", 0.0) + elapsed() - t_re
+        log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f, %s, %.1f s",
+                 tree.nodes, tree.open_nodes, tree.unresolved, bound, tree.stopped_by,
+                 elapsed() - t_re)
     if interrupted:
         message = (message + "; " if message else "") + "interrupted: best plan and bound so far"
     if bg is not None:
@@ -920,8 +962,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                    **({} if tree is None else {
                        "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
                        "bp_unresolved": tree.unresolved, "bp_complete": tree.complete,
-                       "bp_paced": int(tree.stopped_by == "pace"),
-                       "bp_stalled": int(tree.stopped_by == "progress")})},
+                       "bp_paced": int(slow == "pace"),
+                       "bp_stalled": int(slow == "progress"), "bp_resumed": int(resumed)})},
                   message)
 
 

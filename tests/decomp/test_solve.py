@@ -124,7 +124,8 @@ def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
     # plan so far); the plan and the bound stay valid, and fix-and-reprice gets the rest
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
         res = solve(sf_micro, 2, time_limit=20,
-                    params=dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6))
+                    params=dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6,
+                                               bp_resume=False))
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["bp_skipped"] == 0 and res.counts["bp_paced"] == 1
     assert res.counts["bp_nodes"] == 3 and res.timings["lns"] > 0
@@ -139,7 +140,7 @@ def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
     def run(progress: float) -> Result:
         return solve(sf_micro, 2, time_limit=20,
                      params=dataclasses.replace(FAST, dive=False, bp_min_nodes=None,
-                                                bp_min_progress=progress))
+                                                bp_min_progress=progress, bp_resume=False))
 
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
         res = run(1e6)
@@ -150,6 +151,26 @@ def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
     ran = run(0.0)
     _valid(ran, sf_micro, SF_MICRO_OPTIMUM[2])
     assert ran.counts["bp_stalled"] == 0 and ran.counts["bp_nodes"] > 3
+
+
+def test_a_stopped_tree_resumes_when_fix_and_reprice_is_done(
+        sf_micro: instances.Instance) -> None:
+    # the paced tree above, with 30 s: fix-and-reprice (two single UAVs and the pair, 5 s
+    # masters) ends with more than RESUME_MIN_S left, and the tree goes on from its open nodes:
+    # more nodes, a bound no higher than the stopped tree's, still above the optimum
+    params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_node_limit=None)
+    stopped = solve(sf_micro, 2, time_limit=30,
+                    params=dataclasses.replace(params, bp_resume=False))
+    res = solve(sf_micro, 2, time_limit=30, params=params)
+    for r in (stopped, res):
+        _valid(r, sf_micro, SF_MICRO_OPTIMUM[2])
+        assert r.counts["bp_paced"] == 1 and r.timings["total"] < 30.5
+    # (the pace is judged after a tenth of the share: 3-9 nodes here, about 0.35 s each)
+    assert stopped.counts["bp_resumed"] == 0 and stopped.counts["bp_nodes"] >= 3
+    assert res.counts["bp_resumed"] == 1
+    assert res.counts["bp_nodes"] > stopped.counts["bp_nodes"] + 3
+    assert res.bound is not None and stopped.bound is not None
+    assert res.bound <= stopped.bound + 1e-9
 
 
 @pytest.mark.parametrize(("root_lp", "says"), [(None, "(all in the rounding's LP)"),
