@@ -160,22 +160,22 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     pairs
         Free two UAVs at once when single UAVs no longer improve J (module doc).
     launch
-        The same integer master started elsewhere (another process), returning a
-        :class:`Pending`. Given, the UAVs are taken two at a time: both are re-priced against
-        the incumbent, one integer master runs through ``launch`` while the other runs
-        through ``solve_paths``, and the better of the two plans is kept. The integer
-        masters hit their time limit on sf-small (10 s against 2-4 s of re-pricing), so a
-        pair takes little longer than one UAV.
+        The same integer master started elsewhere (another process, another random seed),
+        returning a :class:`Pending`. Given, each step's integer master runs twice at once,
+        through ``launch`` and through ``solve_paths``, and the better plan is kept: the
+        integer masters often end at their time limit on sf-small (10 s against 2-5 s of
+        re-pricing), so a second search of the same model finds better plans more often.
+        (Two UAVs' steps at once, each against the same incumbent, lost more than they
+        gained: sf-small 9 ended at 0.6295 in two runs against 0.6368 one step at a time.)
 
     Returns
     -------
     tuple
-        The best plan, its J and counts: ``tried`` (UAVs re-optimised) and ``improved`` (of
-        them, those that raised J).
+        The best plan, its J and counts: ``tried`` (steps: single UAVs or pairs re-optimised)
+        and ``improved`` (of them, those that raised J).
     """
     tried = improved = 0
     step = first_step              # seconds the last step took
-    width = 1 if launch is None else 2
     single = True                  # one free UAV per step, or two
 
     def moved(gain: float) -> bool:
@@ -186,18 +186,17 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         groups: list[tuple[int, ...]] = [(d,) for d in range(plan.n_uavs)] if single \
             else list(round_robin(plan.n_uavs))
         gain = 0.0
-        for at in range(0, len(groups), width):
+        for group in groups:
             if deadline() or (remaining is not None and remaining() < step):
                 return plan, objective, {"tried": tried, "improved": improved}
             t_step = time.perf_counter()
-            requests = [r for g in groups[at:at + width]
-                        if (r := _request(cg, plan, g, max_inner, deadline)) is not None]
-            if not requests or deadline():
+            request = _request(cg, plan, group, max_inner, deadline)
+            if request is None or deadline():
                 continue          # (past the deadline the loop ends at the next step)
-            tried += len(requests)
-            pending = None if len(requests) == 1 or launch is None else launch(*requests[0])
+            tried += 1
+            pending = None if launch is None else launch(*request)
             try:
-                outcomes = [solve_paths(*requests[-1])]
+                outcomes = [solve_paths(*request)]
                 if pending is not None:
                     outcomes.append(pending.result())
             finally:
@@ -209,7 +208,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                 best_j, best_p = max(gains, key=lambda g: g[0])
                 gain += best_j - objective
                 objective, plan = best_j, best_p
-                improved += len(gains)
+                improved += 1
             step = time.perf_counter() - t_step
             if not single and moved(gain):
                 break             # a pair moved the plan: single UAVs again

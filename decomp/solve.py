@@ -75,6 +75,9 @@ CONCURRENT_PARAMS: dict[str, Any] = {"separating/maxroundsroot": 0}
 #: when that share holds this many of its small integer masters (``lns_repair_s`` each).
 LNS_MIN_UAVS = 3
 
+#: SCIP parameters of fix-and-reprice's second search of each integer master (another seed).
+LNS_SECOND_PARAMS: dict[str, Any] = {"randomization/randomseedshift": 1}
+
 #: A tree stopped for fix-and-reprice resumes when that leaves at least this many seconds.
 RESUME_MIN_S = 10.0
 
@@ -866,10 +869,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             return outcome(repair(inst, n, cands, **lns_kwargs(*args)))
 
         class Launched:
-            """A fix-and-reprice integer master in a child process."""
+            """A fix-and-reprice integer master in a child process, with another seed."""
 
             def __init__(self, cands: list[Sortie], *args: Any) -> None:
-                self.bg = BackgroundRepair(inst, n, cands, **lns_kwargs(*args))
+                self.bg = BackgroundRepair(inst, n, cands, **lns_kwargs(*args),
+                                           params=LNS_SECOND_PARAMS)
 
             def result(self) -> Outcome:
                 return outcome(self.bg.result(None))
@@ -877,8 +881,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             def cancel(self) -> None:
                 self.bg.cancel()
 
-        # the second core idles here (the concurrent master has ended): it solves every
-        # other UAV's integer master
+        # the second core idles here (the concurrent master has ended): it searches each
+        # step's integer master a second time
         two = p.concurrent and (os.cpu_count() or 1) >= 2
 
         try:
@@ -892,7 +896,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 best_plan, best_rep = _checked(inst, new_plan)
                 source = "fix-and-reprice"
             phase_event("reprice")
-            log.info("fix-and-reprice: %d UAVs tried, %d improvements, J %.6f, %.1f s",
+            log.info("fix-and-reprice: %d steps tried, %d improvements, J %.6f, %.1f s",
                      lns_info["tried"], lns_info["improved"], new_j, elapsed() - t_lns)
         except KeyboardInterrupt:
             interrupted = True

@@ -97,22 +97,21 @@ class _Later:
         self.log.append("cancel")
 
 
-def test_two_uavs_at_a_time_keep_the_better_plan() -> None:
-    # both UAVs are re-priced against the camera-only plan, and both integer masters (UAV 0's
-    # launched, UAV 1's in process) find the 2-UAV optimum; the second pass, from it, finds
-    # nothing better and ends; the pair pass (both UAVs free, a single integer master, in
-    # process) finds nothing better either
+def test_the_second_search_of_each_step_is_kept_when_better() -> None:
+    # every step's integer master runs twice: here the in-process one finds nothing and the
+    # launched one solves, so the 2-UAV optimum can only come from the launched search
     inst = instances.parse(instance_doc("tiny-relay"))
     start = _camera_alone(inst)
     cg = converged_root(inst, 2)
     log: list[str] = []
     solve = _solve_paths(inst, 2)
-    plan, j, info = improve(cg, start, 0.0, solve, deadline=lambda: False, rounds=2,
-                            launch=lambda *a: _Later(log, solve, *a))
+    plan, j, info = improve(cg, start, 0.0, lambda *a: (None, None), deadline=lambda: False,
+                            rounds=2, launch=lambda *a: _Later(log, solve, *a))
     assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
     assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
-    assert info == {"tried": 5, "improved": 2}
-    assert log == ["launched", "result", "cancel"] * 2
+    # UAV 0 reaches the optimum, UAV 1 and a second pass find nothing more, nor does the pair
+    assert info == {"tried": 5, "improved": 1}
+    assert log == ["launched", "result", "cancel"] * 5
     assert cg.master.lower_bounds == {}
 
 
