@@ -162,11 +162,12 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     launch
         The same integer master started elsewhere (another process, another random seed),
         returning a :class:`Pending`. Given, each step's integer master runs twice at once,
-        through ``launch`` and through ``solve_paths``, and the better plan is kept: the
-        integer masters often end at their time limit on sf-small (10 s against 2-5 s of
-        re-pricing), so a second search of the same model finds better plans more often.
-        (Two UAVs' steps at once, each against the same incumbent, lost more than they
-        gained: sf-small 9 ended at 0.6295 in two runs against 0.6368 one step at a time.)
+        through ``launch`` and through ``solve_paths``, and the better plan is kept (the
+        integer masters often end at their 10 s limit on sf-small). Measured on sf-small, the
+        two searches found the same J at nearly every step, so :func:`decomp.solve` passes
+        one only with ``SolveParams.lns_second_search``. (Two UAVs' steps at once, each
+        against the same incumbent, lost more than they gained: sf-small 9 ended at 0.6295 in
+        two runs against 0.6368 one step at a time.)
 
     Returns
     -------

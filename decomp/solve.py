@@ -209,6 +209,13 @@ class SolveParams:
         master's time, and it stops when the time is used.
     lns_pairs
         Free two UAVs at once in fix-and-reprice once single UAVs no longer improve J.
+    lns_second_search
+        On a machine with at least two cores, search each fix-and-reprice integer master a
+        second time at once, in a child process with another seed
+        (:data:`LNS_SECOND_PARAMS`), and keep the better plan. Off by default: at 300 s on
+        sf-small both searches found the same J at nearly every step, the steps took longer
+        (8-14 s against about 10 s) and the solves ended lower (9 UAVs 0.6331 against
+        0.6368, 6 UAVs 0.4043 against 0.4089; single runs, docs/benchmarks.md).
     lns_repair_s
         Time limit of each of its small integer masters.
     concurrent
@@ -264,6 +271,7 @@ class SolveParams:
     node_repair_s: float = 2.0
     lns_rounds: int = 10
     lns_pairs: bool = True
+    lns_second_search: bool = False
     lns_repair_s: float = 10.0
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
@@ -881,9 +889,10 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             def cancel(self) -> None:
                 self.bg.cancel()
 
-        # the second core idles here (the concurrent master has ended): it searches each
-        # step's integer master a second time
-        two = p.concurrent and (os.cpu_count() or 1) >= 2
+        # the second core idles here (the concurrent master has ended); searching each
+        # step's integer master a second time with it is an option, not the default (it
+        # did not raise J on sf-small: SolveParams.lns_second_search)
+        two = p.lns_second_search and (os.cpu_count() or 1) >= 2
 
         try:
             new_plan, new_j, lns_info = improve(

@@ -116,6 +116,17 @@ def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and
         assert res.counts["concurrent"] == int(concurrent)
 
 
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the second search needs two cores")
+def test_fix_and_reprice_with_a_second_search_in_a_child(sf_micro: instances.Instance) -> None:
+    # sf-micro with 2 UAVs, the tree stopped at once: fix-and-reprice's integer masters run
+    # twice (the second in a child process); the plan stays checked and within the optimum
+    res = solve(sf_micro, 2, time_limit=20,
+                params=dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6,
+                                           bp_resume=False, lns_second_search=True))
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert res.counts["lns_tried"] >= 1 and res.timings["total"] < 20.5
+
+
 def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
         sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
     # sf-micro with 2 UAVs: its tree nodes take about 0.4 s (the first about 2 s). Without
