@@ -812,14 +812,22 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                      f"{100 * relative_gap(tr.bound, bj):.3f}%", elapsed())
 
         bp = BranchAndPrice(cg, bound, best_j, try_plan)
-        try:
-            tree = bp.run(bp_deadline, max_nodes=p.bp_node_limit, on_node=on_node)
-        except KeyboardInterrupt:
-            interrupted = True
-            tree = bp.result
-            tree.bound = bp.bound()
-        if tree.bound is not None and math.isfinite(tree.bound):
-            bound = min(bound, tree.bound)
+
+        def run_tree(deadline: Callable[[], bool]) -> TreeResult:
+            """Search the tree (on from its open nodes), its bound into ``bound``."""
+            nonlocal interrupted, bound
+            assert bp is not None and bound is not None
+            try:
+                tr = bp.run(deadline, max_nodes=p.bp_node_limit, on_node=on_node)
+            except KeyboardInterrupt:
+                interrupted = True
+                tr = bp.result
+                tr.bound = bp.bound()
+            if tr.bound is not None and math.isfinite(tr.bound):
+                bound = min(bound, tr.bound)
+            return tr
+
+        tree = run_tree(bp_deadline)
         timings["branch"] = elapsed() - t_bp
         if slow == "pace":
             log.info("branch-and-price stopped: %d nodes in %.0f s, fewer than %d in its "
@@ -926,15 +934,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         t_re = elapsed()
         bp_end = time_limit - p.min_integer_s
         log.info("branch-and-price resumed: %.0f s left after fix-and-reprice", bp_end - t_re)
-        try:
-            tree = bp.run(lambda: elapsed() >= bp_end, max_nodes=p.bp_node_limit,
-                          on_node=on_node)
-        except KeyboardInterrupt:
-            interrupted = True
-            tree = bp.result
-            tree.bound = bp.bound()
-        if tree.bound is not None and math.isfinite(tree.bound):
-            bound = min(bound, tree.bound)
+        tree = run_tree(lambda: elapsed() >= bp_end)
         timings["branch"] = timings.get("branch", 0.0) + elapsed() - t_re
         log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f, %s, %.1f s",
                  tree.nodes, tree.open_nodes, tree.unresolved, bound, tree.stopped_by,
