@@ -15,8 +15,17 @@ while over a few dozen paths SCIP solves it in seconds. So, for each UAV ``d`` o
 Lower bounds are released after each UAV, so the master is the root master again. Once a pass
 over the UAVs gains less than :data:`MIN_GAIN` of J, the incumbent is nearly a local optimum
 for one free UAV, and the same steps free two UAVs at once (every pair, in the order of a
-round-robin tournament, so that consecutive pairs are disjoint); a pair that improves J starts
-single passes again.
+round-robin tournament); a pair that improves J starts single passes again.
+
+**Moves on a plateau** (``improve(lift=…)``). θ is a min over hundreds of (window, zone) pairs,
+and in a local optimum many of them sit at θ together (19 on sf-large with 15 UAVs): freeing one
+UAV can lift some of them but not all, so no single step raises J. With ``lift``, once a single
+pass gains less than :data:`MIN_GAIN`, a pass of single steps whose integer masters maximise
+``J + LIFT_WEIGHT · mean_p min(σ_p, θ·(1 + lift))`` (θ the current plan's) comes before the
+pairs: a plan whose θ is no lower and whose score is higher replaces the current one even when
+its J is not higher, so the pairs at θ can thin out step by step until a step raises θ. The
+score rises at every such move, and θ never falls, so these passes cannot cycle; the best J seen
+is kept, and once it rises plain passes start again.
 """
 
 from __future__ import annotations
@@ -28,6 +37,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from formulations.check import check
 from formulations.plan import RELAY, Plan, Sortie
 from formulations.repair import path_key
 from instances import MISSIONS, Instance
@@ -40,6 +50,12 @@ from .generation import ColumnGeneration
 #: (the tie-break's order) from J = 0.618: two passes nearly reach the local optimum, and the
 #: third would only take the pairs' time.
 MIN_GAIN = 1e-3
+
+#: The weight of the lift term (``improve(lift=…)``): J + LIFT_WEIGHT · mean_p min(σ_p, level).
+#: Small enough that no integer master trades θ for it (θ falling by Δ would have to lift the
+#: mean of all pairs by 10Δ), large enough to outweigh the tie-break ε_tb·mean φ (0.001) for
+#: pairs below the level.
+LIFT_WEIGHT = 0.1
 
 
 def plan_columns(inst: Instance, plan: Plan,
@@ -105,10 +121,11 @@ def round_robin(n: int) -> list[tuple[int, int]]:
 
 
 def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner: int,
-             deadline: Callable[[], bool]) -> Request | None:
+             deadline: Callable[[], bool], near: int = 0) -> Request | None:
     """Re-price the UAVs ``free`` of ``plan`` against the others fixed in the master (module
     doc, steps 1-2); the integer master's request, or None when the re-optimisation did not
-    end."""
+    end. Besides the positive columns of the restricted master, up to ``near`` more paths of
+    the pool join the candidates: those of highest reduced cost at its duals."""
     master = cg.master
     others = plan_columns(inst=cg.inst, plan=plan, skip=free)
     idx = master.add_columns(others)
@@ -123,6 +140,14 @@ def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner:
     fixed = set(idx)
     cand = {path_key(master.pool.sorties[j]): master.pool.sorties[j]
             for j, v in enumerate(sol.x) if v > 1e-9 and j not in fixed}
+    if near > 0:
+        rc = master.pool.reduced_costs(sol.duals())
+        wanted = len(cand) + near
+        for j in np.argsort(-rc, kind="stable"):
+            if len(cand) >= wanted:
+                break
+            if int(j) not in fixed:
+                cand.setdefault(path_key(master.pool.sorties[j]), master.pool.sorties[j])
     cls_index = {c.name: i for i, c in enumerate(plan.classes)}
     hint = [(s, cls_index.get(plan.uavs[d].uav_class or "", 0))
             for d in free for s in plan.uavs[d].sorties if s.path]
@@ -130,11 +155,25 @@ def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner:
             [c.uav_class for c in others], [s for s, _ in hint], [c for _, c in hint])
 
 
+def _score(inst: Instance, plan: Plan, level: float | None) -> tuple[float, float, float]:
+    """``(J, θ, score)`` of ``plan``: the score is J, plus ``LIFT_WEIGHT`` times the mean of
+    ``min(σ_p, level)`` over the (window, zone) pairs with demand when ``level`` is given (the
+    objective of :func:`formulations.repair.repair` with ``floor=(level, LIFT_WEIGHT)``)."""
+    rep = check(inst, plan)
+    score = rep.objective
+    if level is not None:
+        sigma = rep.satisfaction[~np.isnan(rep.satisfaction)]
+        if sigma.size:
+            score += LIFT_WEIGHT * float(np.minimum(sigma, level).mean())
+    return rep.objective, rep.theta, score
+
+
 def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             solve_paths: Callable[..., Outcome], *, deadline: Callable[[], bool],
             rounds: int = 1, max_inner: int = 50, remaining: Callable[[], float] | None = None,
             first_step: float = 0.0, launch: Callable[..., Pending] | None = None,
-            pairs: bool = True) -> tuple[Plan, float, dict[str, Any]]:
+            pairs: bool = True, lift: float | None = None, near: int = 0
+            ) -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
 
     Parameters
@@ -145,7 +184,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         The incumbent and its checked J.
     solve_paths
         ``(candidates, required, required_classes, hint, hint_classes) -> (plan, J)``: the
-        integer master, returning a checked plan and its J, or ``(None, None)``.
+        integer master, returning a checked plan and its J, or ``(None, None)``; with ``lift``
+        it is also passed ``floor=(level, LIFT_WEIGHT)`` (:func:`formulations.repair.repair`).
     deadline
         True when the time share is used.
     remaining
@@ -159,6 +199,15 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         them early), and passes over the pairs of UAVs in all.
     pairs
         Free two UAVs at once when single UAVs no longer improve J (module doc).
+    lift
+        None: a step's plan replaces the current one when its J is higher. Else passes with
+        moves on a plateau of θ come between the single passes and the pairs (module doc):
+        their integer masters also reward lifting the (window, zone) pairs towards
+        ``θ·(1 + lift)``, and a plan replaces the current one when its θ does not fall and
+        that score rises; the best J seen is returned.
+    near
+        Up to this many more candidates per step: the pool's paths of highest reduced cost at
+        the restricted master's duals, beside its positive columns.
     launch
         The same integer master started elsewhere (another process, another random seed),
         returning a :class:`Pending`. Given, each step's integer master runs twice at once,
@@ -172,61 +221,98 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     Returns
     -------
     tuple
-        The best plan, its J and counts: ``tried`` (steps: single UAVs or pairs re-optimised)
-        and ``improved`` (of them, those that raised J).
+        The best plan, its J and counts: ``tried`` (steps: single UAVs or pairs re-optimised),
+        ``improved`` (of them, those that raised the best J) and, with ``lift``, ``lifted``
+        (those that moved the current plan without raising the best J).
     """
-    tried = improved = 0
+    inst = cg.inst
+    if lift is not None and lift < 0:
+        raise ValueError(f"lift must be None or >= 0, not {lift!r}")
+    tried = improved = lifted = 0
     step = first_step              # seconds the last step took
-    single = True                  # one free UAV per step, or two
+    best_plan, best = plan, objective
+    current = objective            # J of ``plan``, the plan the steps start from
+    # "single": one free UAV per step; "lift": the same, with moves on a plateau; "pairs"
+    stage = "single"
+
+    def counts() -> dict[str, Any]:
+        out = {"tried": tried, "improved": improved}
+        return out if lift is None else {**out, "lifted": lifted}
 
     def moved(gain: float) -> bool:
-        return gain > 1e-9 and gain >= MIN_GAIN * objective
+        return gain > 1e-9 and gain >= MIN_GAIN * best
 
-    singles = cycles = 0
+    passes = cycles = 0
     while True:
-        groups: list[tuple[int, ...]] = [(d,) for d in range(plan.n_uavs)] if single \
-            else list(round_robin(plan.n_uavs))
-        gain = 0.0
+        lifting = lift is not None and stage == "lift"
+        groups: list[tuple[int, ...]] = list(round_robin(plan.n_uavs)) if stage == "pairs" \
+            else [(d,) for d in range(plan.n_uavs)]
+        gain = best_gain = 0.0
         for group in groups:
             if deadline() or (remaining is not None and remaining() < step):
-                return plan, objective, {"tried": tried, "improved": improved}
+                return best_plan, best, counts()
             t_step = time.perf_counter()
-            request = _request(cg, plan, group, max_inner, deadline)
+            request = _request(cg, plan, group, max_inner, deadline, near)
             if request is None or deadline():
                 continue          # (past the deadline the loop ends at the next step)
             tried += 1
-            pending = None if launch is None else launch(*request)
+            level = theta = score = 0.0
+            extra: dict[str, Any] = {}
+            if lifting:
+                _, theta, _ = _score(inst, plan, None)
+                level = theta * (1.0 + float(lift or 0.0))
+                _, _, score = _score(inst, plan, level)
+                extra = {"floor": (level, LIFT_WEIGHT)}
+            pending = None if launch is None else launch(*request, **extra)
             try:
-                outcomes = [solve_paths(*request)]
+                outcomes = [solve_paths(*request, **extra)]
                 if pending is not None:
                     outcomes.append(pending.result())
             finally:
                 if pending is not None:
                     pending.cancel()       # (a no-op once its result is in)
-            gains = [(j, p) for p, j in outcomes if p is not None and j is not None
-                     and j > objective + 1e-9]
-            if gains:
-                best_j, best_p = max(gains, key=lambda g: g[0])
-                gain += best_j - objective
-                objective, plan = best_j, best_p
+            moves = []
+            before = best
+            for p, j in outcomes:
+                if p is None or j is None:
+                    continue
+                if j > best + 1e-9:   # kept even when it does not become the current plan
+                    best_plan, best = p, j
+                if not lifting:
+                    if j > current + 1e-9:
+                        moves.append((j, j, p))
+                    continue
+                _, th, sc = _score(inst, p, level)
+                if th >= theta - 1e-9 and sc > score + 1e-9:
+                    moves.append((sc, j, p))
+            if best > before:
+                best_gain += best - before
                 improved += 1
+            if moves:
+                sc, j, p = max(moves, key=lambda m_: m_[0])
+                gain += sc - score if lifting else j - current
+                if lifting and p is not best_plan:
+                    lifted += 1
+                plan, current = p, j
             step = time.perf_counter() - t_step
-            if not single and moved(gain):
+            if stage == "pairs" and moved(gain):
                 break             # a pair moved the plan: single UAVs again
-        if single:
-            singles += 1
-            if moved(gain) and singles < rounds:
-                continue
-            single, singles = not pairs or plan.n_uavs < 2, 0
-            if single:          # no pairs to try: done
-                break
-        else:
+        passes += 1
+        if stage == "pairs":
             cycles += 1
             if not moved(gain) or cycles >= rounds:
                 break
-            single = True
-    return plan, objective, {"tried": tried, "improved": improved}
+            stage, passes = "single", 0
+        elif lifting and moved(best_gain):
+            stage, passes = "single", 0       # off the plateau: plain steps again
+        elif moved(gain) and passes < rounds:
+            continue
+        else:
+            stage, passes = ("lift" if stage == "single" and lift is not None else "pairs"), 0
+            if stage == "pairs" and (not pairs or plan.n_uavs < 2):
+                break                         # no pairs to try: done
+    return best_plan, best, counts()
 
 
-__all__ = ["MIN_GAIN", "Outcome", "Pending", "Request", "improve", "plan_columns",
+__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "Outcome", "Pending", "Request", "improve", "plan_columns",
            "round_robin"]

@@ -68,8 +68,9 @@ class Result:
         Sizes: ``columns`` in the pool, ``paths`` of the integer master, ``dive_steps``,
         ``dive_rounds``, ``bp_skipped`` (1 when the tree was left out), ``bp_to_lns`` (1 when
         its share went to fix-and-reprice), ``concurrent`` (1 when a concurrent integer master
-        ran), ``lns_tried`` and ``lns_improved`` (fix-and-reprice's steps, single UAVs or
-        pairs, and those that raised J), and the tree's ``bp_nodes``, ``bp_open``,
+        ran), ``lns_tried``, ``lns_improved`` and ``lns_lifted`` (fix-and-reprice's steps,
+        single UAVs or pairs, those that raised J, and those that moved the plan on a plateau
+        of θ without raising J: ``SolveParams.lns_lift``), and the tree's ``bp_nodes``, ``bp_open``,
         ``bp_unresolved``, ``bp_complete``, ``bp_paced`` (1 when it stopped for its pace),
         ``bp_stalled`` (1 when it stopped because its bound fell too slowly) and
         ``bp_resumed`` (1 when it went on after fix-and-reprice, in the time left).

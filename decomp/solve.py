@@ -130,7 +130,8 @@ class SolveParams:
         A deterministic work limit on the integer master (SCIP nodes; with it and a root
         iteration limit the result does not depend on the machine's speed).
     relay_columns
-        Relay candidates in the integer master (:func:`formulations.repair.relay_sorties`).
+        Relay candidates in the integer master (:func:`formulations.repair.relay_sorties`;
+        fix-and-reprice's: ``lns_relay_columns``).
     integer_relay
         ``optimistic`` (default): the integer master selects the sorties with the master's
         optimistic offload, and the selection is completed with the exact relay (:func:`repair`
@@ -209,6 +210,15 @@ class SolveParams:
         master's time, and it stops when the time is used.
     lns_pairs
         Free two UAVs at once in fix-and-reprice once single UAVs no longer improve J.
+    lns_lift
+        Fix-and-reprice's moves on a plateau of θ (:func:`decomp.lns.improve` ``lift``): its
+        integer masters also reward lifting the (window, zone) pairs towards
+        ``θ·(1 + lns_lift)``, and a plan of the same θ that lifts them more replaces the
+        current one. None: only a higher J moves the plan.
+    lns_near
+        Fix-and-reprice's integer masters also get up to this many paths of the pool of highest
+        reduced cost at the restricted master's duals (:func:`decomp.lns.improve` ``near``),
+        beside its positive columns.
     lns_second_search
         On a machine with at least two cores, search each fix-and-reprice integer master a
         second time at once, in a child process with another seed
@@ -218,6 +228,12 @@ class SolveParams:
         0.6368, 6 UAVs 0.4043 against 0.4089; single runs, docs/benchmarks.md).
     lns_repair_s
         Time limit of each of its small integer masters.
+    lns_relay_columns
+        ``relay_columns`` of those integer masters. Off by default: re-pricing already offers
+        the free UAVs relay sorties where the master's duals ask for them, and without the
+        pool's radio-only candidates the integer masters take about half as long (from the
+        same start plans and in the same 150 s, 21-22 steps instead of 13 on sf-small, J
+        0.4339 against 0.3820 with 6 UAVs and 0.6386 against 0.6386 with 9: docs/benchmarks.md).
     concurrent
         On a machine with at least two cores, run a second integer master in a separate
         process (:class:`formulations.background.BackgroundRepair`) from the end of the root
@@ -271,8 +287,11 @@ class SolveParams:
     node_repair_s: float = 2.0
     lns_rounds: int = 10
     lns_pairs: bool = True
+    lns_lift: float | None = None
+    lns_near: int = 0
     lns_second_search: bool = False
     lns_repair_s: float = 10.0
+    lns_relay_columns: bool = False
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
     log_every_s: float = 1.0
@@ -292,6 +311,10 @@ class SolveParams:
             raise ValueError("integer_rounding must be None or in (0, 1]")
         if self.integer_rounding_free is not None and self.integer_rounding_free < 0:
             raise ValueError("integer_rounding_free must be >= 0 or None")
+        if self.lns_lift is not None and self.lns_lift < 0:
+            raise ValueError("lns_lift must be >= 0 or None")
+        if self.lns_near < 0:
+            raise ValueError("lns_near must be >= 0")
         if self.integer_rounding_root_lp is not None and self.integer_rounding_root_lp < 0:
             raise ValueError("integer_rounding_root_lp must be >= 0 or None")
         if self.bp_min_nodes is not None and self.bp_min_nodes < 0:
@@ -869,26 +892,27 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             return end is not None and elapsed() >= end - p.min_integer_s
 
         def lns_kwargs(required: list[Sortie], req_cls: list[int], hint: list[Sortie],
-                       hint_cls: list[int]) -> dict[str, Any]:
+                       hint_cls: list[int], floor: tuple[float, float] | None = None
+                       ) -> dict[str, Any]:
             lim = p.lns_repair_s if end is None else max(0.5, min(p.lns_repair_s,
                                                                    end - elapsed()))
             return {"required": required, "hint": required + hint, "time_limit": lim,
-                    "relay_columns": p.relay_columns, "method": "cg", "policy": policy,
+                    "relay_columns": p.lns_relay_columns, "method": "cg", "policy": policy,
                     "classes": fleet.classes, "required_classes": req_cls,
-                    "hint_classes": req_cls + hint_cls}
+                    "hint_classes": req_cls + hint_cls, "floor": floor}
 
         def outcome(r: RepairResult | None) -> Outcome:
             plan_, rep_ = (None, None) if r is None else _agreeing(inst, r.plan, r.objective)
             return (None, None) if plan_ is None or rep_ is None else (plan_, rep_.objective)
 
-        def solve_paths(cands: list[Sortie], *args: Any) -> Outcome:
-            return outcome(repair(inst, n, cands, **lns_kwargs(*args)))
+        def solve_paths(cands: list[Sortie], *args: Any, **kw: Any) -> Outcome:
+            return outcome(repair(inst, n, cands, **lns_kwargs(*args, **kw)))
 
         class Launched:
             """A fix-and-reprice integer master in a child process, with another seed."""
 
-            def __init__(self, cands: list[Sortie], *args: Any) -> None:
-                self.bg = BackgroundRepair(inst, n, cands, **lns_kwargs(*args),
+            def __init__(self, cands: list[Sortie], *args: Any, **kw: Any) -> None:
+                self.bg = BackgroundRepair(inst, n, cands, **lns_kwargs(*args, **kw),
                                            params=LNS_SECOND_PARAMS)
 
             def result(self) -> Outcome:
@@ -908,13 +932,15 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 rounds=p.lns_rounds,
                 remaining=None if end is None else lambda: end - p.min_integer_s - elapsed(),
                 first_step=min(p.lns_repair_s, timings.get("integer", 0.0)),
-                launch=Launched if two else None, pairs=p.lns_pairs)
+                launch=Launched if two else None, pairs=p.lns_pairs, lift=p.lns_lift,
+                near=p.lns_near)
             if new_j > best_rep.objective + 1e-12:
                 best_plan, best_rep = _checked(inst, new_plan)
                 source = "fix-and-reprice"
             phase_event("reprice")
-            log.info("fix-and-reprice: %d steps tried, %d improvements, J %.6f, %.1f s",
-                     lns_info["tried"], lns_info["improved"], new_j, elapsed() - t_lns)
+            log.info("fix-and-reprice: %d steps tried, %d improvements, %d moves on a plateau, "
+                     "J %.6f, %.1f s", lns_info["tried"], lns_info["improved"],
+                     lns_info.get("lifted", 0), new_j, elapsed() - t_lns)
         except KeyboardInterrupt:
             interrupted = True
         timings["lns"] = elapsed() - t_lns
@@ -972,6 +998,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                    "bp_to_lns": int(bp_to_lns),
                    "concurrent": int(bg is not None),
                    "lns_tried": lns_info["tried"], "lns_improved": lns_info["improved"],
+                   "lns_lifted": lns_info.get("lifted", 0),
                    **({} if tree is None else {
                        "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
                        "bp_unresolved": tree.unresolved, "bp_complete": tree.complete,

@@ -160,6 +160,9 @@ class CheckReport:
         y(k, m, z), the served work, shape ``(T, 2, Z)``.
     location
         L(d, k) of the per-epoch view, shape ``(D, T)``.
+    satisfaction
+        σ(k, m, z) of every window (MODEL 4), shape ``(len(K_eval), 2, Z)``; NaN where the
+        window's demand N(k, m, z) is 0 (a pair left out of θ).
     """
 
     feasible: bool
@@ -178,6 +181,7 @@ class CheckReport:
     battery: FloatArray
     served: FloatArray
     location: IntArray = field(default_factory=lambda: np.zeros((0, 0), dtype=np.int64))
+    satisfaction: FloatArray = field(default_factory=lambda: np.zeros((0, 2, 0)))
 
     @property
     def kinds(self) -> set[str]:
@@ -679,12 +683,13 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
     cy = np.concatenate([np.zeros((1, 2, Z)), np.cumsum(y, axis=0)])
     ke = np.arange(inst.horizon, T)
     wy = cy[ke + 1] - cy[ke - inst.horizon]
+    sigma = np.full(N.shape, np.nan)
+    np.divide(wy, N, out=sigma, where=N > 0)
     sigma_bar: dict[str, float | None] = {}
     phi: dict[str, float | None] = {}
     for m, name in enumerate(MISSIONS):
         mask = N[:, m, :] > 0
-        sigma_bar[name] = (float((wy[:, m, :][mask] / N[:, m, :][mask]).min())
-                           if mask.any() else None)
+        sigma_bar[name] = float(sigma[:, m, :][mask].min()) if mask.any() else None
         total = float(inst.demand[:, m, :].sum())
         phi[name] = float(y[:, m, :].sum()) / total if total > 0 else None
     present = [v for v in sigma_bar.values() if v is not None]
@@ -723,6 +728,7 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
         battery=beta,
         served=y,
         location=loc,
+        satisfaction=sigma,
     )
 
 

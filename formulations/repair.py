@@ -218,7 +218,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            rounding_max_free: int | None = None,
            rounding_fallback: Mapping[tuple[object, ...], float] | None = None,
            rounding_lp_paths: Collection[tuple[object, ...]] | None = None,
-           stall_s: float | None = None) -> RepairResult:
+           stall_s: float | None = None,
+           floor: tuple[float, float] | None = None) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -292,6 +293,11 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     stall_s
         Stop SCIP's search once it has a plan and has not improved it for this many seconds
         (:class:`formulations.scip.StallWatch`; the status is then ``stalled``). None: never.
+    floor
+        ``(level, weight)``: the MILP maximises ``J + weight · mean_p min(σ_p, level)`` over
+        the (window, zone) pairs ``p`` with demand instead of J, so that among plans of one θ
+        it prefers those that lift more pairs towards ``level`` (fix-and-reprice's moves on a
+        plateau of θ: :mod:`decomp.lns`). The result's ``objective`` is still the plan's J.
 
     Raises
     ------
@@ -319,6 +325,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         raise ValueError(f"relay must be exact or optimistic, not {relay!r}")
     if rounding is not None and not 0 < rounding <= 1:
         raise ValueError(f"rounding must be None or in (0, 1], not {rounding!r}")
+    if floor is not None and (floor[0] < 0 or floor[1] < 0):
+        raise ValueError(f"floor must be (level >= 0, weight >= 0), not {floor!r}")
     optimistic = relay == "optimistic"
     cls: list[tuple[str | None, tuple[str, ...] | None, set[str], int]]
     if policy == "fixed":
@@ -540,15 +548,20 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     for (k, mi, z), terms in y_terms.items():
         m.addCons(quicksum(terms) <= float(n[k, mi, z]), name=f"need[{k},{mi},{z}]")
     theta = m.addVar(name="theta", vtype="C", lb=0.0, ub=1.0)
-    has_pair = False
-    for i_, mi, z in zip(*np.nonzero(N > 0)):
-        has_pair = True
+    pairs = list(zip(*np.nonzero(N > 0)))
+    lift = []
+    for i_, mi, z in pairs:
         terms = [t for h in range(int(i_), int(i_) + H + 1) for t in y_terms.get((h, mi, z), [])]
         m.addCons(float(N[i_, mi, z]) * theta <= quicksum(terms), name=f"win[{i_},{mi},{z}]")
-    if not has_pair:
+        if floor is not None:
+            w = m.addVar(name=f"lift[{i_},{mi},{z}]", vtype="C", lb=0.0, ub=float(floor[0]))
+            m.addCons(float(N[i_, mi, z]) * w <= quicksum(terms), name=f"lift[{i_},{mi},{z}]")
+            lift.append(float(floor[1]) / len(pairs) * w)
+    if not pairs:
         m.chgVarLb(theta, 1.0)
     m.setObjective(theta + quicksum(ycost[mi] * t for (k, mi, z), terms in y_terms.items()
-                                    if mi in ycost for t in terms), sense="maximize")
+                                    if mi in ycost for t in terms) + quicksum(lift),
+                   sense="maximize")
     hint_x: dict[str, float] = {}
     if hint:
         counts: dict[tuple[object, ...], int] = defaultdict(int)
@@ -658,7 +671,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                       hint=[s_ for s_, _ in chosen],
                       hint_classes=[c_ for _, c_ in chosen] if C > 1 else None,
                       time_limit=rest, relay_columns=False, verbose=verbose,
-                      method=method, policy=policy, classes=classes, stall_s=stall_s)
+                      method=method, policy=policy, classes=classes, stall_s=stall_s,
+                      floor=floor)
         return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
                             milp_objective=done.milp_objective, bound=None,
                             meta={**done.meta, **rmeta, "selection_status": status,

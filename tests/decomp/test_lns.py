@@ -151,3 +151,108 @@ def test_a_pair_of_uavs_moves_a_plan_no_single_uav_can(monkeypatch: pytest.Monke
     assert seen == [(0,), (1,), (0, 1), (0,), (1,), (0, 1)]
     assert info == {"tried": 2, "improved": 1}
     assert cg.master.lower_bounds == {}
+
+
+def _two_zone_hover() -> instances.Instance:
+    """tiny-hover with a second zone z1, covered from A at quality 0.5, demand 1 per epoch."""
+    doc = instance_doc("tiny-hover")
+    doc["zones"].append({"name": "z1", "x": 1.0, "y": 0.5})
+    doc["demand"]["coverage"].append([1.0] * 4)
+    doc["demand"]["monitoring"].append([0.0] * 4)
+    for mission in ("coverage", "monitoring"):
+        for row in doc["quality"][mission]:
+            row.append(0.0)
+    doc["quality"]["coverage"][1][1] = 0.5
+    return instances.parse(doc)
+
+
+def _hover_plan(inst: instances.Instance, mu: list[tuple[float, float]]) -> Plan:
+    """One UAV hovering at A in epochs 1 and 2 with coverage μ(z0), μ(z1) in each."""
+    doc = plan_doc("tiny-hover", 1, inst.content_hash)
+    doc["service"] = [{"uav": 0, "epoch": k, "mission": "coverage", "zone": z, "value": v}
+                      for k, pair in zip((1, 2), mu) for z, v in zip(("z0", "z1"), pair)]
+    return plan_from_dict(doc, inst)
+
+
+@pytest.mark.parametrize("lift", [None, 1.0])
+def test_a_plan_that_lifts_the_pairs_at_theta_moves_the_search(
+        monkeypatch: pytest.MonkeyPatch, lift: float | None) -> None:
+    # Two zones, windows k = 1, 2, 3 over [k-1, k] (N = 2), y(z0) = μ(z0), y(z1) = μ(z1) / 2.
+    # start:  μ = (.6, .4), (.6, .4): σ(z0) = (.3, .6, .3), σ(z1) = (.1, .2, .1), θ = .1,
+    #         φ = 1.6 / 8, J = .1002; lift level θ·2 = .2: mean min(σ, .2) = 1.0 / 6
+    # side:   μ = (.6, .4), (.4, .6): σ(z0) = (.3, .5, .2), σ(z1) = (.1, .25, .15), θ = .1,
+    #         J = .1001875 (lower), mean min(σ, .2) = 1.05 / 6 (higher): a move on the plateau
+    # better: μ = (.4, .6), (.4, .6): σ(z0) = (.2, .4, .2), σ(z1) = (.15, .3, .15), θ = .15,
+    #         J = .150175
+    # Plain steps (no floor) find nothing better than the start. Without lift the search ends
+    # there; with it, steps with the floor follow: the first moves sideways, the next reaches
+    # the better plan, after which plain steps come again (nothing), then the floor (nothing).
+    import types
+
+    import decomp.lns as lns
+
+    inst = _two_zone_hover()
+    start = _hover_plan(inst, [(0.6, 0.4), (0.6, 0.4)])
+    side = _hover_plan(inst, [(0.6, 0.4), (0.4, 0.6)])
+    better = _hover_plan(inst, [(0.4, 0.6), (0.4, 0.6)])
+    for plan, j in ((start, 0.1002), (side, 0.1001875), (better, 0.150175)):
+        rep = check(inst, plan)
+        assert rep.feasible and rep.objective == pytest.approx(j, abs=1e-12)
+    monkeypatch.setattr(lns, "_request", lambda *a: ([], [], [], [], []))
+    answers = [side, better]
+    floors: list[Any] = []
+
+    def solve_paths(*request: Any, **kw: Any) -> tuple[Plan | None, float | None]:
+        floors.append(kw.get("floor"))
+        p = start if kw.get("floor") is None else answers.pop(0) if answers else None
+        return (None, None) if p is None else (p, check(inst, p).objective)
+
+    cg: Any = types.SimpleNamespace(inst=inst)
+    plan, j, info = improve(cg, start, 0.1002, solve_paths, deadline=lambda: False,
+                            rounds=5, lift=lift)
+    if lift is None:
+        assert plan is start and j == pytest.approx(0.1002, abs=1e-12)
+        assert info == {"tried": 1, "improved": 0} and floors == [None]
+    else:
+        assert plan is better and j == pytest.approx(0.150175, abs=1e-12)
+        assert info == {"tried": 5, "improved": 1, "lifted": 1}
+        # the level follows the current θ: .2 at the start and beside it, then .3
+        assert [None if f is None else f[0] for f in floors] == \
+            [None, pytest.approx(0.2), pytest.approx(0.2), None, pytest.approx(0.3)]
+        assert {f[1] for f in floors if f is not None} == {lns.LIFT_WEIGHT}
+    with pytest.raises(ValueError, match="lift"):
+        improve(cg, start, 0.1002, solve_paths, deadline=lambda: False, lift=-0.5)
+
+
+def test_near_adds_the_pool_paths_of_highest_reduced_cost() -> None:
+    # sf-micro, 2 UAVs, UAV 0 of the constructive plan freed: without ``near`` the candidates
+    # are the restricted master's positive columns (and the UAV's own sorties); with near = 5,
+    # exactly the 5 further distinct paths of highest reduced cost at its duals join them
+    import numpy as np
+
+    import decomp.lns as lns
+    from formulations.greedy import greedy_plan
+    from formulations.repair import path_key
+
+    inst = instances.load("sf-micro")
+    start = greedy_plan(inst, 2)
+    cg = converged_root(inst, 2)
+    base = lns._request(cg, start, (0,), 50, lambda: False)
+    assert base is not None
+    rc = cg.master.reduced_costs()        # at the restricted master's last duals
+    more = lns._request(cg, start, (0,), 50, lambda: False, near=5)
+    assert more is not None
+    before = {path_key(s) for s in base[0]}
+    added = {path_key(s) for s in more[0]} - before
+    assert len(added) == 5
+    pool = cg.master.pool.sorties
+    fixed = {path_key(c.sortie) for c in lns.plan_columns(inst, start, skip=0)}
+    best: list[tuple[object, ...]] = []
+    for j in np.argsort(-rc, kind="stable"):
+        key = path_key(pool[j])
+        if key not in before and key not in fixed and key not in best:
+            best.append(key)
+        if len(best) == 5:
+            break
+    assert added == set(best)
+    assert cg.master.lower_bounds == {}

@@ -208,6 +208,12 @@ def test_tiny_plan_metrics_by_hand() -> None:
     np.testing.assert_allclose(rep.served[:, 1, 1], [0, 0, 1, 1, 0, 0], atol=1e-12)
     np.testing.assert_array_equal(rep.location[0], [D0, A, B, B, A, D0])
     np.testing.assert_array_equal(rep.location[1], [D0, D0, A, A, D0, D0])
+    assert rep.satisfaction.shape == (4, 2, 2)
+    np.testing.assert_allclose(rep.satisfaction[:, 0, 0], [.5, 2 / 3, 2 / 3, .5], atol=1e-12)
+    np.testing.assert_allclose(rep.satisfaction[:, 0, 1], [1 / 6, 1 / 3, 1 / 3, 1 / 6],
+                               atol=1e-12)
+    np.testing.assert_allclose(rep.satisfaction[:, 1, 1], [1, 1, 1, 1], atol=1e-12)
+    assert np.isnan(rep.satisfaction[:, 1, 0]).all()      # no demand: left out
 
 
 def test_report_json_and_summary() -> None:

@@ -121,3 +121,22 @@ def test_spare_relays_drops_candidates_when_the_class_is_all_airborne() -> None:
                         [("radio", "camera"), ("radio",)]) == [overlap]
     assert spare_relays([overlap], [(busy, 0), (overlap, 1)], [1, 1], 8,
                         [("radio", "camera"), ("radio",)]) == []
+
+
+@pytest.mark.parametrize("relay", ["exact", "optimistic"])
+def test_a_floor_adds_the_lift_of_its_own_plan_to_the_milp_objective(relay: str) -> None:
+    # tiny-hover, 1 UAV: the optimum hovers at A in epochs 1 and 2, σ = (1/2, 1, 1/2) over the
+    # windows k = 1, 2, 3 and J = 0.5005. With floor (0.8, 0.1) the MILP maximises
+    # J + 0.1 · mean(min(σ, 0.8)) = 0.5005 + 0.1 · (0.5 + 0.8 + 0.5) / 3 = 0.5605, at the same plan
+    inst = instances.parse(instance_doc("tiny-hover"))
+    sorties = [c.sortie for c in lp_bound(inst, 1).master.columns]
+    res = repair(inst, 1, sorties, time_limit=20, floor=(0.8, 0.1), relay=relay)
+    assert res.status == "optimal" and res.plan is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible, rep.summary()
+    assert res.objective == pytest.approx(0.5005, abs=1e-6)
+    assert rep.objective == pytest.approx(res.objective, abs=1e-9)
+    assert rep.satisfaction[:, 0, 0] == pytest.approx([0.5, 1.0, 0.5], abs=1e-6)
+    assert res.milp_objective == pytest.approx(0.5605, abs=1e-6)
+    with pytest.raises(ValueError, match="floor"):
+        repair(inst, 1, sorties, floor=(0.8, -1.0))

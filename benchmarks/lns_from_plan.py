@@ -1,0 +1,140 @@
+"""Fix-and-reprice variants from one start plan and one converged root, side by side.
+
+A whole solve's J at 300 s depends on everything before fix-and-reprice (the integer masters,
+the concurrent one's timing), and fix-and-reprice is chaotic: single solves cannot separate its
+variants. Here every variant starts from the same checked plan (a file, e.g. a solve's result)
+and from the same root: the master LP solved to convergence with the solve's settings (Wentges
+β = 0.5, ``lp_tol`` 1e-4, ``max_active`` 3000, the flexible policy), then
+:func:`decomp.lns.improve` for ``--time`` seconds with the solve's integer masters (10 s each,
+the exact relay). Every plan it returns is checked. Usage::
+
+    python benchmarks/lns_from_plan.py --instance sf-small --uavs 6 --plan start.plan.json \\
+        --time 150 --variant base --variant lift=0.05 --variant near=50 \\
+        --out benchmarks/results/lns_from_plan.csv
+
+A variant is ``base`` or comma-separated ``lift=F``, ``near=N``, ``pairs=0|1``, ``rounds=N``,
+``relay=0|1`` (the integer masters' relay candidates: ``SolveParams.lns_relay_columns``).
+With pytest-benchmark: ``pytest benchmarks/lns_from_plan.py -m benchmark --benchmark-enable``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from root_runs import append_row, warm_up
+
+import instances
+from decomp.generation import ColumnGeneration
+from decomp.lns import improve
+from decomp.master import MasterLP
+from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
+from formulations.check import check
+from formulations.greedy import greedy_plan
+from formulations.plan import Plan, Sortie, load_plan
+from formulations.repair import repair
+from instances.errors import InputError
+
+#: Per variant key: its type and default (the defaults of ``decomp.SolveParams``).
+KEYS: dict[str, tuple[type, Any]] = {"lift": (float, None), "near": (int, 0),
+                                     "pairs": (int, 1), "rounds": (int, 10), "relay": (int, 0)}
+
+
+def parse_variant(text: str) -> dict[str, Any]:
+    """``base`` or ``key=value,...`` (:data:`KEYS`) as keyword values, defaults filled in."""
+    out = {k: d for k, (_, d) in KEYS.items()}
+    if text == "base":
+        return out
+    for item in text.split(","):
+        key, sep, value = item.partition("=")
+        if not sep or key not in KEYS:
+            raise ValueError(f"variant item {item!r}: expected one of "
+                             f"{', '.join(k + '=…' for k in KEYS)}")
+        out[key] = KEYS[key][0](value)
+    return out
+
+
+def run(inst: instances.Instance, n: int, start: Plan, seconds: float, variant: str,
+        repair_s: float = 10.0) -> dict[str, object]:
+    """One variant from ``start``: a fresh converged root, then fix-and-reprice."""
+    kw = parse_variant(variant)
+    j0 = check(inst, start).objective
+    t0 = time.perf_counter()
+    cg = ColumnGeneration(inst, MasterLP(inst, n), [list(ALL_EQUIPMENT_SETS)], beta=0.5,
+                          lp_tol=1e-4, max_active=3000)
+    while not cg.iterate().converged:
+        pass
+    t1 = time.perf_counter()
+    end = t1 + seconds
+
+    def solve_paths(cands: list[Sortie], required: list[Sortie], req_cls: list[int],
+                    hint: list[Sortie], hint_cls: list[int],
+                    floor: tuple[float, float] | None = None) -> tuple[Plan | None, float | None]:
+        r = repair(inst, n, cands, required=required, hint=required + hint,
+                   time_limit=max(0.5, min(repair_s, end - time.perf_counter())), method="cg",
+                   required_classes=req_cls, hint_classes=req_cls + hint_cls, floor=floor,
+                   relay_columns=bool(kw["relay"]))
+        if r.plan is None or r.objective is None:
+            return None, None
+        rep = check(inst, r.plan)
+        ok = rep.feasible and abs(rep.objective - r.objective) <= 1e-6
+        return (r.plan, rep.objective) if ok else (None, None)
+
+    plan, j, info = improve(cg, start, j0, solve_paths,
+                            deadline=lambda: time.perf_counter() >= end,
+                            remaining=lambda: end - time.perf_counter(),
+                            rounds=kw["rounds"], pairs=bool(kw["pairs"]), lift=kw["lift"],
+                            near=kw["near"])
+    rep = check(inst, plan)
+    assert rep.feasible and abs(rep.objective - j) <= 1e-9, rep.summary()
+    return {"instance": inst.name, "uavs": n, "variant": variant, "start_J": round(j0, 6),
+            "J": round(j, 6), "tried": info["tried"], "improved": info["improved"],
+            "lifted": info.get("lifted", 0), "root_s": round(t1 - t0, 1),
+            "lns_s": round(time.perf_counter() - t1, 1)}
+
+
+@pytest.mark.benchmark
+@pytest.mark.parametrize("variant", ["base", "relay=1", "lift=0.05", "near=20"])
+def test_sf_micro_from_the_constructive_plan(benchmark: object, variant: str) -> None:
+    inst = instances.load("sf-micro")
+    start = greedy_plan(inst, 2)
+    res = benchmark.pedantic(run, args=(inst, 2, start, 20.0, variant),  # type: ignore[attr-defined]
+                             rounds=1)
+    assert float(res["start_J"]) - 1e-9 <= float(res["J"]) <= 0.3467952576843096 + 1e-6
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--instance", required=True)
+    p.add_argument("--uavs", type=int, required=True)
+    p.add_argument("--plan", required=True, help="the start plan (a plan JSON file)")
+    p.add_argument("--time", type=float, default=150.0, help="fix-and-reprice seconds per variant")
+    p.add_argument("--variant", action="append", required=True,
+                   help="base, or key=value,... with keys " + ", ".join(KEYS))
+    p.add_argument("--out", required=True)
+    a = p.parse_args(argv)
+    try:
+        variants = [(v, parse_variant(v)) for v in a.variant]
+    except ValueError as e:
+        p.error(str(e))
+    try:
+        inst = instances.load(a.instance)
+        start = load_plan(a.plan, inst)
+    except (InputError, OSError) as e:
+        p.error(str(e))
+    if not check(inst, start).feasible:
+        p.error(f"--plan {a.plan}: the checker rejects it")
+    warm_up()
+    for v, _ in variants:
+        row = run(inst, a.uavs, start, a.time, v)
+        print(row, flush=True)
+        append_row(Path(a.out), row)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
