@@ -127,6 +127,37 @@ def test_fix_and_reprice_with_a_second_search_in_a_child(sf_micro: instances.Ins
     assert res.counts["lns_tried"] >= 1 and res.timings["total"] < 20.5
 
 
+def test_fix_and_reprice_options_reach_its_integer_masters(
+        sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
+    # sf-micro with 2 UAVs, the tree stopped at once, plateau moves and wider candidates on:
+    # fix-and-reprice's integer masters (the calls with a ``floor`` keyword) get no relay
+    # candidates of their own (lns_relay_columns) and the floor only with lns_lift; the plan
+    # stays checked and within the optimum
+    import importlib
+
+    solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
+    calls: list[dict[str, object]] = []
+    real = solve_module.repair
+
+    def recording(*a: object, **kw: object) -> object:
+        if "floor" in kw:
+            calls.append(kw)
+        return real(*a, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(solve_module, "repair", recording)
+    res = solve(sf_micro, 2, time_limit=20,
+                params=dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6,
+                                           bp_resume=False, lns_lift=0.05, lns_near=10))
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert res.counts["lns_tried"] == len(calls) >= 1
+    assert all(kw["relay_columns"] is False for kw in calls)
+    assert res.counts["lns_lifted"] <= sum(kw["floor"] is not None for kw in calls)
+    with pytest.raises(ValueError, match="lns_near"):
+        SolveParams(lns_near=-1)
+    with pytest.raises(ValueError, match="lns_lift"):
+        SolveParams(lns_lift=-0.1)
+
+
 def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
         sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
     # sf-micro with 2 UAVs: its tree nodes take about 0.4 s (the first about 2 s). Without
