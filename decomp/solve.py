@@ -91,7 +91,10 @@ class SolveParams:
     lp_share, dive_share, integer_share, bp_share
         Fractions of ``time_limit`` for the root column generation, the dive, the integer
         master (at least ``min_integer_s``) and branch-and-price; fix-and-reprice gets the
-        rest.
+        rest. The dive's share is 0.1: on sf-small its dive ends by itself in 17-29 s of a
+        300 s solve, and on sf-large with 15 UAVs the time a longer dive took (75 s, not
+        integral) did more in fix-and-reprice (J 0.4051 and 0.4290 against 0.3656-0.3974 at
+        300 s; 0.3842 against 0.3633 on sf-small with 6 UAVs at 60 s; docs/benchmarks.md).
     lp_tol
         The root column generation stops once the least bound is within this (relative) of the
         master's value: the LP is solved to that precision (the integrality gap is far larger).
@@ -256,7 +259,7 @@ class SolveParams:
     """
 
     lp_share: float = 0.25
-    dive_share: float = 0.25
+    dive_share: float = 0.1
     integer_share: float = 0.15
     bp_share: float = 0.25
     lp_tol: float = 1e-4
