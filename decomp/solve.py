@@ -75,6 +75,11 @@ CONCURRENT_PARAMS: dict[str, Any] = {"separating/maxroundsroot": 0}
 #: when that share holds this many of its small integer masters (``lns_repair_s`` each).
 LNS_MIN_UAVS = 3
 
+#: Without a concurrent integer master too, when the integer master's own share is at least
+#: this many seconds (45 s on sf-large at 300 s, where it found 0.3153 and fix-and-reprice
+#: took that to 0.4898; at 60 s on sf-small the integer master's 9 s would be too short).
+INTEGER_ALONE_S = 30.0
+
 #: SCIP parameters of fix-and-reprice's second search of each integer master (another seed).
 LNS_SECOND_PARAMS: dict[str, Any] = {"randomization/randomseedshift": 1}
 
@@ -184,7 +189,8 @@ class SolveParams:
         in it). At 60 s on sf-small the tree solved 1-3 nodes in 16 s; left out, the integer
         master raised J from 0.2395 to 0.3690 (6 UAVs) and from 0.3593 to 0.3956 (9 UAVs).
         At 300 s on sf-large with 15 UAVs it solved 1 node (docs/benchmarks.md; None: always
-        run it). Beside the concurrent integer master, a tree left out gives its share to
+        run it). Beside the concurrent integer master, or when the integer master's own share
+        is at least :data:`INTEGER_ALONE_S`, a tree left out gives its share to
         fix-and-reprice instead, when that share holds :data:`LNS_MIN_UAVS` of its integer
         masters. A tree that runs stops, too, once its measured pace (checked between nodes
         after a tenth of its share and three nodes, the first node left out) would solve
@@ -703,11 +709,14 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     if time_limit is not None and p.branching and p.bp_min_nodes is not None and dres.rounds:
         bp_nodes_expected = p.bp_share * time_limit / max(1e-9, timings["dive"] / dres.rounds)
         skip_bp = bp_nodes_expected < p.bp_min_nodes
-        # beside the concurrent master, its share goes to fix-and-reprice instead when that
-        # can try a few UAVs in it: the in-process integer master found less than the
-        # concurrent one on sf-large with 10 UAVs in every run (docs/benchmarks.md)
-        bp_to_lns = skip_bp and bg is not None and p.lns_rounds > 0 and \
-            p.bp_share * time_limit >= LNS_MIN_UAVS * p.lns_repair_s
+        # its share goes to fix-and-reprice instead when that can try a few UAVs in it,
+        # beside the concurrent master (the in-process integer master found less than the
+        # concurrent one on sf-large with 10 UAVs in every run) or when the integer master's
+        # own share is long (on sf-large with 15 UAVs, without a concurrent master: J 0.4898
+        # against 0.4051 with the tree's share in the integer master; docs/benchmarks.md)
+        bp_to_lns = skip_bp and p.lns_rounds > 0 and \
+            p.bp_share * time_limit >= LNS_MIN_UAVS * p.lns_repair_s and \
+            (bg is not None or p.integer_share * time_limit >= INTEGER_ALONE_S)
         if skip_bp:
             log.info("branch-and-price left out: about %.0f nodes in its share (fewer than "
                      "%d); %s gets its time", bp_nodes_expected, p.bp_min_nodes,
