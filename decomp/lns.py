@@ -155,17 +155,18 @@ def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner:
             [c.uav_class for c in others], [s for s, _ in hint], [c for _, c in hint])
 
 
-def _score(inst: Instance, plan: Plan, level: float | None) -> tuple[float, float, float]:
-    """``(J, θ, score)`` of ``plan``: the score is J, plus ``LIFT_WEIGHT`` times the mean of
-    ``min(σ_p, level)`` over the (window, zone) pairs with demand when ``level`` is given (the
-    objective of :func:`formulations.repair.repair` with ``floor=(level, LIFT_WEIGHT)``)."""
+def _levels(inst: Instance, plan: Plan) -> tuple[float, float, np.ndarray]:
+    """``(J, θ, σ)`` of ``plan`` from one check: σ of every (window, zone) pair with demand."""
     rep = check(inst, plan)
-    score = rep.objective
-    if level is not None:
-        sigma = rep.satisfaction[~np.isnan(rep.satisfaction)]
-        if sigma.size:
-            score += LIFT_WEIGHT * float(np.minimum(sigma, level).mean())
-    return rep.objective, rep.theta, score
+    return rep.objective, rep.theta, rep.satisfaction[~np.isnan(rep.satisfaction)]
+
+
+def _score(objective: float, sigma: np.ndarray, level: float) -> float:
+    """J plus ``LIFT_WEIGHT`` times the mean of ``min(σ_p, level)`` over the pairs: the
+    objective of :func:`formulations.repair.repair` with ``floor=(level, LIFT_WEIGHT)``."""
+    if not sigma.size:
+        return objective
+    return objective + LIFT_WEIGHT * float(np.minimum(sigma, level).mean())
 
 
 def improve(cg: ColumnGeneration, plan: Plan, objective: float,
@@ -259,9 +260,9 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             level = theta = score = 0.0
             extra: dict[str, Any] = {}
             if lifting:
-                _, theta, _ = _score(inst, plan, None)
+                j_cur, theta, sigma = _levels(inst, plan)
                 level = theta * (1.0 + float(lift or 0.0))
-                _, _, score = _score(inst, plan, level)
+                score = _score(j_cur, sigma, level)
                 extra = {"floor": (level, LIFT_WEIGHT)}
             pending = None if launch is None else launch(*request, **extra)
             try:
@@ -282,7 +283,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                     if j > current + 1e-9:
                         moves.append((j, j, p))
                     continue
-                _, th, sc = _score(inst, p, level)
+                j_p, th, sigma = _levels(inst, p)
+                sc = _score(j_p, sigma, level)
                 if th >= theta - 1e-9 and sc > score + 1e-9:
                     moves.append((sc, j, p))
             if best > before:
