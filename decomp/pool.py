@@ -11,6 +11,7 @@ and :meth:`ColumnPool.column` rebuilds a :class:`~decomp.columns.Column` exactly
 from __future__ import annotations
 
 from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -45,7 +46,7 @@ class _Growing:
         self.n = need
 
     @property
-    def view(self) -> npt.NDArray[np.generic]:
+    def view(self) -> npt.NDArray[Any]:
         return self._a[:self.n]
 
 
@@ -126,12 +127,12 @@ class ColumnPool:
     @property
     def uav_class(self) -> IntArray:
         """Class of every column, shape ``(n,)``."""
-        return self._head.view[:, 0]  # type: ignore[return-value]
+        return self._head.view[:, 0]
 
     @property
     def energy(self) -> FloatArray:
         """Energy (Wh) of every column, shape ``(n,)``."""
-        return self._energy.view  # type: ignore[return-value]
+        return self._energy.view
 
     def path_key(self, i: int) -> tuple[object, ...]:
         """Column ``i``'s path with its class, ``(class, *path_key(sortie))``: the key of a

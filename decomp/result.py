@@ -62,8 +62,10 @@ class Result:
     iterations
         Per-iteration statistics (:class:`~decomp.generation.Iteration`).
     timings
-        Seconds per phase (``start``, ``lp``, ``dive``, ``integer``, ``branch``, ``lns``,
-        ``concurrent``: the concurrent integer master's wall time, ``total``).
+        Seconds per phase (``compile``: compiling the pricing kernels before the clock
+        started, about 15 s on the first run after an installation, else under 0.5 s; then
+        ``start``, ``lp``, ``dive``, ``integer``, ``branch``, ``lns``, ``concurrent``: the
+        concurrent integer master's wall time, ``total``: all but ``compile``).
     counts
         Sizes: ``columns`` in the pool, ``paths`` of the integer master, ``dive_steps``,
         ``dive_rounds``, ``bp_skipped`` (1 when the tree was left out), ``bp_to_lns`` (1 when

@@ -426,6 +426,21 @@ def _agreeing(inst: Instance, plan: Plan | None, objective: float | None
     return plan_, rep_
 
 
+def _warm_up() -> float:
+    """Compile the default pricing's kernels before the clock starts: the first run after an
+    installation takes about 15 s for it, which would otherwise be the root's share of a
+    60 s solve (seen on sf-small: phase one alone, no bound). The seconds it took."""
+    try:
+        from .pricing.fast import warm_up
+    except ImportError:  # pragma: no cover - numba missing: the reference needs no compiling
+        return 0.0
+    secs = warm_up()
+    if secs > 2.0:
+        log.info("compiled the pricing kernels in %.1f s (the first run after an installation; "
+                 "numba caches them for later runs; not counted in the time limit)", secs)
+    return secs
+
+
 def _checked(inst: Instance, plan: Plan | None) -> tuple[Plan | None, CheckReport | None]:
     if plan is None:
         return None, None
@@ -457,7 +472,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         A stopping criterion of the root column generation (:mod:`decomp.stop`), e.g.
         ``GapReached(0.005) | MaxIterations(200)``; by default it runs to convergence.
     time_limit
-        Seconds for the whole solve, shared by the phases (:class:`SolveParams`).
+        Seconds for the whole solve, shared by the phases (:class:`SolveParams`). Compiling
+        the pricing kernels first, on the first run after an installation (about 15 s;
+        ``Result.timings["compile"]``), is not counted.
     params
         Options (:class:`SolveParams`).
     pricer
@@ -480,12 +497,13 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     if time_limit is not None and not time_limit >= 0:
         raise InputError("time_limit", f"must be >= 0, got {time_limit}")
     fleet = _policy_setup(inst, n, policy, classes)
+    compile_s = _warm_up() if pricer is None else 0.0
     t0 = time.perf_counter()
 
     def elapsed() -> float:
         return time.perf_counter() - t0
 
-    timings: dict[str, float] = {}
+    timings: dict[str, float] = {"compile": compile_s}
     interrupted = False
     # ------------------------------------------------------------------ start
     best_plan: Plan | None = None

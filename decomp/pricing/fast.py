@@ -19,12 +19,14 @@ building the columns from the paths and pack masks the kernel copies out of its 
 pointers. With more than :data:`MAX_PACKS` packs worth carrying
 the bitmask ``C`` does not fit an int64, and the reference implementation runs instead.
 
-The first call compiles the kernel (about 10 s); ``cache=True`` keeps the machine code in
-``__pycache__`` for later processes.
+The first call compiles the kernel (about 15 s); ``cache=True`` keeps the machine code in
+``__pycache__`` for later processes. :func:`warm_up` does it on purpose (:func:`decomp.solve`
+calls it before its clock starts).
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -32,7 +34,7 @@ import numba
 import numpy as np
 
 from formulations.plan import Sortie
-from instances import Instance
+from instances import Instance, load
 
 from ..columns import Column
 from ..duals import Duals
@@ -41,7 +43,7 @@ from .labeling import _EPS, ALL_EQUIPMENT_SETS, POSITIVE, PricingResult, _Pricer
 from .node_kernel import node_values
 from .node_value import t_hat
 
-__all__ = ["INITIAL_CAPACITY", "MAX_PACKS", "price_fast"]
+__all__ = ["INITIAL_CAPACITY", "MAX_PACKS", "price_fast", "warm_up"]
 
 #: Most packs (deliveries with α > 0) the int64 bitmask ``C`` holds; beyond, the reference runs.
 MAX_PACKS = 62
@@ -621,3 +623,25 @@ def _columns(pr: _Pricer, entries: list[_Entry], row_of: np.ndarray,
         columns.append(Column(sortie=sortie, covers=items, capacity=tuple(cap), energy=energy,
                               uav_class=pr.uav_class))
     return columns
+
+
+def warm_up() -> float:
+    """Compile the kernels, or load them from numba's cache, by pricing sf-micro once.
+
+    Returns
+    -------
+    float
+        The seconds it took: about 15 on the first run after an installation (or a change of
+        this module), 0.4 when the cache is loaded, 0 after the first call in a process.
+    """
+    global _warm
+    if _warm:
+        return 0.0
+    t = time.perf_counter()
+    micro = load("sf-micro")
+    price_fast(micro, Duals.zeros(micro))
+    _warm = True
+    return time.perf_counter() - t
+
+
+_warm = False     # whether warm_up ran in this process

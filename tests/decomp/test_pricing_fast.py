@@ -168,3 +168,29 @@ def test_many_packs_fall_back_to_reference(monkeypatch: pytest.MonkeyPatch) -> N
     monkeypatch.setattr(fast, "MAX_PACKS", 1)
     _assert_same(inst, duals)
     assert calls == [1]
+
+
+def test_warm_up_compiles_the_kernels_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(fast, "_warm", False)
+    secs = fast.warm_up()
+    assert secs > 0.0
+    # compiled (or loaded from the cache) for the types a solve passes, and not again
+    assert fast._price_q.signatures
+    assert fast.warm_up() == 0.0
+
+
+def test_solve_warms_up_before_its_clock(monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib
+
+    import decomp
+
+    calls: list[int] = []
+    # (``decomp.solve`` is the function; the module holds _warm_up)
+    monkeypatch.setattr(importlib.import_module("decomp.solve"), "_warm_up",
+                        lambda: calls.append(1) or 12.5)
+    tiny = instances.parse(instance_doc("tiny-hover"))
+    res = decomp.solve(tiny, 1, time_limit=5)
+    assert calls == [1] and res.timings["compile"] == 12.5
+    assert res.timings["total"] < 5.5            # the 12.5 s are not on the clock
+    res = decomp.solve(tiny, 1, time_limit=5, pricer=price)
+    assert calls == [1] and res.timings["compile"] == 0.0   # the reference needs no compiling
