@@ -17,6 +17,14 @@ over the UAVs gains less than :data:`MIN_GAIN` of J, the incumbent is nearly a l
 for one free UAV, and the same steps free two UAVs at once (every pair, in the order of a
 round-robin tournament); a pair that improves J starts single passes again.
 
+**Pipelined passes** (``improve(ahead=…)``). A step is two halves of about equal length on
+sf-small (re-pricing 2.7 s, the integer master 2.2 s, at 9 UAVs), each on one core, so on a
+machine with two the second core idles. With ``ahead`` the integer master of UAV d runs in a
+child process while UAV d + 1 is re-priced against the same plan; when d's step changes the
+plan, d + 1's request is rebased on it (:func:`rebase`: the required sorties become the new
+plan's, less those d + 1 flies), so its candidates were priced against a plan that differs
+in one UAV. Every plan is still a checked integer master's.
+
 **Moves on a plateau** (``improve(lift=…)``). θ is a min over hundreds of (window, zone) pairs,
 and in a local optimum many of them sit at θ together (19 on sf-large with 15 UAVs): freeing one
 UAV can lift some of them but not all, so no single step raises J. With ``lift``, once a single
@@ -155,6 +163,41 @@ def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner:
             [c.uav_class for c in others], [s for s, _ in hint], [c for _, c in hint])
 
 
+def rebase(request: Request, before: Plan, after: Plan, free: tuple[int, ...]) -> Request | None:
+    """``request``, made for the UAVs ``free`` of ``before``, for the plan ``after``.
+
+    Its candidates stay; the required sorties become ``after``'s with those the freed UAVs fly
+    in ``before`` taken out (by class and path), and these are the hint, as before. Valid for
+    any ``after`` (the integer master's rows hold whatever the candidates are); useful when
+    ``after`` is ``before`` with other UAVs' sorties changed, as in a pipelined pass. None when
+    ``after`` no longer flies one of the freed sorties.
+    """
+    if after is before:
+        return request
+    left: Counter[tuple[int, tuple[object, ...]]] = Counter()
+    for d in free:
+        u = before.uavs[d]
+        c = {k.name: i for i, k in enumerate(before.classes)}.get(u.uav_class or "", 0)
+        left.update((c, path_key(s)) for s in u.sorties if s.path)
+    cls_index = {k.name: i for i, k in enumerate(after.classes)}
+    required: list[Sortie] = []
+    req_cls: list[int] = []
+    for u in after.uavs:
+        c = cls_index.get(u.uav_class or "", 0)
+        for s in u.sorties:
+            if not s.path:
+                continue
+            key = (c, path_key(s))
+            if left[key] > 0:
+                left[key] -= 1
+            else:
+                required.append(s)
+                req_cls.append(c)
+    if any(v > 0 for v in left.values()):
+        return None
+    return request[0], required, req_cls, request[3], request[4]
+
+
 def _levels(inst: Instance, plan: Plan) -> tuple[float, float, np.ndarray]:
     """``(J, θ, σ)`` of ``plan`` from one check: σ of every (window, zone) pair with demand."""
     rep = check(inst, plan)
@@ -173,7 +216,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             solve_paths: Callable[..., Outcome], *, deadline: Callable[[], bool],
             rounds: int = 1, max_inner: int = 50, remaining: Callable[[], float] | None = None,
             first_step: float = 0.0, launch: Callable[..., Pending] | None = None,
-            pairs: bool = True, lift: float | None = None, near: int = 0
+            pairs: bool = True, lift: float | None = None, near: int = 0,
+            ahead: Callable[..., Pending] | None = None
             ) -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
 
@@ -219,16 +263,25 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         against the same incumbent, lost more than they gained: sf-small 9 ended at 0.6295 in
         two runs against 0.6368 one step at a time.)
 
+    ahead
+        The integer master started elsewhere (another process), like ``launch`` but instead
+        of ``solve_paths``. Given, the single passes are pipelined (module doc): UAV d + 1 is
+        re-priced while UAV d's integer master searches, and its request is then rebased on
+        the plan that step left (:func:`rebase`). Not with ``launch``.
+
     Returns
     -------
     tuple
         The best plan, its J and counts: ``tried`` (steps: single UAVs or pairs re-optimised),
         ``improved`` (of them, those that raised the best J) and, with ``lift``, ``lifted``
-        (those that moved the current plan without raising the best J).
+        (those that moved the current plan without raising the best J); ``interrupted``
+        (True) when Ctrl-C ended the search: the plan is then the best one found before.
     """
     inst = cg.inst
     if lift is not None and lift < 0:
         raise ValueError(f"lift must be None or >= 0, not {lift!r}")
+    if ahead is not None and launch is not None:
+        raise ValueError("ahead and launch both use the other core: pass one of them")
     tried = improved = lifted = 0
     step = first_step              # seconds the last step took
     best_plan, best = plan, objective
@@ -243,78 +296,140 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     def moved(gain: float) -> bool:
         return gain > 1e-9 and gain >= MIN_GAIN * best
 
-    passes = cycles = 0
-    while True:
-        lifting = lift is not None and stage == "lift"
-        groups: list[tuple[int, ...]] = list(round_robin(plan.n_uavs)) if stage == "pairs" \
-            else [(d,) for d in range(plan.n_uavs)]
+    def settle(outcomes: list[Outcome], lifting: bool, theta: float, score: float,
+               level: float) -> tuple[float, float]:
+        """Take a step's plans: the best J seen, and the move of the current plan; the gains
+        (of the current plan's J or score, of the best J)."""
+        nonlocal best_plan, best, plan, current, improved, lifted
+        moves = []
+        before = best
+        for p, j in outcomes:
+            if p is None or j is None:
+                continue
+            if j > best + 1e-9:   # kept even when it does not become the current plan
+                best_plan, best = p, j
+            if not lifting:
+                if j > current + 1e-9:
+                    moves.append((j, j, p))
+                continue
+            j_p, th, sigma = _levels(inst, p)
+            sc = _score(j_p, sigma, level)
+            if th >= theta - 1e-9 and sc > score + 1e-9:
+                moves.append((sc, j, p))
+        if best > before:
+            improved += 1
+        gain = 0.0
+        if moves:
+            sc, j, p = max(moves, key=lambda m_: m_[0])
+            gain = sc - score if lifting else j - current
+            if lifting and p is not best_plan:
+                lifted += 1
+            plan, current = p, j
+        return gain, best - before
+
+    def pipelined_pass() -> tuple[float, float, bool]:
+        """A single pass with ``ahead``: UAV d + 1 is re-priced while d's integer master
+        searches elsewhere; its request is then rebased on the plan d's step left. The
+        gains, and whether the deadline ended the pass."""
+        nonlocal step, tried
+        assert ahead is not None
         gain = best_gain = 0.0
-        for group in groups:
-            if deadline() or (remaining is not None and remaining() < step):
-                return best_plan, best, counts()
-            t_step = time.perf_counter()
-            request = _request(cg, plan, group, max_inner, deadline, near)
-            if request is None or deadline():
-                continue          # (past the deadline the loop ends at the next step)
-            tried += 1
-            level = theta = score = 0.0
-            extra: dict[str, Any] = {}
-            if lifting:
-                j_cur, theta, sigma = _levels(inst, plan)
-                level = theta * (1.0 + float(lift or 0.0))
-                score = _score(j_cur, sigma, level)
-                extra = {"floor": (level, LIFT_WEIGHT)}
-            pending = None if launch is None else launch(*request, **extra)
-            try:
-                outcomes = [solve_paths(*request, **extra)]
+        pending: tuple[Pending, float] | None = None
+        stopped = False
+        try:
+            for d in range(plan.n_uavs):
+                if deadline() or (remaining is not None and remaining() < step):
+                    stopped = True
+                    break
+                base = plan
+                request = _request(cg, base, (d,), max_inner, deadline, near)
                 if pending is not None:
-                    outcomes.append(pending.result())
-            finally:
-                if pending is not None:
-                    pending.cancel()       # (a no-op once its result is in)
-            moves = []
-            before = best
-            for p, j in outcomes:
-                if p is None or j is None:
+                    g, bg = settle([pending[0].result()], False, 0.0, 0.0, 0.0)
+                    gain, best_gain = gain + g, best_gain + bg
+                    step = time.perf_counter() - pending[1]
+                    pending = None
+                if request is None or deadline():
                     continue
-                if j > best + 1e-9:   # kept even when it does not become the current plan
-                    best_plan, best = p, j
-                if not lifting:
-                    if j > current + 1e-9:
-                        moves.append((j, j, p))
-                    continue
-                j_p, th, sigma = _levels(inst, p)
-                sc = _score(j_p, sigma, level)
-                if th >= theta - 1e-9 and sc > score + 1e-9:
-                    moves.append((sc, j, p))
-            if best > before:
-                best_gain += best - before
-                improved += 1
-            if moves:
-                sc, j, p = max(moves, key=lambda m_: m_[0])
-                gain += sc - score if lifting else j - current
-                if lifting and p is not best_plan:
-                    lifted += 1
-                plan, current = p, j
-            step = time.perf_counter() - t_step
-            if stage == "pairs" and moved(gain):
-                break             # a pair moved the plan: single UAVs again
-        passes += 1
-        if stage == "pairs":
-            cycles += 1
-            if not moved(gain) or cycles >= rounds:
-                break
-            stage, passes = "single", 0
-        elif lifting and moved(best_gain):
-            stage, passes = "single", 0       # off the plateau: plain steps again
-        elif moved(gain) and passes < rounds:
-            continue
-        else:
-            stage, passes = ("lift" if stage == "single" and lift is not None else "pairs"), 0
-            if stage == "pairs" and (not pairs or plan.n_uavs < 2):
-                break                         # no pairs to try: done
+                rebased = rebase(request, base, plan, (d,))
+                if rebased is None:        # the step before changed this UAV's sorties: again
+                    rebased = _request(cg, plan, (d,), max_inner, deadline, near)
+                    if rebased is None or deadline():
+                        continue
+                tried += 1
+                pending = (ahead(*rebased), time.perf_counter())
+            if pending is not None:
+                g, bg = settle([pending[0].result()], False, 0.0, 0.0, 0.0)
+                gain, best_gain = gain + g, best_gain + bg
+                step = time.perf_counter() - pending[1]
+                pending = None
+        finally:
+            if pending is not None:     # (Ctrl-C: stop the search elsewhere too)
+                pending[0].cancel()
+        return gain, best_gain, stopped
+
+    def search() -> None:
+        """The passes (module doc), until the deadline or a local optimum."""
+        nonlocal stage, step, tried
+        passes = cycles = 0
+        while True:
+            lifting = lift is not None and stage == "lift"
+            if stage == "single" and ahead is not None:
+                gain, best_gain, stopped = pipelined_pass()
+                if stopped:
+                    return
+            else:
+                groups: list[tuple[int, ...]] = list(round_robin(plan.n_uavs)) \
+                    if stage == "pairs" else [(d,) for d in range(plan.n_uavs)]
+                gain = best_gain = 0.0
+                for group in groups:
+                    if deadline() or (remaining is not None and remaining() < step):
+                        return
+                    t_step = time.perf_counter()
+                    request = _request(cg, plan, group, max_inner, deadline, near)
+                    if request is None or deadline():
+                        continue          # (past the deadline the loop ends at the next step)
+                    tried += 1
+                    level = theta = score = 0.0
+                    extra: dict[str, Any] = {}
+                    if lifting:
+                        j_cur, theta, sigma = _levels(inst, plan)
+                        level = theta * (1.0 + float(lift or 0.0))
+                        score = _score(j_cur, sigma, level)
+                        extra = {"floor": (level, LIFT_WEIGHT)}
+                    pending = None if launch is None else launch(*request, **extra)
+                    try:
+                        outcomes = [solve_paths(*request, **extra)]
+                        if pending is not None:
+                            outcomes.append(pending.result())
+                    finally:
+                        if pending is not None:
+                            pending.cancel()       # (a no-op once its result is in)
+                    g, bg = settle(outcomes, lifting, theta, score, level)
+                    gain, best_gain = gain + g, best_gain + bg
+                    step = time.perf_counter() - t_step
+                    if stage == "pairs" and moved(gain):
+                        break             # a pair moved the plan: single UAVs again
+            passes += 1
+            if stage == "pairs":
+                cycles += 1
+                if not moved(gain) or cycles >= rounds:
+                    break
+                stage, passes = "single", 0
+            elif lifting and moved(best_gain):
+                stage, passes = "single", 0       # off the plateau: plain steps again
+            elif moved(gain) and passes < rounds:
+                continue
+            else:
+                stage, passes = ("lift" if stage == "single" and lift is not None else "pairs"), 0
+                if stage == "pairs" and (not pairs or plan.n_uavs < 2):
+                    break                         # no pairs to try: done
+
+    try:
+        search()
+    except KeyboardInterrupt:     # Ctrl-C: the best plan so far, and say so
+        return best_plan, best, {**counts(), "interrupted": True}
     return best_plan, best, counts()
 
 
 __all__ = ["LIFT_WEIGHT", "MIN_GAIN", "Outcome", "Pending", "Request", "improve", "plan_columns",
-           "round_robin"]
+           "rebase", "round_robin"]

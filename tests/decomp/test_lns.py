@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import pytest
 
 import instances
-from decomp.lns import improve, plan_columns, round_robin
+from decomp.lns import improve, plan_columns, rebase, round_robin
 from formulations.check import check
 from formulations.plan import Plan, Sortie, plan_from_dict
 from formulations.repair import repair
@@ -255,4 +256,80 @@ def test_near_adds_the_pool_paths_of_highest_reduced_cost() -> None:
         if len(best) == 5:
             break
     assert added == set(best)
+    assert cg.master.lower_bounds == {}
+
+
+def test_rebase_takes_the_freed_sorties_out_of_the_new_plan() -> None:
+    # tiny-relay's optimum P: UAV 0 films at A, UAV 1 relays at R. A request made for UAV 0 of
+    # P keeps its candidates and hint; on P with the UAVs listed the other way round, its
+    # required sorties are the relay sortie alone; on the camera-only plan S, nothing is
+    # required (S flies the camera sortie and nothing else); a request for UAV 1 of P has no
+    # base on S (S does not fly the relay sortie)
+    inst = instances.parse(instance_doc("tiny-relay"))
+    best = plan_from_dict(plan_doc("tiny-relay", 2, inst.content_hash), inst)
+    camera, relay = best.uavs[0].sorties[0], best.uavs[1].sorties[0]
+    request = ([camera, relay], [relay], [0], [camera], [0])
+    assert rebase(request, best, best, (0,)) is request
+    swapped = dataclasses.replace(best, uavs=(best.uavs[1], best.uavs[0]))
+    assert rebase(request, best, swapped, (0,)) == ([camera, relay], [relay], [0], [camera], [0])
+    start = _camera_alone(inst)
+    assert rebase(request, best, start, (0,)) == ([camera, relay], [], [], [camera], [0])
+    assert rebase(([relay], [camera], [0], [relay], [0]), best, start, (1,)) is None
+
+
+def test_a_pipelined_pass_prices_the_next_uav_while_the_last_one_searches(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # tiny-relay from the camera-only plan, the integer masters "elsewhere" (solved when their
+    # result is asked for): UAV 1 is priced before UAV 0's result is in, against the camera-
+    # only plan; UAV 0's step reaches the optimum, so UAV 1's request is rebased on it (both
+    # optimal sorties required, UAV 1 flying nothing in the plan it was priced against)
+    import decomp.lns as lns
+
+    inst = instances.parse(instance_doc("tiny-relay"))
+    start = _camera_alone(inst)
+    cg = converged_root(inst, 2)
+    log: list[str] = []
+    launched: list[tuple[Any, ...]] = []
+    real = lns._request
+
+    def request(cg_: Any, plan: Plan, free: tuple[int, ...], *a: Any) -> Any:
+        log.append(f"price {free[0]}")
+        return real(cg_, plan, free, *a)
+
+    def ahead(*a: Any) -> _Later:
+        launched.append(a)
+        return _Later(log, _solve_paths(inst, 2), *a)
+
+    monkeypatch.setattr(lns, "_request", request)
+    plan, j, info = improve(cg, start, 0.0, lambda *a: (None, None), deadline=lambda: False,
+                            pairs=False, ahead=ahead)
+    assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
+    assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
+    assert log == ["price 0", "launched", "price 1", "result", "launched", "result"]
+    assert info == {"tried": 2, "improved": 1}
+    assert len(launched[1][1]) == 2 and launched[1][3] == []   # rebased: required, hint
+    assert cg.master.lower_bounds == {}
+    with pytest.raises(ValueError, match="ahead and launch"):
+        improve(cg, start, 0.0, lambda *a: (None, None), deadline=lambda: False, ahead=ahead,
+                launch=ahead)
+
+
+def test_ctrl_c_returns_the_best_plan_found_so_far() -> None:
+    # UAV 0's step reaches the optimum; Ctrl-C comes in UAV 1's integer master
+    inst = instances.parse(instance_doc("tiny-relay"))
+    start = _camera_alone(inst)
+    cg = converged_root(inst, 2)
+    solve = _solve_paths(inst, 2)
+    calls: list[int] = []
+
+    def solve_then_interrupt(*a: Any) -> tuple[Plan | None, float | None]:
+        calls.append(1)
+        if len(calls) > 1:
+            raise KeyboardInterrupt
+        return solve(*a)
+
+    plan, j, info = improve(cg, start, 0.0, solve_then_interrupt, deadline=lambda: False)
+    assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
+    assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
+    assert info == {"tried": 2, "improved": 1, "interrupted": True}
     assert cg.master.lower_bounds == {}
