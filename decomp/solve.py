@@ -243,6 +243,13 @@ class SolveParams:
         pool's radio-only candidates the integer masters take about half as long (from the
         same start plans and in the same 150 s, 21-22 steps instead of 13 on sf-small, J
         0.4339 against 0.3820 with 6 UAVs and 0.6386 against 0.6386 with 9: docs/benchmarks.md).
+    lns_pipeline
+        On a machine with at least two cores (and without ``lns_second_search``), pipeline
+        fix-and-reprice's single passes: each UAV's integer master runs in a child process
+        while the next UAV is re-priced (:func:`decomp.lns.improve`, ``ahead``). Off: more
+        steps fit (18 against 16 on sf-large with 15 UAVs in 300 s), but each is priced
+        against a plan one step old, and whole solves did not end higher (sf-large 15 0.4292
+        against 0.4457; sf-small 3 and 6 the same J; docs/benchmarks.md).
     concurrent
         On a machine with at least two cores, run a second integer master in a separate
         process (:class:`formulations.background.BackgroundRepair`) from the end of the root
@@ -301,6 +308,7 @@ class SolveParams:
     lns_second_search: bool = False
     lns_repair_s: float = 10.0
     lns_relay_columns: bool = False
+    lns_pipeline: bool = False
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
     log_every_s: float = 1.0
@@ -941,9 +949,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         class Launched:
             """A fix-and-reprice integer master in a child process, with another seed."""
 
+            params: dict[str, Any] | None = LNS_SECOND_PARAMS
+
             def __init__(self, cands: list[Sortie], *args: Any, **kw: Any) -> None:
                 self.bg = BackgroundRepair(inst, n, cands, **lns_kwargs(*args, **kw),
-                                           params=LNS_SECOND_PARAMS)
+                                           params=self.params)
 
             def result(self) -> Outcome:
                 return outcome(self.bg.result(None))
@@ -951,10 +961,17 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             def cancel(self) -> None:
                 self.bg.cancel()
 
-        # the second core idles here (the concurrent master has ended); searching each
-        # step's integer master a second time with it is an option, not the default (it
-        # did not raise J on sf-small: SolveParams.lns_second_search)
+        class Ahead(Launched):
+            """The same, pipelined (``improve(ahead=…)``): the step's only search."""
+
+            params = None
+
+        # the second core idles here (the concurrent master has ended); pipelined passes
+        # (SolveParams.lns_pipeline) or searching each step's integer master a second time
+        # (SolveParams.lns_second_search) can use it: options, not defaults (neither raised
+        # J in whole solves)
         two = p.lns_second_search and (os.cpu_count() or 1) >= 2
+        pipe = p.lns_pipeline and not two and (os.cpu_count() or 1) >= 2
 
         try:
             new_plan, new_j, lns_info = improve(
@@ -963,7 +980,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 remaining=None if end is None else lambda: end - p.min_integer_s - elapsed(),
                 first_step=min(p.lns_repair_s, timings.get("integer", 0.0)),
                 launch=Launched if two else None, pairs=p.lns_pairs, lift=p.lns_lift,
-                near=p.lns_near)
+                near=p.lns_near, ahead=Ahead if pipe else None)
+            interrupted = bool(lns_info.pop("interrupted", False))
             if new_j > best_rep.objective + 1e-12:
                 best_plan, best_rep = _checked(inst, new_plan)
                 source = "fix-and-reprice"

@@ -148,13 +148,31 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
         return real(*a, **kw)  # type: ignore[arg-type]
 
     monkeypatch.setattr(solve_module, "repair", recording)
-    res = solve(sf_micro, 2, time_limit=20,
-                params=dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6,
-                                           bp_resume=False, lns_lift=0.05, lns_near=10))
+    params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_resume=False,
+                                 lns_lift=0.05, lns_near=10)
+    res = solve(sf_micro, 2, time_limit=20, params=params)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["lns_tried"] == len(calls) >= 1
     assert all(kw["relay_columns"] is False for kw in calls)
     assert res.counts["lns_lifted"] <= sum(kw["floor"] is not None for kw in calls)
+    # pipelined (on two cores): the single passes' integer masters run in child processes,
+    # with the same options and the seed of the in-process ones
+    if (os.cpu_count() or 1) >= 2:
+        children: list[dict[str, object]] = []
+        real_bg = solve_module.BackgroundRepair
+
+        def recording_bg(*a: object, **kw: object) -> object:
+            if "floor" in kw:
+                children.append(kw)
+            return real_bg(*a, **kw)  # type: ignore[arg-type]
+
+        monkeypatch.setattr(solve_module, "BackgroundRepair", recording_bg)
+        calls.clear()
+        res = solve(sf_micro, 2, time_limit=20,
+                    params=dataclasses.replace(params, lns_pipeline=True))
+        _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+        assert children and res.counts["lns_tried"] == len(calls) + len(children)
+        assert all(kw["relay_columns"] is False and kw["params"] is None for kw in children)
     with pytest.raises(ValueError, match="lns_near"):
         SolveParams(lns_near=-1)
     with pytest.raises(ValueError, match="lns_lift"):
