@@ -13,7 +13,11 @@ the exact relay). Every plan it returns is checked. Usage::
         --out benchmarks/results/lns_from_plan.csv
 
 A variant is ``base`` or comma-separated ``lift=F``, ``near=N``, ``pairs=0|1``, ``rounds=N``,
-``relay=0|1`` (the integer masters' relay candidates: ``SolveParams.lns_relay_columns``).
+``relay=0|1`` (the integer masters' relay candidates: ``SolveParams.lns_relay_columns``),
+``repair=S`` (each integer master's seconds), ``gap=G`` (SCIP's ``limits/gap`` there),
+``inner=N`` (the re-pricing's iterations) and ``pipe=0|1`` (pipelined passes, the integer
+masters in a child process: ``improve(ahead=…)``). ``milp_s`` is the time spent waiting for
+the integer masters, the rest of ``lns_s`` is re-pricing.
 With pytest-benchmark: ``pytest benchmarks/lns_from_plan.py -m benchmark --benchmark-enable``.
 """
 
@@ -33,6 +37,7 @@ from decomp.generation import ColumnGeneration
 from decomp.lns import improve
 from decomp.master import MasterLP
 from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
+from formulations.background import BackgroundRepair
 from formulations.check import check
 from formulations.greedy import greedy_plan
 from formulations.plan import Plan, Sortie, load_plan
@@ -41,7 +46,9 @@ from instances.errors import InputError
 
 #: Per variant key: its type and default (the defaults of ``decomp.SolveParams``).
 KEYS: dict[str, tuple[type, Any]] = {"lift": (float, None), "near": (int, 0),
-                                     "pairs": (int, 1), "rounds": (int, 10), "relay": (int, 0)}
+                                     "pairs": (int, 1), "rounds": (int, 10), "relay": (int, 0),
+                                     "repair": (float, 10.0), "gap": (float, 0.0),
+                                     "inner": (int, 50), "pipe": (int, 0)}
 
 
 def parse_variant(text: str) -> dict[str, Any]:
@@ -58,8 +65,8 @@ def parse_variant(text: str) -> dict[str, Any]:
     return out
 
 
-def run(inst: instances.Instance, n: int, start: Plan, seconds: float, variant: str,
-        repair_s: float = 10.0) -> dict[str, object]:
+def run(inst: instances.Instance, n: int, start: Plan, seconds: float,
+        variant: str) -> dict[str, object]:
     """One variant from ``start``: a fresh converged root, then fix-and-reprice."""
     kw = parse_variant(variant)
     j0 = check(inst, start).objective
@@ -70,31 +77,60 @@ def run(inst: instances.Instance, n: int, start: Plan, seconds: float, variant: 
         pass
     t1 = time.perf_counter()
     end = t1 + seconds
+    milp_s = [0.0]             # seconds in the integer masters (the rest is re-pricing)
 
     def solve_paths(cands: list[Sortie], required: list[Sortie], req_cls: list[int],
                     hint: list[Sortie], hint_cls: list[int],
                     floor: tuple[float, float] | None = None) -> tuple[Plan | None, float | None]:
+        t = time.perf_counter()
         r = repair(inst, n, cands, required=required, hint=required + hint,
-                   time_limit=max(0.5, min(repair_s, end - time.perf_counter())), method="cg",
+                   time_limit=max(0.5, min(kw["repair"], end - time.perf_counter())),
+                   gap=kw["gap"] or None, method="cg",
                    required_classes=req_cls, hint_classes=req_cls + hint_cls, floor=floor,
                    relay_columns=bool(kw["relay"]))
+        milp_s[0] += time.perf_counter() - t
         if r.plan is None or r.objective is None:
             return None, None
         rep = check(inst, r.plan)
         ok = rep.feasible and abs(rep.objective - r.objective) <= 1e-6
         return (r.plan, rep.objective) if ok else (None, None)
 
+    class Ahead:
+        """The integer master in a child process (``improve(ahead=…)``)."""
+
+        def __init__(self, cands: list[Sortie], required: list[Sortie], req_cls: list[int],
+                     hint: list[Sortie], hint_cls: list[int]) -> None:
+            self.bg = BackgroundRepair(
+                inst, n, cands, required=required, hint=required + hint,
+                time_limit=max(0.5, min(kw["repair"], end - time.perf_counter())),
+                gap=kw["gap"] or None, method="cg", required_classes=req_cls,
+                hint_classes=req_cls + hint_cls, relay_columns=bool(kw["relay"]))
+
+        def result(self) -> tuple[Plan | None, float | None]:
+            t = time.perf_counter()
+            r = self.bg.result(None)
+            milp_s[0] += time.perf_counter() - t
+            if r is None or r.plan is None or r.objective is None:
+                return None, None
+            rep = check(inst, r.plan)
+            ok = rep.feasible and abs(rep.objective - r.objective) <= 1e-6
+            return (r.plan, rep.objective) if ok else (None, None)
+
+        def cancel(self) -> None:
+            self.bg.cancel()
+
     plan, j, info = improve(cg, start, j0, solve_paths,
                             deadline=lambda: time.perf_counter() >= end,
                             remaining=lambda: end - time.perf_counter(),
                             rounds=kw["rounds"], pairs=bool(kw["pairs"]), lift=kw["lift"],
-                            near=kw["near"])
+                            near=kw["near"], max_inner=kw["inner"],
+                            ahead=Ahead if kw["pipe"] else None)
     rep = check(inst, plan)
     assert rep.feasible and abs(rep.objective - j) <= 1e-9, rep.summary()
     return {"instance": inst.name, "uavs": n, "variant": variant, "start_J": round(j0, 6),
             "J": round(j, 6), "tried": info["tried"], "improved": info["improved"],
             "lifted": info.get("lifted", 0), "root_s": round(t1 - t0, 1),
-            "lns_s": round(time.perf_counter() - t1, 1)}
+            "lns_s": round(time.perf_counter() - t1, 1), "milp_s": round(milp_s[0], 1)}
 
 
 @pytest.mark.benchmark
