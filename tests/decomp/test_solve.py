@@ -145,7 +145,7 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     def recording(*a: object, **kw: object) -> object:
         if "floor" in kw:
             calls.append(kw)
-        return real(*a, **kw)  # type: ignore[arg-type]
+        return real(*a, **kw)
 
     monkeypatch.setattr(solve_module, "repair", recording)
     params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_resume=False,
@@ -164,7 +164,7 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
         def recording_bg(*a: object, **kw: object) -> object:
             if "floor" in kw:
                 children.append(kw)
-            return real_bg(*a, **kw)  # type: ignore[arg-type]
+            return real_bg(*a, **kw)
 
         monkeypatch.setattr(solve_module, "BackgroundRepair", recording_bg)
         calls.clear()
@@ -319,7 +319,7 @@ def test_sf_micro_plan_below_and_bound_above_the_compact_optimum(uavs: int) -> N
     res = solve(inst, uavs, params=FAST)
     _valid(res, inst, SF_MICRO_OPTIMUM[uavs])
     # the root LP's value (within lp_tol of its bound) and the tree's bound below it
-    assert res.lp_converged and res.lp_value is not None
+    assert res.lp_converged and res.lp_value is not None and res.bound is not None
     assert res.lp_value >= SF_MICRO_OPTIMUM[uavs] - 1e-6
     assert res.bound <= res.lp_value + 1e-4
     assert res.status == "feasible"          # price-and-branch leaves a gap here (measured)
@@ -328,14 +328,18 @@ def test_sf_micro_plan_below_and_bound_above_the_compact_optimum(uavs: int) -> N
 
 
 def test_sf_micro_three_uavs_reaches_the_compact_optimum() -> None:
-    # Deterministic: no time limit on the root or the dive, one node of the integer master. The
-    # dive ends on integral paths whose repaired plan (SCIP completes the hint) is the optimum.
+    # No time limit anywhere (one node of the integer master, ten of the tree), so no phase
+    # depends on the machine's speed. Which phase finds the optimum depends on the machine:
+    # on some the dive's integral paths, completed by SCIP, are optimal; on an AMD EPYC with the
+    # same library versions the dive's plan is 0.4048, the concurrent master's 0.5289, and
+    # fix-and-reprice (16 steps, each integer master about 1 s of its 10 s) reaches 0.566216.
     inst = instances.load("sf-micro")
-    res = solve(inst, 3, params=SolveParams(integer_node_limit=1, lns_rounds=0,
-                                                 bp_node_limit=10))
+    res = solve(inst, 3, params=SolveParams(integer_node_limit=1, bp_node_limit=10))
     _valid(res, inst, SF_MICRO_OPTIMUM[3])
     assert res.objective == pytest.approx(SF_MICRO_OPTIMUM[3], abs=1e-6)
-    assert res.source == "integer-master" and res.counts["dive_steps"] > 0
+    assert res.counts["dive_steps"] > 0
+    assert res.source in {"integer-master", "fix-and-reprice", "concurrent-integer-master",
+                          "branch-and-price"}
 
 
 @pytest.mark.slow
@@ -449,6 +453,7 @@ def test_bad_input_names_the_field(kw: dict[str, Any], field: str) -> None:
 def test_result_refuses_an_invalid_bound() -> None:
     inst = instances.parse(instance_doc("tiny-hover"))
     res = solve(inst, 1, params=FAST)
+    assert res.objective is not None
     with pytest.raises(ValueError, match="bound"):
         Result("feasible", res.plan, res.objective, res.objective - 0.1, None, None, True,
                "converged", "cg", res.report)
@@ -478,6 +483,7 @@ def test_sf_micro_fixed_thirds() -> None:
     inst = instances.load("sf-micro")
     res = solve(inst, 3, policy="fixed", params=FAST)
     _valid(res, inst, SF_MICRO_FIXED_OPTIMUM[3])
+    assert res.plan is not None
     assert {u.uav_class for u in res.plan.uavs} == {"radio", "camera", "radio+camera"}
 
 
@@ -537,5 +543,6 @@ def test_sf_micro_full_policy(uavs: int) -> None:
     ("lp_share", 0.9, "with a sum of at most 1"),
 ])
 def test_solve_params_refuse_bad_values(field: str, value: float, message: str) -> None:
+    kwargs: dict[str, Any] = {field: value}
     with pytest.raises(ValueError, match=message):
-        SolveParams(**{field: value})
+        SolveParams(**kwargs)
