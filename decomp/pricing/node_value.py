@@ -28,6 +28,7 @@ from functools import cached_property
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 TIE_BREAK = 1e-9
 """Weight on Σ q·μ added to every γ, so that zero duals still give served work."""
@@ -146,7 +147,8 @@ def solve_items(c: np.ndarray, a: np.ndarray, u: np.ndarray, cam: np.ndarray) ->
     return theta * xm + (1.0 - theta) * xp
 
 
-def solve_node(gamma: np.ndarray, n: np.ndarray, q: np.ndarray, s: Sequence[float], that: float,
+def solve_node(gamma: np.ndarray, n: np.ndarray, q: np.ndarray,
+               s: Sequence[float] | npt.NDArray[np.float64], that: float,
                radio: bool, camera: bool, tie_break: float = TIE_BREAK, omega: float = 0.0,
                t_omega: float = 0.0) -> NodeValue:
     """The node LP from raw arrays: ``gamma``, ``n``, ``q`` of shape (2, Z), ``s`` of shape (2,).

@@ -49,7 +49,7 @@ def test_reduced_costs_match_the_column_formula(grown: MasterLP, seed: int) -> N
     z = Duals.zeros(grown.inst, grown.n_classes)
     d = Duals(rng.random(z.service.shape), rng.random(z.window.shape),
               rng.random(z.delivery.shape), rng.normal(size=z.flow.shape),
-              rng.random(z.fleet.shape), rng.random(z.service.shape[0]))
+              rng.random(z.fleet.shape), rng.random(int(z.service.shape[0])))
     vec = grown.pool.reduced_costs(d)
     ref = [c.reduced_cost(grown.inst, d) for c in grown.pool]
     np.testing.assert_allclose(vec, ref, rtol=0, atol=1e-9)

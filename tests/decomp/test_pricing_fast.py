@@ -185,9 +185,13 @@ def test_solve_warms_up_before_its_clock(monkeypatch: pytest.MonkeyPatch) -> Non
     import decomp
 
     calls: list[int] = []
+
+    def fake_warm_up() -> float:
+        calls.append(1)
+        return 12.5
+
     # (``decomp.solve`` is the function; the module holds _warm_up)
-    monkeypatch.setattr(importlib.import_module("decomp.solve"), "_warm_up",
-                        lambda: calls.append(1) or 12.5)
+    monkeypatch.setattr(importlib.import_module("decomp.solve"), "_warm_up", fake_warm_up)
     tiny = instances.parse(instance_doc("tiny-hover"))
     res = decomp.solve(tiny, 1, time_limit=5)
     assert calls == [1] and res.timings["compile"] == 12.5

@@ -68,6 +68,7 @@ def test_branching_row_covers_columns_that_come_back() -> None:
 
     occ = [m.pool.occupancy(unit(j), m.n_classes) for j in range(n)]
     total = sum(occ)
+    assert isinstance(total, np.ndarray)
     c, k, loc = np.unravel_index(int(np.argmax(total)), total.shape)
     visiting = {j for j in range(n) if occ[j][c, k, loc] > 0}
     assert visiting & gone                          # some of them are out of the LP now

@@ -20,7 +20,9 @@ from tests.tiny import TINY, instance_doc
 @pytest.mark.parametrize(("name", "uavs"), [("tiny-relay", 2), ("tiny-relay2", 3)])
 def test_background_master_returns_the_hand_optimum(name: str, uavs: int) -> None:
     inst = instances.parse(instance_doc(name))
-    pool = [c.sortie for c in lp_bound(inst, uavs).master.columns]
+    master = lp_bound(inst, uavs).master
+    assert master is not None
+    pool = [c.sortie for c in master.columns]
     here = repair(inst, uavs, pool, time_limit=20, relay="optimistic", rounding=1.0)
     bg = BackgroundRepair(inst, uavs, pool, time_limit=20, relay="optimistic", rounding=1.0,
                           params={"separating/maxroundsroot": 0})
@@ -83,7 +85,9 @@ def test_ctrl_c_reaches_the_child_and_ends_it_cleanly() -> None:
     # itself, either interrupted before SCIP had a plan or with SCIP's plan so far (SCIP
     # catches the signal), long before its time limit
     inst = instances.load("sf-small")
-    pool = [c.sortie for c in lp_bound(inst, 3, time_limit=8).master.columns]
+    master = lp_bound(inst, 3, time_limit=8).master
+    assert master is not None
+    pool = [c.sortie for c in master.columns]
     bg = BackgroundRepair(inst, 3, pool, time_limit=60, relay="optimistic", rounding=1.0)
     time.sleep(3.0)                       # past the interpreter's start
     assert not bg.done()

@@ -90,6 +90,7 @@ def test_line_one_uav() -> None:
     assert res.objective == pytest.approx(0.4 + TIE * 0.32, abs=1e-6)
     assert res.bound == pytest.approx(res.objective, abs=1e-6)
     assert_checked(inst, res)
+    assert res.plan is not None
     (s,) = res.plan.uavs[0].sorties
     assert s.path == (1, 2, 1) and s.items == (0,) and s.serves == ((0, 2),)
 
@@ -102,6 +103,7 @@ def test_line_energy_binds() -> None:
     assert res.status == "optimal"
     assert res.objective == pytest.approx(0.0, abs=1e-9)
     assert_checked(inst, res)
+    assert res.plan is not None
     assert res.plan.uavs[0].sorties[0].equipment == ()
 
 
@@ -121,6 +123,7 @@ def test_line_full_policy() -> None:
     res = solve_compact(inst, 1, policy="full")
     assert res.objective == pytest.approx(0.4 + TIE * 0.32, abs=1e-6)
     assert_checked(inst, res)
+    assert res.plan is not None
     assert res.plan.uavs[0].sorties[0].equipment == ("radio", "camera")
 
 
@@ -151,6 +154,7 @@ def test_relay(symmetry: bool | str) -> None:
     assert res.status == "optimal"
     assert res.objective == pytest.approx(0.8 / 3 + TIE * 0.16, abs=1e-6)
     assert_checked(inst, res)
+    assert res.plan is not None
     assert any(t.receiver >= 0 for t in res.plan.transfers)
 
 
@@ -175,6 +179,7 @@ def test_fixed_policy() -> None:
     res = solve_compact(inst, 1, policy="fixed", classes=[(radio, 1)])
     assert res.objective == pytest.approx(0.4 + TIE * 0.32, abs=1e-6)
     assert_checked(inst, res)
+    assert res.plan is not None
     assert res.plan.uavs[0].uav_class == "radio"
     cam = UavClass("camera", ("camera",))
     res = solve_compact(inst, 1, policy="fixed", classes=[(cam, 1)])

@@ -20,6 +20,7 @@ def test_fixed_thirds_is_optimal_and_below_flexible() -> None:
     assert inst.content_hash == SF_MICRO_HASH  # the stored optima belong to this instance
     r = solve_compact(inst, 3, policy="fixed", classes=SF_MICRO_FIXED_CLASSES)
     assert r.status == "optimal" and r.plan is not None
+    assert r.objective is not None
     assert r.objective == pytest.approx(SF_MICRO_FIXED_OPTIMUM[3], abs=1e-6)
     rep = check(inst, r.plan)
     assert rep.feasible and rep.objective == pytest.approx(r.objective, abs=1e-6)
@@ -38,10 +39,12 @@ def test_warm_start_and_node_limit() -> None:
     g = check(inst, greedy_plan(inst, 3))
     r = solve_compact(inst, 3, node_limit=1, warm_start=greedy_plan(inst, 3))
     assert r.status == "feasible" and r.plan is not None and r.bound is not None
+    assert r.objective is not None
     assert r.objective >= g.objective - 1e-9
     assert r.bound >= SF_MICRO_OPTIMUM[3] - 1e-6  # a valid bound
     rep = check(inst, r.plan)
     assert rep.feasible and rep.objective == pytest.approx(r.objective, abs=1e-6)
     r2 = solve_compact(inst, 2, node_limit=20)
     assert r2.plan is not None and check(inst, r2.plan).feasible
+    assert r2.objective is not None and r2.bound is not None
     assert r2.objective <= SF_MICRO_OPTIMUM[2] + 1e-6 <= r2.bound + 2e-6

@@ -15,7 +15,7 @@ from formulations.greedy import greedy_plan
 from instances.scenario import generate
 
 
-def _inst(seed: int):  # type: ignore[no-untyped-def]
+def _inst(seed: int):
     return generate("custom", seed, cols=3, rows=2, n_zones=5, n_deliveries=1, epochs=7,
                     horizon=2, default_uavs=2, monitored_zones=2, depot_cells=((0, 0),))
 
@@ -26,6 +26,7 @@ def _compare(seed: int, n: int) -> None:
     assert g.feasible
     r = solve_compact(inst, n, time_limit=120)
     assert r.status == "optimal" and r.plan is not None
+    assert r.objective is not None
     c = check(inst, r.plan)
     assert c.feasible and c.objective == pytest.approx(r.objective, abs=1e-6)
     assert r.objective >= g.objective - 1e-6

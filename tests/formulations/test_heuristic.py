@@ -152,6 +152,7 @@ def test_each_setting_chooses_its_own_route() -> None:
     cov = heuristic(inst, 1, setting="privilege-coverage", service=False).report
     fast = heuristic(inst, 1, setting="save-time", service=False).report
     assert cov is not None and fast is not None
+    assert cov.phi["coverage"] is not None
     assert cov.phi["coverage"] > 0 and fast.phi["coverage"] == 0
 
 

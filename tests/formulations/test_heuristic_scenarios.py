@@ -27,6 +27,7 @@ def _sweep(name: str, fleets: list[int], setting: str) -> None:
         assert r.report.deliveries_served == inst.n_deliveries
         assert r.plan is not None and r.plan.policy == "full" and r.plan.n_uavs == n
         assert r.objective == pytest.approx(r.report.objective, abs=1e-12)
+        assert r.objective is not None
         js.append(r.objective)
     assert all(b >= a - 1e-9 for a, b in zip(js, js[1:])), (name, setting, js)
 

@@ -8,7 +8,7 @@ from formulations.policy import default_classes, parse_classes
 from instances import InputError
 
 
-def _counts(classes: list) -> dict[str, int]:  # type: ignore[type-arg]
+def _counts(classes: list) -> dict[str, int]:
     return {c.name: n for c, n in classes}
 
 

@@ -36,8 +36,11 @@ def test_tiny_integer_plan_is_feasible(name: str, uavs: int) -> None:
 def test_tiny_two_uavs_reach_the_optimum(name: str) -> None:
     # tiny-relay needs the exact relay: the camera UAV at A sends to the radio UAV at R.
     inst = instances.parse(instance_doc(name))
-    res = repair(inst, 2, [c.sortie for c in lp_bound(inst, 2).master.columns], time_limit=20)
+    master = lp_bound(inst, 2).master
+    assert master is not None
+    res = repair(inst, 2, [c.sortie for c in master.columns], time_limit=20)
     assert res.status == "optimal"
+    assert res.plan is not None
     rep = check(inst, res.plan)
     assert rep.feasible, rep.summary()
     assert rep.objective == pytest.approx(TINY[name][1][2][2], abs=1e-6)
@@ -49,6 +52,7 @@ def test_sf_micro_three_uavs_is_feasible() -> None:
     inst = instances.load("sf-micro")
     assert inst.content_hash == SF_MICRO_HASH
     pool = lp_bound(inst, 3, time_limit=15).master
+    assert pool is not None
     res = repair(inst, 3, [c.sortie for c in pool.columns], time_limit=15)
     assert res.plan is not None
     rep = check(inst, res.plan)
@@ -64,6 +68,7 @@ def test_a_stalled_search_returns_its_checked_plan() -> None:
     # with stall_s = 0 the search stops at the next event after it
     inst = instances.parse(instance_doc("tiny-relay2"))
     pool = lp_bound(inst, 2, time_limit=15).master
+    assert pool is not None
     res = repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15, stall_s=0.0)
     assert res.status == "stalled" and res.plan is not None
     rep = check(inst, res.plan)
@@ -79,7 +84,9 @@ def test_optimistic_selection_is_completed_exactly(name: str, uavs: int) -> None
     # so it is checker-feasible, J is the checker's, and J never exceeds the exact optimum.
     inst = instances.parse(instance_doc(name))
     optimum = TINY[name][1][uavs][2]
-    pool = [c.sortie for c in lp_bound(inst, uavs).master.columns]
+    master = lp_bound(inst, uavs).master
+    assert master is not None
+    pool = [c.sortie for c in master.columns]
     res = repair(inst, uavs, pool, time_limit=20, relay="optimistic")
     assert res.plan is not None and res.objective is not None
     rep = check(inst, res.plan)
@@ -94,8 +101,11 @@ def test_optimistic_selection_is_completed_exactly(name: str, uavs: int) -> None
 def test_optimistic_selection_keeps_the_relay_optimum(name: str, uavs: int) -> None:
     # The service UAV at A cannot reach Ω itself: the completion adds the relay UAVs.
     inst = instances.parse(instance_doc(name))
-    pool = [c.sortie for c in lp_bound(inst, uavs).master.columns]
+    master = lp_bound(inst, uavs).master
+    assert master is not None
+    pool = [c.sortie for c in master.columns]
     res = repair(inst, uavs, pool, time_limit=20, relay="optimistic")
+    assert res.plan is not None
     rep = check(inst, res.plan)
     assert rep.feasible, rep.summary()
     assert rep.objective == pytest.approx(TINY[name][1][uavs][2], abs=1e-6)
@@ -129,7 +139,9 @@ def test_a_floor_adds_the_lift_of_its_own_plan_to_the_milp_objective(relay: str)
     # windows k = 1, 2, 3 and J = 0.5005. With floor (0.8, 0.1) the MILP maximises
     # J + 0.1 · mean(min(σ, 0.8)) = 0.5005 + 0.1 · (0.5 + 0.8 + 0.5) / 3 = 0.5605, at the same plan
     inst = instances.parse(instance_doc("tiny-hover"))
-    sorties = [c.sortie for c in lp_bound(inst, 1).master.columns]
+    master = lp_bound(inst, 1).master
+    assert master is not None
+    sorties = [c.sortie for c in master.columns]
     res = repair(inst, 1, sorties, time_limit=20, floor=(0.8, 0.1), relay=relay)
     assert res.status == "optimal" and res.plan is not None
     rep = check(inst, res.plan)

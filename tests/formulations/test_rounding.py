@@ -131,12 +131,15 @@ def test_integer_master_with_rounding_keeps_the_optimum(name: str, uavs: int,
                                                         share: float) -> None:
     # the rounding is solved first, then the whole model from its plan: the optimum is kept
     inst = instances.parse(instance_doc(name))
-    pool = [c.sortie for c in lp_bound(inst, uavs).master.columns]
+    master = lp_bound(inst, uavs).master
+    assert master is not None
+    pool = [c.sortie for c in master.columns]
     res = repair(inst, uavs, pool, time_limit=20, relay="optimistic", rounding=share)
     assert res.meta["rounding_lp"] is not None
     # the rounding of a tiny model is solved at once, and the whole model searched after it
     assert res.meta["rounding_solved"] == (res.meta["rounding_changed"] > 0)
     assert res.meta["rounding_widened"] == (res.meta["rounding_changed"] > 0)
+    assert res.plan is not None
     rep = check(inst, res.plan)
     assert rep.feasible, rep.summary()
     assert rep.objective == pytest.approx(res.objective, abs=1e-6)
@@ -159,8 +162,9 @@ def test_integer_master_rounds_its_fallback_without_an_lp(
     monkeypatch.setattr(rounding_module, "lp_relaxation", lambda *a, **k: None)
     inst = instances.parse(instance_doc("tiny-relay"))
     lp = lp_bound(inst, 2)
+    assert lp.master is not None
     sol = lp.master.solve()
-    values = {}
+    values: dict[tuple[object, ...], float] = {}
     for col, v in zip(lp.master.columns, sol.x, strict=True):
         key = (0, *path_key(col.sortie))
         values[key] = values.get(key, 0.0) + float(v)
@@ -169,6 +173,7 @@ def test_integer_master_rounds_its_fallback_without_an_lp(
                  rounding_fallback=values)
     assert res.meta["rounding_source"] == "fallback" and res.meta["rounding_lp"] is None
     assert res.meta["rounding_changed"] > 0 and res.meta["rounding_widened"]
+    assert res.plan is not None
     rep = check(inst, res.plan)
     assert rep.feasible, rep.summary()
     assert rep.objective == pytest.approx(TINY["tiny-relay"][1][2][2], abs=1e-6)
@@ -178,7 +183,9 @@ def test_paths_left_out_of_the_lp_are_rounded_to_zero() -> None:
     # tiny-hover: with no path in the LP its value is 0 and every x is fixed at 0; the
     # restriction (no plan) is solved at once, the whole model searched: the optimum is kept
     inst = instances.parse(instance_doc("tiny-hover"))
-    pool = [c.sortie for c in lp_bound(inst, 2).master.columns]
+    master = lp_bound(inst, 2).master
+    assert master is not None
+    pool = [c.sortie for c in master.columns]
     full = repair(inst, 2, pool, time_limit=20, relay="optimistic", rounding=1.0)
     none = repair(inst, 2, pool, time_limit=20, relay="optimistic", rounding=1.0,
                   rounding_lp_paths=set())

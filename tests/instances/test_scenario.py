@@ -53,7 +53,7 @@ def test_paper_numbers() -> None:
     assert (inst.radio_weight, inst.camera_weight) == (1.0, 1.0)
     assert inst.energy_model["parameters"]["epsilon"] == 3.125
     assert inst.epoch_minutes == 10.0
-    widths = {k: set() for k in ("blood", "medicine")}
+    widths: dict[str, set[int]] = {k: set() for k in ("blood", "medicine")}
     for p in range(inst.n_deliveries):
         widths[inst.delivery_kinds[p]].add(int(inst.delivery_end[p] - inst.delivery_start[p]) + 1)
     assert widths == {"blood": {5}, "medicine": {10}}
