@@ -137,6 +137,11 @@ def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner:
     master = cg.master
     others = plan_columns(inst=cg.inst, plan=plan, skip=free)
     idx = master.add_columns(others)
+    # The freed UAVs' own sorties, with the plan's service, keep the plan itself a point of
+    # the restricted master: without them, freeing a UAV that relays the others' data left
+    # the Ω-capacity rows infeasible (the other UAVs' data made, no radio time to send it).
+    master.add_columns(plan_columns(inst=cg.inst, plan=plan,
+                                    skip=[d for d in range(plan.n_uavs) if d not in free]))
     try:
         for j, c in Counter(idx).items():
             master.set_lower(j, float(c))

@@ -259,6 +259,28 @@ def test_near_adds_the_pool_paths_of_highest_reduced_cost() -> None:
     assert cg.master.lower_bounds == {}
 
 
+def test_freeing_the_relay_uav_keeps_the_restricted_master_feasible() -> None:
+    # tiny-relay's optimum with a master that holds no column yet: UAV 0's camera data at A
+    # (network down) reaches Ω only through UAV 1's relay at R. With UAV 0 fixed and UAV 1
+    # freed, the Ω-capacity rows need radio time that only UAV 1's own sortie gives, so the
+    # restricted master must hold it (it was infeasible, and the step was skipped)
+    import decomp.lns as lns
+    from decomp.generation import ColumnGeneration
+    from decomp.master import MasterLP
+    from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
+
+    inst = instances.parse(instance_doc("tiny-relay"))
+    plan = plan_from_dict(plan_doc("tiny-relay", 2, inst.content_hash), inst)
+    cg = ColumnGeneration(inst, MasterLP(inst, 2), [list(ALL_EQUIPMENT_SETS)], beta=0.0)
+    request = lns._request(cg, plan, (1,), 50, lambda: False)
+    assert request is not None
+    cands, required, _, hint, _ = request
+    assert required == [plan.uavs[0].sorties[0]] and hint == [plan.uavs[1].sorties[0]]
+    p, j = _solve_paths(inst, 2)(*request)
+    assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
+    assert cg.master.lower_bounds == {}
+
+
 def test_rebase_takes_the_freed_sorties_out_of_the_new_plan() -> None:
     # tiny-relay's optimum P: UAV 0 films at A, UAV 1 relays at R. A request made for UAV 0 of
     # P keeps its candidates and hint; on P with the UAVs listed the other way round, its
