@@ -144,7 +144,7 @@ def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner:
                                     skip=[d for d in range(plan.n_uavs) if d not in free]))
     try:
         for j, c in Counter(idx).items():
-            master.set_lower(j, float(c))
+            master.set_lower(j, float(c), dual=True)
         sol = cg.reoptimise("lns", max_inner, deadline)
     finally:
         master.clear_lower()

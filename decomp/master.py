@@ -35,6 +35,7 @@ good, the true objective is restored and the LP is re-solved warm in the same ca
 from __future__ import annotations
 
 import dataclasses
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -153,6 +154,9 @@ class MasterLP:
         self._branch_slacks: dict[int, tuple[int, int]] = {}
         self._penalty: float | None = None
         self._dual_next = False
+        #: When set (a :func:`time.perf_counter` time), no LP solve runs past it: HiGHS stops
+        #: at its time limit and the solution's status says so (``"Time limit reached"``).
+        self.deadline: float | None = None
 
         h = highspy.Highs()
         h.setOptionValue("output_flag", False)
@@ -525,16 +529,22 @@ class MasterLP:
         js = list(self._slack) + [j for pair in self._branch_slacks.values() for j in pair]
         return float(cv[js].sum()) if js else 0.0
 
-    def set_lower(self, index: int, lower: float) -> None:
+    def set_lower(self, index: int, lower: float, *, dual: bool = False) -> None:
         """Fix ``x ≥ lower`` on pool column ``index`` (a dive; 0 releases it).
 
         A master with lower bounds is a restriction: its value and duals no longer bound J.
-        A purged column (:meth:`purge`) must be added again first.
+        A purged column (:meth:`purge`) must be added again first. With ``dual`` the next
+        solve uses the dual simplex (the basis stays dual feasible, not primal): for many
+        fixings at once, as in fix-and-reprice, where a primal re-solve on sf-large ran for
+        over 10 minutes. The dive's few fixings keep the primal simplex: on sf-large with
+        5 UAVs the dual one took 10-18 s for a re-solve the primal one did in 3-4 s.
         """
         j = self._col_index[index]
         if j < 0:
             raise ValueError(f"pool column {index} is not in the LP (purged): add it again")
         self._h.changeColBounds(j, float(lower), INF)
+        if dual:
+            self._dual_next = True
         if lower > 0:
             self._lower[index] = float(lower)
         else:
@@ -599,6 +609,10 @@ class MasterLP:
             # changed by branching (the basis stays dual feasible then)
             self._h.setOptionValue("simplex_strategy", 1 if self._dual_next else 4)
             self._dual_next = False
+        if self.deadline is not None:
+            # HiGHS' clock runs over all the runs of one Highs object (1.16)
+            left = max(0.0, self.deadline - time.perf_counter())
+            self._h.setOptionValue("time_limit", float(self._h.getRunTime()) + left)
         self._h.run()
         self._solved = True
         return int(self._h.getInfo().simplex_iteration_count)

@@ -560,6 +560,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     # ------------------------------------------------------------------ root CG
     master = MasterLP(inst, n, n_classes=len(fleet.sizes), class_sizes=fleet.sizes,
                       ferry_loads=fleet.ferry_loads)
+    if time_limit is not None:
+        master.deadline = t0 + time_limit     # no LP solve of any phase runs past the end
     cg = ColumnGeneration(inst, master, fleet.equipment_sets, beta=p.beta,
                           class_missions=fleet.missions,
                           heuristic_labels=p.heuristic_labels, pricer=pricer, clock=elapsed,

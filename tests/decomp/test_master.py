@@ -302,3 +302,43 @@ def test_duals_zeros_shape_matches(hover: Instance) -> None:
                  (d.flow, z.flow), (d.fleet, z.fleet)):
         assert a.shape == b.shape
     assert sol.objective == pytest.approx(0.0)
+
+
+def test_no_solve_runs_past_the_deadline() -> None:
+    import time
+
+    from decomp.lns import plan_columns
+    from formulations.greedy import greedy_plan
+
+    inst = instances.load("sf-micro")
+    cols = plan_columns(inst, greedy_plan(inst, 2))
+    m = MasterLP(inst, 2)
+    m.add_columns(cols)
+    m.deadline = time.perf_counter() - 1.0
+    assert m.solve().status == "Time limit reached"
+    m.deadline = time.perf_counter() + 60.0
+    assert m.solve().status == "optimal"
+
+
+def _strategy(m: MasterLP) -> int:
+    v = m._h.getOptionValue("simplex_strategy")
+    return int(v[1] if isinstance(v, tuple) else v)     # (status, value) in highspy 1.16
+
+
+def test_fixings_are_solved_again_by_the_dual_simplex_when_asked(hover: Instance) -> None:
+    # a lower bound leaves the basis dual feasible, not primal: the dual simplex restarts from
+    # it (the primal one ran for over 10 minutes on a fix-and-reprice master of sf-large)
+    c = col(hover, "D", 0, ["A", "A"], "D", ("radio",), ((1, 0, 0, 1.0), (2, 0, 0, 1.0)))
+    m = MasterLP(hover, 2)
+    m.add_columns([c])
+    m.solve()
+    m.set_lower(0, 2.0, dual=True)
+    sol = m.solve()
+    assert _strategy(m) == 1
+    assert sol.status == "optimal" and sol.x == pytest.approx([2.0])
+    m.add_columns([col(hover, "D", 0, ["A"], "D", ("radio",), ((1, 0, 0, 1.0),))])
+    m.solve()                               # new columns only: the primal simplex again
+    assert _strategy(m) == 4
+    m.set_lower(0, 1.0)                     # a dive's fixing: the primal simplex
+    m.solve()
+    assert _strategy(m) == 4
