@@ -328,13 +328,14 @@ def test_sf_micro_plan_below_and_bound_above_the_compact_optimum(uavs: int) -> N
 
 
 def test_sf_micro_three_uavs_reaches_the_compact_optimum() -> None:
-    # No time limit anywhere (one node of the integer master, ten of the tree), so no phase
-    # depends on the machine's speed. Which phase finds the optimum depends on the machine:
-    # on some the dive's integral paths, completed by SCIP, are optimal; on an AMD EPYC with the
-    # same library versions the dive's plan is 0.4048, the concurrent master's 0.5289, and
-    # fix-and-reprice (16 steps, each integer master about 1 s of its 10 s) reaches 0.566216.
+    # No time limit on the solve (ten nodes of the tree; the integer masters end well within
+    # their own limits: 9-15 s of 60, about 1 s of 10 in fix-and-reprice). Which phase finds
+    # the optimum depends on the machine and on ties in the LPs: on some the dive's integral
+    # paths, completed by SCIP, are optimal; on an AMD EPYC with the same library versions the
+    # dive's plan is 0.4048 and fix-and-reprice reaches 0.566216 from the integer master's
+    # plan, but not always from the weaker one of a single-node integer master (0.5289 there).
     inst = instances.load("sf-micro")
-    res = solve(inst, 3, params=SolveParams(integer_node_limit=1, bp_node_limit=10))
+    res = solve(inst, 3, params=SolveParams(bp_node_limit=10))
     _valid(res, inst, SF_MICRO_OPTIMUM[3])
     assert res.objective == pytest.approx(SF_MICRO_OPTIMUM[3], abs=1e-6)
     assert res.counts["dive_steps"] > 0
