@@ -12,7 +12,9 @@ depending on the load (docs/benchmarks.md, "Integer master: LP rounding").
 from __future__ import annotations
 
 import math
+import signal
 import tempfile
+import threading
 import time
 from collections.abc import Collection
 from dataclasses import dataclass
@@ -50,6 +52,33 @@ class Rounding:
     source: str = "lp"
 
 
+def _run_interruptible(h: Any) -> None:
+    """``h.run()``, stopped by Ctrl-C (SIGINT) within an IPM or simplex iteration, then
+    KeyboardInterrupt raised as after any Ctrl-C. Without it the signal waited for the LP to
+    end: 21.6 s of a 25 s budget in the child of the concurrent integer master on sf-small."""
+    if threading.current_thread() is not threading.main_thread():
+        h.run()                       # (signals reach the main thread only)
+        return
+    asked = [False]
+
+    def on_sigint(signum: int, frame: Any) -> None:
+        asked[0] = True
+
+    def poll(event: Any) -> None:     # running Python here lets the handler above run
+        if asked[0]:
+            event.interrupt()
+
+    h.cbIpmInterrupt.subscribe(poll)
+    h.cbSimplexInterrupt.subscribe(poll)
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        h.run()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if asked[0]:
+        raise KeyboardInterrupt
+
+
 def lp_relaxation(model: Any, time_limit: float | None = None, zero: Collection[str] = ()
                   ) -> tuple[float, dict[str, float]] | None:
     """The LP relaxation of pyscipopt ``model`` (before its ``optimize``) solved by HiGHS' IPM
@@ -80,7 +109,7 @@ def lp_relaxation(model: Any, time_limit: float | None = None, zero: Collection[
     h.setOptionValue("run_crossover", "on")
     if time_limit is not None:
         h.setOptionValue("time_limit", max(0.0, float(time_limit)))
-    h.run()
+    _run_interruptible(h)
     if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
         return None
     values = h.getSolution().col_value

@@ -193,3 +193,38 @@ def test_paths_left_out_of_the_lp_are_rounded_to_zero() -> None:
     assert none.meta["rounding_lp"] == pytest.approx(0.0, abs=1e-9)
     assert none.meta["rounding_free"] == 0 and none.meta["rounding_widened"]
     assert none.objective == pytest.approx(TINY["tiny-hover"][1][2][2], abs=1e-6)
+
+
+def test_ctrl_c_stops_the_relaxation_lp_within_an_iteration() -> None:
+    # SIGINT 0.3 s into an IPM solve of about 2 s: the LP stops at once and KeyboardInterrupt
+    # follows, as after any Ctrl-C (it waited for the LP to end: 21.6 s in the concurrent
+    # integer master's child on sf-small)
+    import os
+    import signal
+    import threading
+    import time
+
+    import highspy
+    import numpy as np
+
+    from formulations.rounding import _run_interruptible
+
+    rng = np.random.default_rng(1)
+    m, n = 1500, 3000
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.addVars(n, np.zeros(n), np.full(n, 10.0))
+    h.changeColsCost(n, np.arange(n, dtype=np.int32), -rng.random(n))
+    a = rng.random((m, n)) * (rng.random((m, n)) < 0.05)
+    for i in range(m):
+        idx = np.nonzero(a[i])[0].astype(np.int32)
+        h.addRow(-highspy.kHighsInf, 1.0 + rng.random(), len(idx), idx, a[i, idx])
+    h.setOptionValue("solver", "ipm")
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    t0 = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        _run_interruptible(h)
+    assert time.perf_counter() - t0 < 1.5
+    assert h.getModelStatus() != highspy.HighsModelStatus.kOptimal
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler   # restored
