@@ -154,6 +154,9 @@ class BackgroundRepair:
 
 
 def _main(argv: Sequence[str]) -> int:
+    # interrupt() is a SIGINT from the parent: honour it even where the parent started with
+    # SIGINT ignored (nohup, a background job of a shell), which the child would inherit
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     request, out = Path(argv[0]), Path(argv[1])
     with request.open("rb") as f:
         inst, n_uavs, sorties, kwargs = pickle.load(f)

@@ -56,8 +56,9 @@ def _run_interruptible(h: Any) -> None:
     """``h.run()``, stopped by Ctrl-C (SIGINT) within an IPM or simplex iteration, then
     KeyboardInterrupt raised as after any Ctrl-C. Without it the signal waited for the LP to
     end: 21.6 s of a 25 s budget in the child of the concurrent integer master on sf-small."""
-    if threading.current_thread() is not threading.main_thread():
-        h.run()                       # (signals reach the main thread only)
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        h.run()           # (signals reach the main thread only; an ignored SIGINT stays so)
         return
     asked = [False]
 

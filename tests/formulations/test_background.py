@@ -80,6 +80,32 @@ def test_the_child_reports_an_interrupt_before_scip(
     assert pickle.loads(out.read_bytes()) == ("error", "ZeroDivisionError: division by zero")
 
 
+def test_the_child_honours_an_interrupt_even_when_started_with_sigint_ignored(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # a parent under nohup or in a shell's background job starts its children with SIGINT
+    # ignored: interrupt() then did nothing, and the child ran to its time limit
+    import signal
+
+    import formulations.background as bg_module
+
+    inst = instances.parse(instance_doc("tiny-hover"))
+    request, out = tmp_path / "request.pkl", tmp_path / "result.pkl"
+    request.write_bytes(pickle.dumps((inst, 1, [], {"time_limit": 5})))
+    seen: list[Any] = []
+
+    def looking(*a: Any, **k: Any) -> Any:
+        seen.append(signal.getsignal(signal.SIGINT))
+        raise ZeroDivisionError
+
+    monkeypatch.setattr(bg_module, "repair", looking)
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        bg_module._main([str(request), str(out)])
+    finally:
+        signal.signal(signal.SIGINT, before)
+    assert seen == [signal.default_int_handler]
+
+
 def test_ctrl_c_reaches_the_child_and_ends_it_cleanly() -> None:
     # SIGINT to the child while it builds or solves (Ctrl-C, or interrupt()): it ends by
     # itself, either interrupted before SCIP had a plan or with SCIP's plan so far (SCIP

@@ -220,11 +220,16 @@ def test_ctrl_c_stops_the_relaxation_lp_within_an_iteration() -> None:
         idx = np.nonzero(a[i])[0].astype(np.int32)
         h.addRow(-highspy.kHighsInf, 1.0 + rng.random(), len(idx), idx, a[i, idx])
     h.setOptionValue("solver", "ipm")
-    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
-    t0 = time.perf_counter()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        _run_interruptible(h)
-    assert time.perf_counter() - t0 < 1.5
-    assert h.getModelStatus() != highspy.HighsModelStatus.kOptimal
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler   # restored
+    # (a shell's background job starts with SIGINT ignored, which the LP then respects)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+        t0 = time.perf_counter()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            _run_interruptible(h)
+        assert time.perf_counter() - t0 < 1.5
+        assert h.getModelStatus() != highspy.HighsModelStatus.kOptimal
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler   # restored
+    finally:
+        signal.signal(signal.SIGINT, before)
