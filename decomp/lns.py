@@ -180,9 +180,10 @@ def rebase(request: Request, before: Plan, after: Plan, free: tuple[int, ...]) -
     if after is before:
         return request
     left: Counter[tuple[int, tuple[object, ...]]] = Counter()
+    before_index = {k.name: i for i, k in enumerate(before.classes)}
     for d in free:
         u = before.uavs[d]
-        c = {k.name: i for i, k in enumerate(before.classes)}.get(u.uav_class or "", 0)
+        c = before_index.get(u.uav_class or "", 0)
         left.update((c, path_key(s)) for s in u.sorties if s.path)
     cls_index = {k.name: i for i, k in enumerate(after.classes)}
     required: list[Sortie] = []
@@ -341,6 +342,16 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         gain = best_gain = 0.0
         pending: tuple[Pending, float] | None = None
         stopped = False
+
+        def collect() -> None:
+            """Wait for the step elsewhere and take its plan."""
+            nonlocal pending, gain, best_gain, step
+            if pending is not None:
+                g, bg = settle([pending[0].result()], False, 0.0, 0.0, 0.0)
+                gain, best_gain = gain + g, best_gain + bg
+                step = time.perf_counter() - pending[1]
+                pending = None
+
         try:
             for d in range(plan.n_uavs):
                 if deadline() or (remaining is not None and remaining() < step):
@@ -348,11 +359,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                     break
                 base = plan
                 request = _request(cg, base, (d,), max_inner, deadline, near)
-                if pending is not None:
-                    g, bg = settle([pending[0].result()], False, 0.0, 0.0, 0.0)
-                    gain, best_gain = gain + g, best_gain + bg
-                    step = time.perf_counter() - pending[1]
-                    pending = None
+                collect()
                 if request is None or deadline():
                     continue
                 rebased = rebase(request, base, plan, (d,))
@@ -362,11 +369,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                         continue
                 tried += 1
                 pending = (ahead(*rebased), time.perf_counter())
-            if pending is not None:
-                g, bg = settle([pending[0].result()], False, 0.0, 0.0, 0.0)
-                gain, best_gain = gain + g, best_gain + bg
-                step = time.perf_counter() - pending[1]
-                pending = None
+            collect()
         finally:
             if pending is not None:     # (Ctrl-C: stop the search elsewhere too)
                 pending[0].cancel()

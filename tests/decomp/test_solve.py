@@ -139,15 +139,15 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     import importlib
 
     solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
+    def recording(real: Any, into: list[dict[str, object]]) -> Any:
+        def call(*a: object, **kw: object) -> object:
+            if "floor" in kw:
+                into.append(kw)
+            return real(*a, **kw)
+        return call
+
     calls: list[dict[str, object]] = []
-    real = solve_module.repair
-
-    def recording(*a: object, **kw: object) -> object:
-        if "floor" in kw:
-            calls.append(kw)
-        return real(*a, **kw)
-
-    monkeypatch.setattr(solve_module, "repair", recording)
+    monkeypatch.setattr(solve_module, "repair", recording(solve_module.repair, calls))
     params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_resume=False,
                                  lns_lift=0.05, lns_near=10)
     res = solve(sf_micro, 2, time_limit=20, params=params)
@@ -159,14 +159,8 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     # with the same options and the seed of the in-process ones
     if (os.cpu_count() or 1) >= 2:
         children: list[dict[str, object]] = []
-        real_bg = solve_module.BackgroundRepair
-
-        def recording_bg(*a: object, **kw: object) -> object:
-            if "floor" in kw:
-                children.append(kw)
-            return real_bg(*a, **kw)
-
-        monkeypatch.setattr(solve_module, "BackgroundRepair", recording_bg)
+        monkeypatch.setattr(solve_module, "BackgroundRepair",
+                            recording(solve_module.BackgroundRepair, children))
         calls.clear()
         res = solve(sf_micro, 2, time_limit=20,
                     params=dataclasses.replace(params, lns_pipeline=True))
