@@ -15,9 +15,10 @@ the exact relay). Every plan it returns is checked. Usage::
 A variant is ``base`` or comma-separated ``lift=F``, ``near=N``, ``pairs=0|1``, ``rounds=N``,
 ``relay=0|1`` (the integer masters' relay candidates: ``SolveParams.lns_relay_columns``),
 ``repair=S`` (each integer master's seconds), ``gap=G`` (SCIP's ``limits/gap`` there),
-``inner=N`` (the re-pricing's iterations) and ``pipe=0|1`` (pipelined passes, the integer
-masters in a child process: ``improve(ahead=…)``). ``milp_s`` is the time spent waiting for
-the integer masters, the rest of ``lns_s`` is re-pricing.
+``inner=N`` (the re-pricing's iterations), ``pipe=0|1`` (pipelined passes, the integer
+masters in a child process: ``improve(ahead=…)``) and ``zero=F`` (moves on the plateau at
+θ = 0 towards F times the root LP value: ``improve(zero_level=…)``). ``milp_s`` is the time
+spent waiting for the integer masters, the rest of ``lns_s`` is re-pricing.
 With pytest-benchmark: ``pytest benchmarks/lns_from_plan.py -m benchmark --benchmark-enable``.
 """
 
@@ -48,7 +49,8 @@ from instances.errors import InputError
 KEYS: dict[str, tuple[type, Any]] = {"lift": (float, None), "near": (int, 0),
                                      "pairs": (int, 1), "rounds": (int, 10), "relay": (int, 0),
                                      "repair": (float, 10.0), "gap": (float, 0.0),
-                                     "inner": (int, 50), "pipe": (int, 0)}
+                                     "inner": (int, 50), "pipe": (int, 0),
+                                     "zero": (float, None)}
 
 
 def parse_variant(text: str) -> dict[str, Any]:
@@ -77,6 +79,7 @@ def run(inst: instances.Instance, n: int, start: Plan, seconds: float,
         pass
     t1 = time.perf_counter()
     end = t1 + seconds
+    root_lp = cg.master.solution.objective
     milp_s = [0.0]             # seconds in the integer masters (the rest is re-pricing)
 
     def solve_paths(cands: list[Sortie], required: list[Sortie], req_cls: list[int],
@@ -124,7 +127,8 @@ def run(inst: instances.Instance, n: int, start: Plan, seconds: float,
                             remaining=lambda: end - time.perf_counter(),
                             rounds=kw["rounds"], pairs=bool(kw["pairs"]), lift=kw["lift"],
                             near=kw["near"], max_inner=kw["inner"],
-                            ahead=Ahead if kw["pipe"] else None)
+                            ahead=Ahead if kw["pipe"] else None,
+                            zero_level=None if kw["zero"] is None else kw["zero"] * root_lp)
     rep = check(inst, plan)
     assert rep.feasible and abs(rep.objective - j) <= 1e-9, rep.summary()
     return {"instance": inst.name, "uavs": n, "variant": variant, "start_J": round(j0, 6),

@@ -34,6 +34,14 @@ pairs: a plan whose θ is no lower and whose score is higher replaces the curren
 its J is not higher, so the pairs at θ can thin out step by step until a step raises θ. The
 score rises at every such move, and θ never falls, so these passes cannot cycle; the best J seen
 is kept, and once it rises plain passes start again.
+
+**The plateau at zero** (``improve(zero_level=…)``). With few UAVs for the zones (sf-large with
+5 UAVs) the plans have θ = 0: some (window, zone) pairs get no service at all (127 of 580 in the
+insertion heuristic's plan there), J is the tie-break alone, and one free UAV can serve some of
+them but never all, so plain steps only trade tie-break. The level θ·(1 + lift) is then 0 too.
+With ``zero_level``, every step while the current plan's θ is 0 is a move on a plateau
+towards that level (a fixed positive one, e.g. a fraction of the bound on J), so the plans
+that serve more of the pairs replace the current one until a step serves them all.
 """
 
 from __future__ import annotations
@@ -64,6 +72,9 @@ MIN_GAIN = 1e-3
 #: mean of all pairs by 10Δ), large enough to outweigh the tie-break ε_tb·mean φ (0.001) for
 #: pairs below the level.
 LIFT_WEIGHT = 0.1
+
+#: A plan whose θ is at most this is on the plateau at zero (``improve(zero_level=…)``).
+ZERO_THETA = 1e-9
 
 
 def plan_columns(inst: Instance, plan: Plan,
@@ -223,7 +234,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             rounds: int = 1, max_inner: int = 50, remaining: Callable[[], float] | None = None,
             first_step: float = 0.0, launch: Callable[..., Pending] | None = None,
             pairs: bool = True, lift: float | None = None, near: int = 0,
-            ahead: Callable[..., Pending] | None = None
+            ahead: Callable[..., Pending] | None = None, zero_level: float | None = None
             ) -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
 
@@ -274,18 +285,25 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         of ``solve_paths``. Given, the single passes are pipelined (module doc): UAV d + 1 is
         re-priced while UAV d's integer master searches, and its request is then rebased on
         the plan that step left (:func:`rebase`). Not with ``launch``.
+    zero_level
+        None, or the level of the moves on the plateau at θ = 0 (module doc): while the
+        current plan's θ is 0, every step (single UAVs and pairs, never pipelined) is a move
+        on a plateau towards this level, whatever ``lift`` is.
 
     Returns
     -------
     tuple
         The best plan, its J and counts: ``tried`` (steps: single UAVs or pairs re-optimised),
-        ``improved`` (of them, those that raised the best J) and, with ``lift``, ``lifted``
+        ``improved`` (of them, those that raised the best J) and, with ``lift`` or
+        ``zero_level``, ``lifted``
         (those that moved the current plan without raising the best J); ``interrupted``
         (True) when Ctrl-C ended the search: the plan is then the best one found before.
     """
     inst = cg.inst
     if lift is not None and lift < 0:
         raise ValueError(f"lift must be None or >= 0, not {lift!r}")
+    if zero_level is not None and not zero_level > 0:
+        raise ValueError(f"zero_level must be None or > 0, not {zero_level!r}")
     if ahead is not None and launch is not None:
         raise ValueError("ahead and launch both use the other core: pass one of them")
     tried = improved = lifted = 0
@@ -297,7 +315,10 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
 
     def counts() -> dict[str, Any]:
         out = {"tried": tried, "improved": improved}
-        return out if lift is None else {**out, "lifted": lifted}
+        return out if lift is None and zero_level is None else {**out, "lifted": lifted}
+
+    def on_zero() -> bool:
+        return zero_level is not None and _levels(inst, plan)[1] <= ZERO_THETA
 
     def moved(gain: float) -> bool:
         return gain > 1e-9 and gain >= MIN_GAIN * best
@@ -381,7 +402,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         passes = cycles = 0
         while True:
             lifting = lift is not None and stage == "lift"
-            if stage == "single" and ahead is not None:
+            if stage == "single" and ahead is not None and not on_zero():
                 gain, best_gain, stopped = pipelined_pass()
                 if stopped:
                     return
@@ -399,11 +420,16 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                     tried += 1
                     level = theta = score = 0.0
                     extra: dict[str, Any] = {}
-                    if lifting:
+                    moving = lifting
+                    if lifting or zero_level is not None:
                         j_cur, theta, sigma = _levels(inst, plan)
-                        level = theta * (1.0 + float(lift or 0.0))
-                        score = _score(j_cur, sigma, level)
-                        extra = {"floor": (level, LIFT_WEIGHT)}
+                        if zero_level is not None and theta <= ZERO_THETA:
+                            moving, level = True, zero_level
+                        else:
+                            level = theta * (1.0 + float(lift or 0.0))
+                        if moving:
+                            score = _score(j_cur, sigma, level)
+                            extra = {"floor": (level, LIFT_WEIGHT)}
                     pending = None if launch is None else launch(*request, **extra)
                     try:
                         outcomes = [solve_paths(*request, **extra)]
@@ -412,7 +438,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                     finally:
                         if pending is not None:
                             pending.cancel()       # (a no-op once its result is in)
-                    g, bg = settle(outcomes, lifting, theta, score, level)
+                    g, bg = settle(outcomes, moving, theta, score, level)
                     gain, best_gain = gain + g, best_gain + bg
                     step = time.perf_counter() - t_step
                     if stage == "pairs" and moved(gain):
@@ -439,5 +465,5 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     return best_plan, best, counts()
 
 
-__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "Outcome", "Pending", "Request", "improve", "plan_columns",
-           "rebase", "round_robin"]
+__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "ZERO_THETA", "Outcome", "Pending", "Request", "improve",
+           "plan_columns", "rebase", "round_robin"]

@@ -224,6 +224,11 @@ class SolveParams:
         integer masters also reward lifting the (window, zone) pairs towards
         ``θ·(1 + lns_lift)``, and a plan of the same θ that lifts them more replaces the
         current one. None: only a higher J moves the plan.
+    lns_zero_level
+        Fix-and-reprice's moves on the plateau at θ = 0 (:func:`decomp.lns.improve`
+        ``zero_level``): while the plan's θ is 0, its integer masters also reward lifting the
+        (window, zone) pairs towards this fraction of the bound on J, and a plan that lifts
+        them more replaces the current one. None: only a higher J moves the plan.
     lns_near
         Fix-and-reprice's integer masters also get up to this many paths of the pool of highest
         reduced cost at the restricted master's duals (:func:`decomp.lns.improve` ``near``),
@@ -304,6 +309,7 @@ class SolveParams:
     lns_rounds: int = 10
     lns_pairs: bool = True
     lns_lift: float | None = None
+    lns_zero_level: float | None = None
     lns_near: int = 0
     lns_second_search: bool = False
     lns_repair_s: float = 10.0
@@ -330,6 +336,8 @@ class SolveParams:
             raise ValueError("integer_rounding_free must be >= 0 or None")
         if self.lns_lift is not None and self.lns_lift < 0:
             raise ValueError("lns_lift must be >= 0 or None")
+        if self.lns_zero_level is not None and not 0 < self.lns_zero_level <= 1:
+            raise ValueError("lns_zero_level must be in (0, 1] or None")
         if self.lns_near < 0:
             raise ValueError("lns_near must be >= 0")
         if self.integer_rounding_root_lp is not None and self.integer_rounding_root_lp < 0:
@@ -982,7 +990,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 remaining=None if end is None else lambda: end - p.min_integer_s - elapsed(),
                 first_step=min(p.lns_repair_s, timings.get("integer", 0.0)),
                 launch=Launched if two else None, pairs=p.lns_pairs, lift=p.lns_lift,
-                near=p.lns_near, ahead=Ahead if pipe else None)
+                near=p.lns_near, ahead=Ahead if pipe else None,
+                zero_level=None if p.lns_zero_level is None or bound is None or bound <= 0
+                else p.lns_zero_level * bound)
             interrupted = bool(lns_info.pop("interrupted", False))
             if new_j > best_rep.objective + 1e-12:
                 best_plan, best_rep = _checked(inst, new_plan)

@@ -225,6 +225,54 @@ def test_a_plan_that_lifts_the_pairs_at_theta_moves_the_search(
         improve(cg, start, 0.1002, solve_paths, deadline=lambda: False, lift=-0.5)
 
 
+@pytest.mark.parametrize("zero_level", [None, 0.1])
+def test_on_the_plateau_at_zero_plans_that_serve_more_pairs_move_the_search(
+        monkeypatch: pytest.MonkeyPatch, zero_level: float | None) -> None:
+    # The two zones of the test above, y(z0) = μ(z0), y(z1) = μ(z1) / 2, N = 2, Σn = 8.
+    # start:  μ = (1, 0), (1, 0): z1 never served, θ = 0, φ = 2 / 8, J = .00025;
+    #         level .1: mean min(σ, .1) = (.1 + .1 + .1 + 0 + 0 + 0) / 6 = .05
+    # side:   μ = (1, 0), (.5, .5): σ(z1) = (0, .125, .125), θ = 0, J = .00021875 (lower),
+    #         mean min(σ, .1) = .5 / 6 (higher): a move on the plateau at zero
+    # better: μ = (.5, .5), (.5, .5): σ(z1) = (.125, .25, .125), θ = .125, J = .1251875
+    # A plain step (no floor) answers the start, so without zero_level the search ends there.
+    # With it, every step while θ = 0 has the floor at that level whatever ``lift`` is: the
+    # first moves sideways, the next reaches the better plan; plain steps follow (nothing).
+    import types
+
+    import decomp.lns as lns
+
+    inst = _two_zone_hover()
+    start = _hover_plan(inst, [(1.0, 0.0), (1.0, 0.0)])
+    side = _hover_plan(inst, [(1.0, 0.0), (0.5, 0.5)])
+    better = _hover_plan(inst, [(0.5, 0.5), (0.5, 0.5)])
+    for plan, j, theta in ((start, 0.00025, 0.0), (side, 0.00021875, 0.0),
+                           (better, 0.1251875, 0.125)):
+        rep = check(inst, plan)
+        assert rep.feasible and rep.objective == pytest.approx(j, abs=1e-12)
+        assert rep.theta == pytest.approx(theta, abs=1e-12)
+    monkeypatch.setattr(lns, "_request", lambda *a: ([], [], [], [], []))
+    answers = [side, better]
+    floors: list[Any] = []
+
+    def solve_paths(*request: Any, **kw: Any) -> tuple[Plan | None, float | None]:
+        floors.append(kw.get("floor"))
+        p = start if kw.get("floor") is None else answers.pop(0) if answers else None
+        return (None, None) if p is None else (p, check(inst, p).objective)
+
+    cg: Any = types.SimpleNamespace(inst=inst)
+    plan, j, info = improve(cg, start, 0.00025, solve_paths, deadline=lambda: False,
+                            rounds=5, zero_level=zero_level)
+    if zero_level is None:
+        assert plan is start and j == pytest.approx(0.00025, abs=1e-12)
+        assert info == {"tried": 1, "improved": 0} and floors == [None]
+    else:
+        assert plan is better and j == pytest.approx(0.1251875, abs=1e-12)
+        assert info == {"tried": 3, "improved": 1, "lifted": 1}
+        assert floors == [(0.1, lns.LIFT_WEIGHT), (0.1, lns.LIFT_WEIGHT), None]
+    with pytest.raises(ValueError, match="zero_level"):
+        improve(cg, start, 0.00025, solve_paths, deadline=lambda: False, zero_level=0.0)
+
+
 def test_near_adds_the_pool_paths_of_highest_reduced_cost() -> None:
     # sf-micro, 2 UAVs, UAV 0 of the constructive plan freed: without ``near`` the candidates
     # are the restricted master's positive columns (and the UAV's own sorties); with near = 5,

@@ -171,6 +171,9 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
         SolveParams(lns_near=-1)
     with pytest.raises(ValueError, match="lns_lift"):
         SolveParams(lns_lift=-0.1)
+    for bad in (0.0, 1.5):
+        with pytest.raises(ValueError, match="lns_zero_level"):
+            SolveParams(lns_zero_level=bad)
 
 
 def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
