@@ -25,6 +25,7 @@ With pytest-benchmark: ``pytest benchmarks/lns_from_plan.py -m benchmark --bench
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import time
 from pathlib import Path
@@ -156,7 +157,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--variant", action="append", required=True,
                    help="base, or key=value,... with keys " + ", ".join(KEYS))
     p.add_argument("--out", required=True)
+    p.add_argument("-v", "--verbose", action="store_true",
+                   help="the package's debug log (e.g. each move on a plateau) on stderr")
     a = p.parse_args(argv)
+    if a.verbose:
+        logger = logging.getLogger("uavdecomp")
+        logger.setLevel(logging.DEBUG)
+        logger.addHandler(logging.StreamHandler())
     try:
         variants = [(v, parse_variant(v)) for v in a.variant]
     except ValueError as e:

@@ -46,6 +46,7 @@ that serve more of the pairs replace the current one until a step serves them al
 
 from __future__ import annotations
 
+import logging
 import time
 from collections import Counter
 from collections.abc import Callable, Collection
@@ -60,6 +61,8 @@ from instances import MISSIONS, Instance
 
 from .columns import Column
 from .generation import ColumnGeneration
+
+log = logging.getLogger("uavdecomp")
 
 #: A pass whose improvements add up to less than this fraction of J ends the single-UAV
 #: passes. On sf-small with 9 UAVs at 300 s the passes gained 0.011, then 0.00023, then 2e-6
@@ -343,6 +346,9 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             sc = _score(j_p, sigma, level)
             if th >= theta - 1e-9 and sc > score + 1e-9:
                 moves.append((sc, j, p))
+                log.debug("fix-and-reprice: a move on a plateau, θ %.6f, score %.6f -> %.6f, "
+                          "%d of %d pairs below the level %.4f", th, score, sc,
+                          int((sigma < level - 1e-9).sum()), sigma.size, level)
         if best > before:
             improved += 1
         gain = 0.0
