@@ -16,9 +16,11 @@ A variant is ``base`` or comma-separated ``lift=F``, ``near=N``, ``pairs=0|1``, 
 ``relay=0|1`` (the integer masters' relay candidates: ``SolveParams.lns_relay_columns``),
 ``repair=S`` (each integer master's seconds), ``gap=G`` (SCIP's ``limits/gap`` there),
 ``inner=N`` (the re-pricing's iterations), ``pipe=0|1`` (pipelined passes, the integer
-masters in a child process: ``improve(ahead=…)``) and ``zero=F`` (moves on the plateau at
-θ = 0 towards F times the root LP value: ``improve(zero_level=…)``). ``milp_s`` is the time
-spent waiting for the integer masters, the rest of ``lns_s`` is re-pricing.
+masters in a child process: ``improve(ahead=…)``), ``zero=F`` (moves on the plateau at θ = 0
+towards F times the root LP value, ``improve(zero_level=…)``, as ``decomp.solve`` does with
+its bound; 0: none) and ``stall=F`` (re-pricing ends on a stall: ``improve(stall=…)``).
+``milp_s`` is the time spent waiting for the integer masters, the rest of ``lns_s`` is
+re-pricing.
 With pytest-benchmark: ``pytest benchmarks/lns_from_plan.py -m benchmark --benchmark-enable``.
 """
 
@@ -51,7 +53,7 @@ KEYS: dict[str, tuple[type, Any]] = {"lift": (float, None), "near": (int, 0),
                                      "pairs": (int, 1), "rounds": (int, 10), "relay": (int, 0),
                                      "repair": (float, 10.0), "gap": (float, 0.0),
                                      "inner": (int, 50), "pipe": (int, 0),
-                                     "zero": (float, None)}
+                                     "zero": (float, 0.1), "stall": (float, None)}
 
 
 def parse_variant(text: str) -> dict[str, Any]:
@@ -129,7 +131,8 @@ def run(inst: instances.Instance, n: int, start: Plan, seconds: float,
                             rounds=kw["rounds"], pairs=bool(kw["pairs"]), lift=kw["lift"],
                             near=kw["near"], max_inner=kw["inner"],
                             ahead=Ahead if kw["pipe"] else None,
-                            zero_level=None if kw["zero"] is None else kw["zero"] * root_lp)
+                            zero_level=kw["zero"] * root_lp if kw["zero"] else None,
+                            stall=kw["stall"])
     rep = check(inst, plan)
     assert rep.feasible and abs(rep.objective - j) <= 1e-9, rep.summary()
     return {"instance": inst.name, "uavs": n, "variant": variant, "start_J": round(j0, 6),

@@ -42,6 +42,9 @@ from .pricing.node_value import TIE_BREAK
 
 log = logging.getLogger("uavdecomp")
 
+#: Iterations over which :meth:`ColumnGeneration.reoptimise` judges a stall.
+STALL_WINDOW = 3
+
 Pricer = Callable[..., PricingResult]
 
 
@@ -300,15 +303,30 @@ class ColumnGeneration:
         self.best_lagrangian = None
 
     def reoptimise(self, phase_name: str, max_iterations: int,
-                   deadline: Callable[[], bool]) -> MasterSolution | None:
+                   deadline: Callable[[], bool], stall: float | None = None,
+                   window: int = STALL_WINDOW) -> MasterSolution | None:
         """Iterate until the master converges, fails, is infeasible, ``max_iterations`` pass or
-        ``deadline()`` is True; the last master solution (None without an iteration)."""
+        ``deadline()`` is True; the last master solution (None without an iteration).
+
+        With ``stall``, also stop once the master's value rose by at most ``stall`` times its
+        rise since the first iteration over the last ``window`` iterations (a tail of
+        degenerate iterations that add columns and barely move the value; never while
+        nothing has risen yet). The solution is then not converged: a heuristic's master
+        (fix-and-reprice), never a bound's.
+        """
         sol = None
+        values: list[float] = []
         for _ in range(max_iterations):
             oc = self.iterate(phase_name)
             sol = oc.solution
             if oc.infeasible or oc.failed or oc.converged or deadline():
                 break
+            if stall is not None and sol.status == "optimal":
+                values.append(sol.objective)
+                rise = values[-1] - values[0]
+                if len(values) > window and rise > 0 and \
+                        values[-1] - values[-1 - window] <= stall * rise:
+                    break
         return sol
 
     def _note_bound(self, res: list[PricingResult], duals: Duals) -> float:
@@ -334,4 +352,5 @@ class ColumnGeneration:
         return it
 
 
-__all__ = ["ColumnGeneration", "Iteration", "Outcome", "Pricer", "default_pricer"]
+__all__ = ["STALL_WINDOW", "ColumnGeneration", "Iteration", "Outcome", "Pricer",
+           "default_pricer"]

@@ -143,11 +143,13 @@ def round_robin(n: int) -> list[tuple[int, int]]:
 
 
 def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner: int,
-             deadline: Callable[[], bool], near: int = 0) -> Request | None:
+             deadline: Callable[[], bool], near: int = 0,
+             stall: float | None = None) -> Request | None:
     """Re-price the UAVs ``free`` of ``plan`` against the others fixed in the master (module
     doc, steps 1-2); the integer master's request, or None when the re-optimisation did not
     end. Besides the positive columns of the restricted master, up to ``near`` more paths of
-    the pool join the candidates: those of highest reduced cost at its duals."""
+    the pool join the candidates: those of highest reduced cost at its duals; ``stall`` ends
+    the re-optimisation on a stall (:meth:`ColumnGeneration.reoptimise`)."""
     master = cg.master
     others = plan_columns(inst=cg.inst, plan=plan, skip=free)
     idx = master.add_columns(others)
@@ -159,7 +161,7 @@ def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner:
     try:
         for j, c in Counter(idx).items():
             master.set_lower(j, float(c), dual=True)
-        sol = cg.reoptimise("lns", max_inner, deadline)
+        sol = cg.reoptimise("lns", max_inner, deadline, stall)
     finally:
         master.clear_lower()
     if sol is None or sol.status != "optimal" or deadline():
@@ -237,8 +239,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             rounds: int = 1, max_inner: int = 50, remaining: Callable[[], float] | None = None,
             first_step: float = 0.0, launch: Callable[..., Pending] | None = None,
             pairs: bool = True, lift: float | None = None, near: int = 0,
-            ahead: Callable[..., Pending] | None = None, zero_level: float | None = None
-            ) -> tuple[Plan, float, dict[str, Any]]:
+            ahead: Callable[..., Pending] | None = None, zero_level: float | None = None,
+            stall: float | None = None) -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
 
     Parameters
@@ -292,6 +294,10 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         None, or the level of the moves on the plateau at θ = 0 (module doc): while the
         current plan's θ is 0, every step (single UAVs and pairs, never pipelined) is a move
         on a plateau towards this level, whatever ``lift`` is.
+    stall
+        None, or end each re-pricing once its master's value rose by at most this fraction
+        of its rise so far over the last iterations (:meth:`ColumnGeneration.reoptimise`);
+        ``max_inner`` still caps it.
 
     Returns
     -------
@@ -305,6 +311,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     inst = cg.inst
     if lift is not None and lift < 0:
         raise ValueError(f"lift must be None or >= 0, not {lift!r}")
+    if stall is not None and not stall >= 0:
+        raise ValueError(f"stall must be None or >= 0, not {stall!r}")
     if zero_level is not None and not zero_level > 0:
         raise ValueError(f"zero_level must be None or > 0, not {zero_level!r}")
     if ahead is not None and launch is not None:
@@ -385,13 +393,13 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                     stopped = True
                     break
                 base = plan
-                request = _request(cg, base, (d,), max_inner, deadline, near)
+                request = _request(cg, base, (d,), max_inner, deadline, near, stall)
                 collect()
                 if request is None or deadline():
                     continue
                 rebased = rebase(request, base, plan, (d,))
                 if rebased is None:        # the step before changed this UAV's sorties: again
-                    rebased = _request(cg, plan, (d,), max_inner, deadline, near)
+                    rebased = _request(cg, plan, (d,), max_inner, deadline, near, stall)
                     if rebased is None or deadline():
                         continue
                 tried += 1
@@ -420,7 +428,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                     if deadline() or (remaining is not None and remaining() < step):
                         return
                     t_step = time.perf_counter()
-                    request = _request(cg, plan, group, max_inner, deadline, near)
+                    request = _request(cg, plan, group, max_inner, deadline, near, stall)
                     if request is None or deadline():
                         continue          # (past the deadline the loop ends at the next step)
                     tried += 1

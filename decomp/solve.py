@@ -228,7 +228,14 @@ class SolveParams:
         Fix-and-reprice's moves on the plateau at θ = 0 (:func:`decomp.lns.improve`
         ``zero_level``): while the plan's θ is 0, its integer masters also reward lifting the
         (window, zone) pairs towards this fraction of the bound on J, and a plan that lifts
-        them more replaces the current one. None: only a higher J moves the plan.
+        them more replaces the current one. None: only a higher J moves the plan. Only while θ
+        is 0, where plain steps cannot raise θ and trade tie-break alone: on sf-large with 5
+        UAVs, from a solve's end plan with θ = 0 (27 of 580 pairs unserved), 0.1 reached
+        J = 0.0547 in 150 s where plain steps stayed at 0.0002 (docs/benchmarks.md).
+    lns_stall
+        Fix-and-reprice ends each re-pricing once its master's value rose by at most this
+        fraction of its rise so far in the last three iterations (:func:`decomp.lns.improve`
+        ``stall``). None: it runs to convergence or 50 iterations.
     lns_near
         Fix-and-reprice's integer masters also get up to this many paths of the pool of highest
         reduced cost at the restricted master's duals (:func:`decomp.lns.improve` ``near``),
@@ -309,7 +316,8 @@ class SolveParams:
     lns_rounds: int = 10
     lns_pairs: bool = True
     lns_lift: float | None = None
-    lns_zero_level: float | None = None
+    lns_zero_level: float | None = 0.1
+    lns_stall: float | None = None
     lns_near: int = 0
     lns_second_search: bool = False
     lns_repair_s: float = 10.0
@@ -338,6 +346,8 @@ class SolveParams:
             raise ValueError("lns_lift must be >= 0 or None")
         if self.lns_zero_level is not None and not 0 < self.lns_zero_level <= 1:
             raise ValueError("lns_zero_level must be in (0, 1] or None")
+        if self.lns_stall is not None and self.lns_stall < 0:
+            raise ValueError("lns_stall must be >= 0 or None")
         if self.lns_near < 0:
             raise ValueError("lns_near must be >= 0")
         if self.integer_rounding_root_lp is not None and self.integer_rounding_root_lp < 0:
@@ -992,7 +1002,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 launch=Launched if two else None, pairs=p.lns_pairs, lift=p.lns_lift,
                 near=p.lns_near, ahead=Ahead if pipe else None,
                 zero_level=None if p.lns_zero_level is None or bound is None or bound <= 0
-                else p.lns_zero_level * bound)
+                else p.lns_zero_level * bound, stall=p.lns_stall)
             interrupted = bool(lns_info.pop("interrupted", False))
             if new_j > best_rep.objective + 1e-12:
                 best_plan, best_rep = _checked(inst, new_plan)

@@ -3,6 +3,8 @@ heuristic pricing converge to the same LP bound, and the bound part is exact at 
 
 from __future__ import annotations
 
+from typing import Any
+
 import pytest
 
 import instances
@@ -75,3 +77,31 @@ def test_bad_beta_is_refused() -> None:
     inst = instances.parse(instance_doc("tiny-hover"))
     with pytest.raises(ValueError, match="beta"):
         ColumnGeneration(inst, MasterLP(inst, 1), [list(ALL_EQUIPMENT_SETS)], beta=1.0)
+
+
+@pytest.mark.parametrize(("values", "stall", "iterations"), [
+    # rises 0.45, 0.16, 0.061, then 0.0112 over three iterations against 0.05 of 0.9612: stop
+    ([0.0, 0.5, 0.8, 0.9, 0.95, 0.96, 0.961, 0.9612, 0.9613, 0.9614], 0.05, 8),
+    ([0.0, 0.5, 0.8, 0.9, 0.95, 0.96, 0.961, 0.9612, 0.9613, 0.9614], None, 10),
+    # nothing has risen yet (a degenerate start): no stall, whatever the tolerance
+    ([0.3] * 10, 0.05, 10),
+    # a late rise after a flat start: judged against the rise since the first iteration
+    ([0.3, 0.3, 0.3, 0.3, 0.6, 0.6, 0.6, 0.6, 0.6, 0.6], 0.05, 8),
+])
+def test_reoptimise_ends_on_a_stall(values: list[float], stall: float | None,
+                                    iterations: int) -> None:
+    import types
+
+    from decomp.generation import Outcome
+
+    seen: list[float] = []
+
+    def iterate(phase_name: str) -> Outcome:
+        v = values[len(seen)]
+        seen.append(v)
+        sol: Any = types.SimpleNamespace(status="optimal", objective=v)
+        return Outcome(sol, 1, False, False, None)  # type: ignore[arg-type]
+
+    fake: Any = types.SimpleNamespace(iterate=iterate)
+    sol = ColumnGeneration.reoptimise(fake, "lns", len(values), lambda: False, stall)
+    assert len(seen) == iterations and sol is not None and sol.objective == values[iterations - 1]
