@@ -279,8 +279,17 @@ class BranchAndPrice:
                 if self._closed(node.bound):
                     res.pruned += 1
                     continue
-                state, bound = self._solve_node(node, deadline)
-                res.nodes += 1
+                try:
+                    state, bound = self._solve_node(node, deadline)
+                    res.nodes += 1
+                    if state == "solved":
+                        self._expand(node, bound, deadline)
+                except BaseException:
+                    # Ctrl-C inside the node (its pricing, its plan's MILP): it is open again
+                    # with the bound it had, or the tree's bound would lose it (measured: the
+                    # incumbent became the bound, below the optimum, and "optimal" followed)
+                    self._push(node)
+                    raise
                 if state == "pruned":
                     res.pruned += 1
                 elif state == "stopped":
@@ -292,8 +301,6 @@ class BranchAndPrice:
                         break
                     self._unresolved.append(bound)
                     res.unresolved += 1
-                else:
-                    self._expand(node, bound, deadline)
                 res.bound = self.bound()
                 res.open_nodes = len(self._heap)
                 if math.isfinite(res.bound):

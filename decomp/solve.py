@@ -817,6 +817,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             if plan is not None and rep is not None and (
                     best_rep is None or rep.objective > best_rep.objective + 1e-12):
                 best_plan, best_rep, source = plan, rep, "integer-master"
+            if res.meta.get("interrupted"):
+                interrupted = True        # Ctrl-C in SCIP's search (SCIP caught it)
             phase_event("integer")
             sel = res.meta.get("selection_status")
             log.info("integer master: %s, J %s, %d paths, %.1f s",
@@ -857,11 +859,12 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                        time_limit=lim, relay_columns=p.relay_columns, method="cg",
                        policy=policy, classes=fleet.classes, relay=p.integer_relay)
             plan_, rep_ = _agreeing(inst, r.plan, r.objective)
-            if plan_ is None or rep_ is None:
-                return None
-            if best_rep is None or rep_.objective > best_rep.objective + 1e-12:
+            if plan_ is not None and rep_ is not None and (
+                    best_rep is None or rep_.objective > best_rep.objective + 1e-12):
                 best_plan, best_rep, source = plan_, rep_, "branch-and-price"
-            return rep_.objective
+            if r.meta.get("interrupted"):
+                raise KeyboardInterrupt   # Ctrl-C in SCIP's search: the tree stops as after one
+            return None if rep_ is None else rep_.objective
 
         last_bp = -1e9
 
@@ -963,8 +966,14 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             plan_, rep_ = (None, None) if r is None else _agreeing(inst, r.plan, r.objective)
             return (None, None) if plan_ is None or rep_ is None else (plan_, rep_.objective)
 
+        stopped_at: list[Outcome] = []    # the plan of a step that Ctrl-C ended in SCIP
+
         def solve_paths(cands: list[Sortie], *args: Any, **kw: Any) -> Outcome:
-            return outcome(repair(inst, n, cands, **lns_kwargs(*args, **kw)))
+            r = repair(inst, n, cands, **lns_kwargs(*args, **kw))
+            if r.meta.get("interrupted"):
+                stopped_at.append(outcome(r))
+                raise KeyboardInterrupt   # SCIP caught the Ctrl-C: fix-and-reprice stops too
+            return outcome(r)
 
         class Launched:
             """A fix-and-reprice integer master in a child process, with another seed."""
@@ -1004,6 +1013,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 zero_level=None if p.lns_zero_level is None or bound is None or bound <= 0
                 else p.lns_zero_level * bound, stall=p.lns_stall)
             interrupted = bool(lns_info.pop("interrupted", False))
+            for plan_, j_ in stopped_at:
+                if plan_ is not None and j_ is not None and j_ > new_j:
+                    new_plan, new_j = plan_, j_
             if new_j > best_rep.objective + 1e-12:
                 best_plan, best_rep = _checked(inst, new_plan)
                 source = "fix-and-reprice"

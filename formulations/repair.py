@@ -72,6 +72,11 @@ from .scip import StallWatch, configure
 
 EPS = 1e-9
 
+#: Seconds the exact completion of an optimistic selection gets after a Ctrl-C ended the
+#: selection (it starts from the selection, which SCIP completes at once): enough to return
+#: the plan found so far, short enough that an interrupt ends the call promptly.
+INTERRUPT_COMPLETION_S = 2.0
+
 #: SCIP parameters of the repair MILP (``params`` overrides them).
 DEFAULT_PARAMS: dict[str, Any] = {"separating/maxrounds": 0, "separating/maxroundsroot": 5}
 
@@ -104,7 +109,9 @@ class RepairResult:
         seconds (``completion_s``), ``paths_used``, and with
         ``rounding`` the LP value, fixed and free ``x``, seconds, what was rounded
         (``rounding_source``: ``lp``, ``fallback`` or ``none``), whether the rounding was solved
-        and whether the whole model was searched after it.
+        and whether the whole model was searched after it; ``interrupted`` (True) when a
+        Ctrl-C ended SCIP's search: SCIP catches SIGINT, so no KeyboardInterrupt follows and
+        the caller must stop as after one (the plan is the best found before it).
     """
 
     status: str
@@ -636,6 +643,10 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     status = str(m.getStatus())
     if watch is not None and watch.fired and status == "userinterrupt":   # (of the last solve)
         status = "stalled"
+    # SCIP catches SIGINT itself: a Ctrl-C ends its solve, and no KeyboardInterrupt follows,
+    # so the caller is told (meta["interrupted"]) and must stop as after one
+    user_stop = status == "userinterrupt"
+    stop_meta = {"interrupted": True} if user_stop else {}
     restricted = narrowed and not widened
     if restricted and status == "optimal":
         status = "rounding_optimal"       # optimal over the rounding only
@@ -645,7 +656,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         "rounding_s": rounded.lp_s, "rounding_source": rounded.source,
         "rounding_solved": restricted_solved, "rounding_widened": widened}
     if m.getNSols() == 0:
-        return RepairResult(status, None, None, time.perf_counter() - t0, S, meta=rmeta)
+        return RepairResult(status, None, None, time.perf_counter() - t0, S,
+                            meta={**rmeta, **stop_meta})
     sol = m.getBestSol()
 
     def val(v: Any) -> float:
@@ -656,6 +668,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
         rest = None if time_limit is None else \
             max(0.25 * float(time_limit), float(time_limit) - (time.perf_counter() - t0))
+        if user_stop:
+            rest = INTERRUPT_COMPLETION_S if rest is None else min(rest, INTERRUPT_COMPLETION_S)
         # the relays the optimistic selection did not need: the relay candidates of the whole
         # pool, so that a spare UAV can still close a multi-hop chain (those of the chosen
         # sorties are among them, so the completion derives none of its own), but only those
@@ -675,7 +689,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                       floor=floor)
         return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
                             milp_objective=done.milp_objective, bound=None,
-                            meta={**done.meta, **rmeta, "selection_status": status,
+                            meta={**done.meta, **rmeta, **stop_meta, "selection_status": status,
                                   "completion_s": done.wall_time_s,
                                   "selection_objective": float(m.getSolObjVal(sol)),
                                   "paths_used": sum(1 for v in xv if v > 0)})
@@ -694,7 +708,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         bound = None
     return RepairResult(status, J, plan, time.perf_counter() - t0, S,
                          milp_objective=float(m.getSolObjVal(sol)), bound=bound,
-                         meta={**rmeta, "paths_used": sum(1 for v in xv if v > 0)})
+                         meta={**rmeta, **stop_meta,
+                               "paths_used": sum(1 for v in xv if v > 0)})
 
 
 def _extract(inst: Instance, paths: list[Sortie], pcls: list[int],

@@ -180,6 +180,31 @@ def test_solve_with_branch_and_price_on_sf_micro(sf_micro: instances.Instance) -
     assert res.counts["bp_nodes"] <= 10
 
 
+@pytest.mark.parametrize("after", [1, 5, 40])
+def test_ctrl_c_inside_a_node_keeps_the_node_and_the_bound_valid(
+        sf_micro: instances.Instance, after: int) -> None:
+    # a Ctrl-C in a node's pricing (after ``after`` pricing calls in the tree): the node being
+    # solved is open again, so the bound still covers the optimum. Before, it was dropped: with
+    # an incumbent of 0.3142 the tree's bound became that incumbent, below the optimum 0.3468
+    cg = converged_root(sf_micro, 2)
+    root = cg.upper_bound
+    assert root is not None
+    real, calls = cg.pricer, {"n": 0}
+
+    def pricer(*a: Any, **kw: Any) -> Any:
+        calls["n"] += 1
+        if calls["n"] > after:
+            raise KeyboardInterrupt
+        return real(*a, **kw)
+
+    cg.pricer = pricer
+    incumbent = 0.3142
+    bp = BranchAndPrice(cg, root, lambda: incumbent, lambda pos: None)
+    with pytest.raises(KeyboardInterrupt):
+        bp.run(lambda: False)
+    assert SF_MICRO_2 - 1e-6 <= bp.bound() <= root + 1e-12
+
+
 def test_interrupt_in_the_tree_leaves_the_root_master_and_a_valid_bound(
         sf_micro: instances.Instance) -> None:
     cg = converged_root(sf_micro, 2)

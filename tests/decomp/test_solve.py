@@ -544,3 +544,43 @@ def test_solve_params_refuse_bad_values(field: str, value: float, message: str) 
     kwargs: dict[str, Any] = {field: value}
     with pytest.raises(ValueError, match=message):
         SolveParams(**kwargs)
+
+
+@pytest.mark.parametrize("where", ["integer", "lns", "tree"])
+def test_ctrl_c_that_scip_caught_ends_the_solve(
+        sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch, where: str) -> None:
+    # SCIP catches SIGINT itself: a Ctrl-C ends its search with status userinterrupt and no
+    # KeyboardInterrupt follows, so repair says so (meta["interrupted"]). Before, the solve went
+    # on to the tree and fix-and-reprice (measured: a Ctrl-C 18 s into sf-small's 30 s solve
+    # ended it 5.1 s later, reported as not interrupted). Here the first repair call of the
+    # phase ``where`` says it was interrupted: the solve stops there, with its plan so far.
+    import importlib
+
+    solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
+    real = solve_module.repair
+    calls: list[str] = []
+
+    def phase(kw: dict[str, Any]) -> str:
+        if "floor" in kw:
+            return "lns"
+        return "integer" if "rounding_lp_paths" in kw else "tree"
+
+    def interrupting(*a: Any, **kw: Any) -> Any:
+        r = real(*a, **kw)
+        calls.append(phase(kw))
+        if calls[-1] == where:
+            return dataclasses.replace(r, meta={**r.meta, "interrupted": True})
+        return r
+
+    monkeypatch.setattr(solve_module, "repair", interrupting)
+    params = dataclasses.replace(FAST, concurrent=False, dive=False)
+    if where == "lns":      # the tree left out: fix-and-reprice follows the integer master
+        params = dataclasses.replace(params, branching=False)
+    res = solve(sf_micro, 2, time_limit=60, params=params)
+    assert calls.count(where) == 1 and calls[-1] == where     # nothing after it
+    assert res.message is not None and "interrupted" in res.message
+    assert res.plan is not None and check(inst := sf_micro, res.plan).feasible
+    assert res.objective is not None and res.objective <= SF_MICRO_OPTIMUM[2] + 1e-6
+    assert res.bound is not None and res.bound >= SF_MICRO_OPTIMUM[2] - 1e-6
+    assert check(inst, res.plan).objective == pytest.approx(res.objective, abs=1e-9)
+    assert res.timings["total"] < 55

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
 import instances
@@ -152,3 +154,59 @@ def test_a_floor_adds_the_lift_of_its_own_plan_to_the_milp_objective(relay: str)
     assert res.milp_objective == pytest.approx(0.5605, abs=1e-6)
     with pytest.raises(ValueError, match="floor"):
         repair(inst, 1, sorties, floor=(0.8, -1.0))
+
+
+_CHILD = """
+import json, sys, time
+import instances
+from decomp.lp_bound import lp_bound
+from formulations.check import check
+from formulations.repair import repair
+inst = instances.load("sf-micro")
+pool = [c.sortie for c in lp_bound(inst, 3, time_limit=60).master.columns]
+print("ready", flush=True)
+t0 = time.perf_counter()
+res = repair(inst, 3, pool, time_limit=60, relay="optimistic")
+wall = time.perf_counter() - t0
+rep = None if res.plan is None else check(inst, res.plan)
+print(json.dumps({"interrupted": res.meta.get("interrupted"), "wall": wall,
+                  "selection": res.meta.get("selection_status"), "J": res.objective,
+                  "feasible": None if rep is None else rep.feasible,
+                  "completion_s": res.meta.get("completion_s"),
+                  "checked_J": None if rep is None else rep.objective}), flush=True)
+"""
+
+
+def test_ctrl_c_in_scips_search_is_reported_and_ends_the_call_promptly() -> None:
+    # sf-micro with 3 UAVs over its whole root pool (1452 sorties): the optimistic selection
+    # runs to its 60 s limit. A Ctrl-C (SIGINT from outside, as a terminal sends it) 3 s in:
+    # SCIP catches it (no KeyboardInterrupt follows; it stops once its root LP ends, about 5 s
+    # later here), the completion gets INTERRUPT_COMPLETION_S instead of a quarter of the
+    # limit (15 s), and the result says it was interrupted, with the plan found before it,
+    # checked. (A SIGINT sent from a thread of the same process is not caught by SCIP, so the
+    # search runs in a child process.)
+    import json
+    import signal
+    import subprocess
+    import sys
+
+    from formulations.repair import INTERRUPT_COMPLETION_S
+
+    child = subprocess.Popen([sys.executable, "-c", _CHILD], stdout=subprocess.PIPE,
+                             text=True, preexec_fn=lambda: signal.signal(signal.SIGINT,
+                                                                         signal.SIG_DFL))
+    try:
+        assert child.stdout is not None
+        assert child.stdout.readline().strip() == "ready"
+        time.sleep(3.0)
+        child.send_signal(signal.SIGINT)
+        out, _ = child.communicate(timeout=60)
+    finally:
+        if child.poll() is None:
+            child.kill()
+    res = json.loads(out.strip().splitlines()[-1])
+    assert res["interrupted"] is True and res["selection"] == "userinterrupt"
+    assert res["completion_s"] <= INTERRUPT_COMPLETION_S + 1.0
+    assert res["wall"] < 40.0                   # (uninterrupted: its 60 s limit)
+    assert res["J"] is not None and res["feasible"] is True
+    assert res["checked_J"] == pytest.approx(res["J"], abs=1e-6)
