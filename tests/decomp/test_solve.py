@@ -584,3 +584,32 @@ def test_ctrl_c_that_scip_caught_ends_the_solve(
     assert res.bound is not None and res.bound >= SF_MICRO_OPTIMUM[2] - 1e-6
     assert check(inst, res.plan).objective == pytest.approx(res.objective, abs=1e-9)
     assert res.timings["total"] < 55
+
+
+@pytest.mark.parametrize("level", [0.1, None])
+def test_fix_and_reprice_gets_the_plateau_level_from_the_bound(
+        sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch,
+        level: float | None) -> None:
+    # lns_zero_level is a fraction of the bound on J when fix-and-reprice starts (without a
+    # tree the bound does not change after it); None passes None
+    import importlib
+
+    solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
+    real = solve_module.improve
+    seen: list[dict[str, Any]] = []
+
+    def recording(*a: Any, **kw: Any) -> Any:
+        seen.append(kw)
+        return real(*a, **kw)
+
+    monkeypatch.setattr(solve_module, "improve", recording)
+    params = dataclasses.replace(FAST, concurrent=False, dive=False, branching=False,
+                                 lns_zero_level=level)
+    res = solve(sf_micro, 2, time_limit=30, params=params)
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert len(seen) == 1
+    if level is None:
+        assert seen[0]["zero_level"] is None
+    else:
+        assert res.bound is not None
+        assert seen[0]["zero_level"] == pytest.approx(0.1 * res.bound, abs=1e-12)
