@@ -175,6 +175,27 @@ def _hover_plan(inst: instances.Instance, mu: list[tuple[float, float]]) -> Plan
     return plan_from_dict(doc, inst)
 
 
+def _scripted_search(monkeypatch: pytest.MonkeyPatch, inst: instances.Instance, start: Plan,
+                     answers: list[Plan]) -> tuple[Any, Any, list[Any]]:
+    """``improve``'s column generation and integer master for a scripted search: no
+    re-pricing (an empty request), a plain step answers ``start``, a step with a floor the next
+    of ``answers`` (then nothing); the floors asked for are recorded."""
+    import types
+
+    import decomp.lns as lns
+
+    monkeypatch.setattr(lns, "_request", lambda *a: ([], [], [], [], []))
+    left = list(answers)
+    floors: list[Any] = []
+
+    def solve_paths(*request: Any, **kw: Any) -> tuple[Plan | None, float | None]:
+        floors.append(kw.get("floor"))
+        p = start if kw.get("floor") is None else left.pop(0) if left else None
+        return (None, None) if p is None else (p, check(inst, p).objective)
+
+    return types.SimpleNamespace(inst=inst), solve_paths, floors
+
+
 @pytest.mark.parametrize("lift", [None, 1.0])
 def test_a_plan_that_lifts_the_pairs_at_theta_moves_the_search(
         monkeypatch: pytest.MonkeyPatch, lift: float | None) -> None:
@@ -188,8 +209,6 @@ def test_a_plan_that_lifts_the_pairs_at_theta_moves_the_search(
     # Plain steps (no floor) find nothing better than the start. Without lift the search ends
     # there; with it, steps with the floor follow: the first moves sideways, the next reaches
     # the better plan, after which plain steps come again (nothing), then the floor (nothing).
-    import types
-
     import decomp.lns as lns
 
     inst = _two_zone_hover()
@@ -199,16 +218,7 @@ def test_a_plan_that_lifts_the_pairs_at_theta_moves_the_search(
     for plan, j in ((start, 0.1002), (side, 0.1001875), (better, 0.150175)):
         rep = check(inst, plan)
         assert rep.feasible and rep.objective == pytest.approx(j, abs=1e-12)
-    monkeypatch.setattr(lns, "_request", lambda *a: ([], [], [], [], []))
-    answers = [side, better]
-    floors: list[Any] = []
-
-    def solve_paths(*request: Any, **kw: Any) -> tuple[Plan | None, float | None]:
-        floors.append(kw.get("floor"))
-        p = start if kw.get("floor") is None else answers.pop(0) if answers else None
-        return (None, None) if p is None else (p, check(inst, p).objective)
-
-    cg: Any = types.SimpleNamespace(inst=inst)
+    cg, solve_paths, floors = _scripted_search(monkeypatch, inst, start, [side, better])
     plan, j, info = improve(cg, start, 0.1002, solve_paths, deadline=lambda: False,
                             rounds=5, lift=lift)
     if lift is None:
@@ -237,8 +247,6 @@ def test_on_the_plateau_at_zero_plans_that_serve_more_pairs_move_the_search(
     # A plain step (no floor) answers the start, so without zero_level the search ends there.
     # With it, every step while θ = 0 has the floor at that level whatever ``lift`` is: the
     # first moves sideways, the next reaches the better plan; plain steps follow (nothing).
-    import types
-
     import decomp.lns as lns
 
     inst = _two_zone_hover()
@@ -250,16 +258,7 @@ def test_on_the_plateau_at_zero_plans_that_serve_more_pairs_move_the_search(
         rep = check(inst, plan)
         assert rep.feasible and rep.objective == pytest.approx(j, abs=1e-12)
         assert rep.theta == pytest.approx(theta, abs=1e-12)
-    monkeypatch.setattr(lns, "_request", lambda *a: ([], [], [], [], []))
-    answers = [side, better]
-    floors: list[Any] = []
-
-    def solve_paths(*request: Any, **kw: Any) -> tuple[Plan | None, float | None]:
-        floors.append(kw.get("floor"))
-        p = start if kw.get("floor") is None else answers.pop(0) if answers else None
-        return (None, None) if p is None else (p, check(inst, p).objective)
-
-    cg: Any = types.SimpleNamespace(inst=inst)
+    cg, solve_paths, floors = _scripted_search(monkeypatch, inst, start, [side, better])
     plan, j, info = improve(cg, start, 0.00025, solve_paths, deadline=lambda: False,
                             rounds=5, zero_level=zero_level)
     if zero_level is None:
