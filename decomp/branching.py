@@ -349,8 +349,9 @@ class BranchAndPrice:
                 return
             x = self._lp_point()
             cand = self._branch_candidate(x)
+        # the first node solved, then every plan_every-th (nodes counts this one already)
         j = self._plan(x) if cand is None or self.plan_every and \
-            self.result.nodes % self.plan_every == 1 else None
+            (self.result.nodes - 1) % self.plan_every == 0 else None
         if j is not None and bound - j <= GAP_CLOSED * max(1.0, abs(bound)):
             self.result.pruned += 1           # its plan reaches its bound: the node is closed
             return

@@ -214,12 +214,15 @@ def test_interrupt_in_the_tree_leaves_the_root_master_and_a_valid_bound(
 
     def interrupting(pos: object) -> float | None:
         calls["n"] += 1
+        calls["node"] = bp.result.nodes
         raise KeyboardInterrupt
 
     bp = BranchAndPrice(cg, root, lambda: None, interrupting, plan_every=1)
     with pytest.raises(KeyboardInterrupt):
         bp.run(lambda: False)
-    assert calls["n"] == 1
+    # plan_every=1 plans at the first node solved (before, ``nodes % 1 == 1`` never held and
+    # the first plan waited for an integral node: 77 s)
+    assert calls == {"n": 1, "node": 1}
     assert not cg.master.branch_bounds and not cg.node_mode
     assert SF_MICRO_2 - 1e-6 <= bp.bound() <= root + 1e-12
     # the root master again: the converged root LP's value (the nodes' columns cannot raise it
