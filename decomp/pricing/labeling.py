@@ -13,6 +13,7 @@ energy is paid retroactively, since a label's energy is always ``E0 + E1·w``. L
 from __future__ import annotations
 
 import dataclasses
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
@@ -87,10 +88,47 @@ class PricingResult:
     """The label reward of each column (equal to ``Column.reduced_cost``), parallel to columns."""
 
 
+@dataclass(frozen=True)
+class _Graph:
+    """What pricing needs of an instance's graph whatever the duals (built once per instance:
+    the fewest-hops loop alone took about 13 ms of every pricing call on sf-large)."""
+
+    air: list[int]
+    succ: dict[int, list[int]]
+    close: dict[int, list[int]]
+    hops: np.ndarray
+
+
+_GRAPHS: weakref.WeakKeyDictionary[Instance, _Graph] = weakref.WeakKeyDictionary()
+
+
+def _graph(inst: Instance) -> _Graph:
+    """The instance's airborne locations, their successors and close depots, and the fewest
+    moves to a depot (to prune labels that cannot land by T - 1); shared, never modified."""
+    g = _GRAPHS.get(inst)
+    if g is not None:
+        return g
+    L = inst.n_locations
+    depots = [int(b) for b in inst.depots]
+    air = [loc for loc in range(L) if not inst.is_depot[loc]]
+    mv = inst.can_move
+    succ = {loc: [m for m in air if mv[loc, m]] for loc in range(L)}
+    close = {loc: [b for b in depots if mv[loc, b]] for loc in air}
+    hops = np.full(L, np.inf)
+    hops[depots] = 0
+    for _ in range(L):
+        for loc in air:
+            for m in range(L):
+                if mv[loc, m] and m != loc and hops[m] + 1 < hops[loc]:
+                    hops[loc] = hops[m] + 1
+    g = _GRAPHS[inst] = _Graph(air, succ, close, hops)
+    return g
+
+
 class _Pricer:
     def __init__(self, inst: Instance, duals: Duals, uav_class: int) -> None:
         self.inst, self.duals, self.uav_class = inst, duals, uav_class
-        L, T = inst.n_locations, inst.n_epochs
+        T = inst.n_epochs
         self.T = T
         self.depots = [int(b) for b in inst.depots]
         self.dep_idx = {b: i for i, b in enumerate(self.depots)}
@@ -98,10 +136,8 @@ class _Pricer:
         # branching rows on departures and landings: rewards of the start and of the end
         self.psi_start = self.psi if duals.start is None else self.psi + duals.start[uav_class]
         self.psi_end = self.psi if duals.end is None else self.psi - duals.end[uav_class]
-        self.air = [loc for loc in range(L) if not inst.is_depot[loc]]
-        mv = inst.can_move
-        self.succ = {loc: [m for m in self.air if mv[loc, m]] for loc in range(L)}
-        self.close = {loc: [b for b in self.depots if mv[loc, b]] for loc in self.air}
+        g = _graph(inst)
+        self.air, self.succ, self.close = g.air, g.succ, g.close
         # Packs worth carrying, as bits.
         alpha = duals.delivery
         self.packs = [p for p in range(inst.n_deliveries)
@@ -111,15 +147,7 @@ class _Pricer:
         for p in self.packs:
             for k in range(int(inst.delivery_start[p]), int(inst.delivery_end[p]) + 1):
                 self.packs_at.setdefault((k, int(inst.delivery_target[p])), []).append(p)
-        # Fewest moves to a depot (to prune labels that cannot land by T - 1).
-        hops = np.full(L, np.inf)
-        hops[self.depots] = 0
-        for _ in range(L):
-            for loc in self.air:
-                for m in range(L):
-                    if mv[loc, m] and m != loc and hops[m] + 1 < hops[loc]:
-                        hops[loc] = hops[m] + 1
-        self.hops = hops
+        self.hops = g.hops
         self._back: dict[float, np.ndarray] = {}
         self._nv: dict[tuple[int, int, tuple[str, ...]], NodeValue] = {}
 
