@@ -135,8 +135,8 @@ def _parser() -> argparse.ArgumentParser:
                    "and completes them with the exact relay (default), or solves one MILP "
                    "with the exact relay")
     s.add_argument("--no-concurrent", action="store_true",
-                   help="cg: no second integer master in another process (for solves run "
-                   "side by side, which use the cores already)")
+                   help="cg: no second integer master in another process and one pricing "
+                   "thread (for solves run side by side, which use the cores already)")
     s.add_argument("--threads", type=int, default=1, help="LP threads")
     s.add_argument("--warm-start", help="a plan file to start from (same fleet size)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
@@ -608,7 +608,8 @@ def _cmd_solve(a: argparse.Namespace) -> int:
                                      branching=not a.no_branching,
                                      bp_node_limit=a.node_limit,
                                      integer_relay=a.integer_relay,
-                                     concurrent=not a.no_concurrent),
+                                     concurrent=not a.no_concurrent,
+                                     pricing_threads=1 if a.no_concurrent else None),
                   callback=None if a.quiet or a.solver_log else _cg_progress_line,
                   verbose=a.solver_log > 0)
         plan, own, bound, gap = r.plan, r.objective, r.bound, r.gap

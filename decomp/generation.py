@@ -24,6 +24,7 @@ statistics is a valid upper bound on J. Lower bounds on the master's columns (a 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 import time
 from collections.abc import Callable, Sequence
@@ -48,13 +49,14 @@ STALL_WINDOW = 3
 Pricer = Callable[..., PricingResult]
 
 
-def default_pricer() -> Pricer:
-    """The compiled pricing when it is importable, else the plain-Python reference."""
+def default_pricer(threads: int | None = None) -> Pricer:
+    """The compiled pricing when it is importable (on ``threads`` threads, None: one per core),
+    else the plain-Python reference."""
     try:
         from .pricing.fast import price_fast
     except ImportError:  # pragma: no cover - numba missing
         return price
-    return price_fast
+    return price_fast if threads is None else functools.partial(price_fast, threads=threads)
 
 
 @dataclass(frozen=True)

@@ -53,7 +53,7 @@ from instances import InputError, Instance
 
 from .branching import BranchAndPrice, TreeResult
 from .dive import DiveResult, dive
-from .generation import ColumnGeneration, Iteration, Pricer
+from .generation import ColumnGeneration, Iteration, Pricer, default_pricer
 from .lns import Outcome, improve
 from .master import MasterLP
 from .pricing.labeling import ALL_EQUIPMENT_SETS
@@ -279,6 +279,9 @@ class SolveParams:
         results (0.3646-0.3949 against 0.4084 and 0.4268); with 10 UAVs (207 root paths) the
         result was better (0.2409 against 0.1363), as on sf-small (84-125; single runs,
         docs/benchmarks.md).
+    pricing_threads
+        Threads of the compiled pricing (:func:`decomp.pricing.fast.price_fast` ``threads``;
+        None: one per core). The columns do not depend on it.
     log_every_s
         Progress lines at most this often.
     """
@@ -325,6 +328,7 @@ class SolveParams:
     lns_pipeline: bool = False
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
+    pricing_threads: int | None = None
     log_every_s: float = 1.0
 
     def __post_init__(self) -> None:
@@ -356,6 +360,8 @@ class SolveParams:
             raise ValueError("bp_min_nodes must be >= 0 or None")
         if self.bp_min_progress is not None and self.bp_min_progress < 0:
             raise ValueError("bp_min_progress must be >= 0 or None")
+        if self.pricing_threads is not None and self.pricing_threads < 1:
+            raise ValueError("pricing_threads must be >= 1 or None")
         if self.concurrent_max_paths is not None and self.concurrent_max_paths < 0:
             raise ValueError("concurrent_max_paths must be >= 0 or None")
         if self.integer_relay not in ("exact", "optimistic"):
@@ -582,7 +588,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         master.deadline = t0 + time_limit     # no LP solve of any phase runs past the end
     cg = ColumnGeneration(inst, master, fleet.equipment_sets, beta=p.beta,
                           class_missions=fleet.missions,
-                          heuristic_labels=p.heuristic_labels, pricer=pricer, clock=elapsed,
+                          heuristic_labels=p.heuristic_labels,
+                          pricer=pricer or default_pricer(p.pricing_threads), clock=elapsed,
                           lp_tol=p.lp_tol, max_active=p.max_active)
     lp_deadline = None if time_limit is None else p.lp_share * time_limit
     stopped_by = "converged"

@@ -27,8 +27,10 @@ class Task:
     """One solve: which instance (bundled size and generator seed; ``variant`` names a change
     such as ``s_monitoring=0``), fleet, method and its options (``classes``: the ``fixed``
     policy's classes in the ``--classes`` syntax, default the paper's thirds), and the limits.
-    ``concurrent`` is :attr:`decomp.solve.SolveParams.concurrent` (the runner turns it off when
-    solves run side by side: they use the cores already); it is no part of the task's key."""
+    ``concurrent`` is :attr:`decomp.solve.SolveParams.concurrent`, and without it the pricing
+    runs on one thread (:attr:`~decomp.solve.SolveParams.pricing_threads`; the runner turns it
+    off when solves run side by side: they use the cores already); it is no part of the task's
+    key."""
 
     experiment: str
     instance: str
@@ -107,7 +109,8 @@ def run_task(task: Task) -> dict[str, Any]:
         r = solve(inst, task.uavs, policy=task.policy, classes=classes,
                   time_limit=task.time_limit_s,
                   stop=MaxIterations(task.work_limit) if task.work_limit else None,
-                  params=SolveParams(concurrent=task.concurrent))
+                  params=SolveParams(concurrent=task.concurrent,
+                                     pricing_threads=None if task.concurrent else 1))
         plan, bound, gap, status = r.plan, r.bound, r.gap, r.status
         limit = {"time_limit": "time", "criterion": "work"}.get(r.stopped_by, r.stopped_by)
     elif task.method == "compact":

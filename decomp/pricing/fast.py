@@ -26,8 +26,13 @@ calls it before its clock starts).
 
 from __future__ import annotations
 
+import os
+import threading
 import time
+import weakref
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from typing import Any
 
 import numba
@@ -48,6 +53,10 @@ __all__ = ["INITIAL_CAPACITY", "MAX_PACKS", "price_fast", "warm_up"]
 #: Most packs (deliveries with α > 0) the int64 bitmask ``C`` holds; beyond, the reference runs.
 MAX_PACKS = 62
 
+#: With threads, :func:`price_fast` splits each equipment set's starts into this many ranges
+#: per thread.
+RANGES_PER_THREAD = 4
+
 #: Battery tolerance of the reference (``> E + 1e-9`` prunes).
 _BATTERY_TOL = 1e-9
 
@@ -58,7 +67,8 @@ _C, _LOC, _PARENT, _BACK = 0, 1, 2, 3
 
 #: Initial label pool rows per run, labels per bucket and distinct loads of the ``back`` cache.
 #: A full one is grown fourfold and the equipment set priced again (so small values only cost
-#: time; the tests use them to exercise the growth).
+#: time; the tests use them to exercise the growth); later calls on the instance start with
+#: the room grown to.
 INITIAL_CAPACITY = (1 << 14, 256, 16)
 
 #: A best column as the kernel leaves it: (stamp, reduced cost, b0, k0, Q, k1, b1, energy,
@@ -197,17 +207,20 @@ def _sort_labels(idx: Any, c: int, F: Any, buf: Any) -> None:
         idx[j] = buf[src, j]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _price_q(T: int, depots: Any, dep_of: Any, is_depot: Any, psi: Any, psi_end: Any,
              e0: Any, e1: Any,
              can_move: Any, battery: float, capacity: float, succ_ptr: Any, succ_idx: Any,
              close_ptr: Any, close_idx: Any, hops: Any, nval: Any, nwork: Any, pk_ptr: Any,
              pk_bit: Any, pk_w: Any, pk_a: Any, wQ: float, max_labels: int, min_rc: float,
-             use_e1: bool, cap_pool: int, cap_bucket: int, cap_back: int, by_int: Any,
+             use_e1: bool, s_lo: int, s_hi: int, cap_pool: int, cap_bucket: int,
+             cap_back: int, by_int: Any,
              by_int_st: Any, by_arc: Any, by_arc_st: Any, stamp: Any, best_val: Any,
              best_S: Any, best_b1: Any, best_E: Any, best_st: Any, best_path: Any,
              best_C: Any) -> int:
-    """All labeling runs of one equipment set: every start (b0, k0), as ``_Pricer.run``.
+    """The labeling runs of one equipment set from the starts ``s_lo <= s < s_hi`` (start
+    ``s`` is ``(b0, k0) = (depots[s // (T − 2)], s % (T − 2))``; ``0, nD·(T − 2)``: every start),
+    as ``_Pricer.run``.
 
     ``by_int``/``by_arc`` (with the stamps of their first insertion) accumulate over calls; the
     ``best_*`` arrays, indexed ``[depot index of b0, k0, k1]``, are this set's. For every best
@@ -220,7 +233,6 @@ def _price_q(T: int, depots: Any, dep_of: Any, is_depot: Any, psi: Any, psi_end:
     loops.)
     """
     L = e0.shape[0]
-    nD = depots.shape[0]
     # back(w) rows by load. A label keeps its row (column _BACK), so only taking a pack, which
     # changes w, needs a look-up.
     back = np.empty((cap_back, L))
@@ -249,188 +261,191 @@ def _price_q(T: int, depots: Any, dep_of: Any, is_depot: Any, psi: Any, psi_end:
         run_best[i] = -1
     sort_buf = np.empty((2, cap_bucket), np.int64)
     n_labels = 0
-    for bi in range(nD):
+    for s in range(s_lo, s_hi):
+        # the starts (b0, k0) in the reference's order, b0 major; a caller may split the
+        # range (the runs of contiguous ranges, merged in order, are this run)
+        bi = s // (T - 2)
+        k0 = s % (T - 2)
         b0 = depots[bi]
-        for k0 in range(T - 2):
-            F[0, _R] = psi[bi, k0]
-            F[0, _S] = 0.0
-            F[0, _E0] = 0.0
-            F[0, _E1] = 0.0
-            F[0, _W] = wQ
-            Ci[0, _C] = 0
-            Ci[0, _LOC] = b0
-            Ci[0, _PARENT] = -1
-            Ci[0, _BACK] = row_q
-            n = 1
-            cur = k0 % 2
-            order[cur, 0] = b0
-            n_order[cur] = 1
-            cnt[cur, b0] = 1
-            bk[cur, b0, 0] = 0
-            k = k0
-            while n_order[cur] > 0:
-                nxt = 1 - cur
-                airborne = k > k0
-                if airborne:
-                    for oi in range(n_order[cur]):
-                        loc = order[cur, oi]
-                        c = cnt[cur, loc]
-                        if max_labels >= 0 and c > max_labels:
-                            _sort_labels(bk[cur, loc], c, F, sort_buf)
-                            cnt[cur, loc] = max_labels
-                        n_labels += cnt[cur, loc]
-                k1 = k + 1
-                n_order[nxt] = 0
+        F[0, _R] = psi[bi, k0]
+        F[0, _S] = 0.0
+        F[0, _E0] = 0.0
+        F[0, _E1] = 0.0
+        F[0, _W] = wQ
+        Ci[0, _C] = 0
+        Ci[0, _LOC] = b0
+        Ci[0, _PARENT] = -1
+        Ci[0, _BACK] = row_q
+        n = 1
+        cur = k0 % 2
+        order[cur, 0] = b0
+        n_order[cur] = 1
+        cnt[cur, b0] = 1
+        bk[cur, b0, 0] = 0
+        k = k0
+        while n_order[cur] > 0:
+            nxt = 1 - cur
+            airborne = k > k0
+            if airborne:
                 for oi in range(n_order[cur]):
                     loc = order[cur, oi]
-                    for jl in range(cnt[cur, loc]):
-                        a = bk[cur, loc, jl]
-                        if airborne:
-                            for jc in range(close_ptr[loc], close_ptr[loc + 1]):
-                                b1 = close_idx[jc]
-                                energy = (F[a, _E0] + e0[loc, b1]
-                                          + (F[a, _E1] + e1[loc, b1]) * F[a, _W])
-                                if energy > battery + _BATTERY_TOL:
-                                    continue
-                                b1i = dep_of[b1]
-                                val = F[a, _R] - psi_end[b1i, k1]
-                                if val > by_int[k0, k1]:
-                                    by_int[k0, k1] = val
-                                    if by_int_st[k0, k1] < 0:
-                                        by_int_st[k0, k1] = stamp[0]
-                                        stamp[0] += 1
-                                if val > by_arc[bi, k0, b1i, k1]:
-                                    by_arc[bi, k0, b1i, k1] = val
-                                    if by_arc_st[bi, k0, b1i, k1] < 0:
-                                        by_arc_st[bi, k0, b1i, k1] = stamp[0]
-                                        stamp[0] += 1
-                                if val > min_rc:
-                                    new_key = best_st[bi, k0, k1] < 0
-                                    old = best_val[bi, k0, k1]
-                                    if (new_key or val > old + _EPS or (
-                                            val >= old - _EPS
-                                            and F[a, _S] > best_S[bi, k0, k1] + _EPS)):
-                                        best_val[bi, k0, k1] = val
-                                        best_S[bi, k0, k1] = F[a, _S]
-                                        best_b1[bi, k0, k1] = b1
-                                        best_E[bi, k0, k1] = energy
-                                        run_best[k1] = a
-                                        if new_key:
-                                            best_st[bi, k0, k1] = stamp[0]
-                                            stamp[0] += 1
-                        if k1 > T - 2:
-                            continue
-                        for js in range(succ_ptr[loc], succ_ptr[loc + 1]):
-                            l2 = succ_idx[js]
-                            if k1 + hops[l2] > T - 1:
+                    c = cnt[cur, loc]
+                    if max_labels >= 0 and c > max_labels:
+                        _sort_labels(bk[cur, loc], c, F, sort_buf)
+                        cnt[cur, loc] = max_labels
+                    n_labels += cnt[cur, loc]
+            k1 = k + 1
+            n_order[nxt] = 0
+            for oi in range(n_order[cur]):
+                loc = order[cur, oi]
+                for jl in range(cnt[cur, loc]):
+                    a = bk[cur, loc, jl]
+                    if airborne:
+                        for jc in range(close_ptr[loc], close_ptr[loc + 1]):
+                            b1 = close_idx[jc]
+                            energy = (F[a, _E0] + e0[loc, b1]
+                                      + (F[a, _E1] + e1[loc, b1]) * F[a, _W])
+                            if energy > battery + _BATTERY_TOL:
                                 continue
-                            R = F[a, _R] + nval[k1, l2]
-                            S = F[a, _S] + nwork[k1, l2]
-                            E0 = F[a, _E0] + e0[loc, l2]
-                            E1 = F[a, _E1] + e1[loc, l2]
-                            w0 = F[a, _W]
-                            C0 = Ci[a, _C]
-                            na = 0
-                            node = k1 * L + l2
-                            for jp in range(pk_ptr[node], pk_ptr[node + 1]):
-                                bit = pk_bit[jp]
-                                if ((C0 >> bit) & 1) == 0:
-                                    avail[na] = bit
-                                    na += 1
-                            # Every subset of the available packs, in the order of
-                            # itertools.combinations over sizes 0, 1, ... (as ``_decide``).
-                            for r in range(na + 1):
+                            b1i = dep_of[b1]
+                            val = F[a, _R] - psi_end[b1i, k1]
+                            if val > by_int[k0, k1]:
+                                by_int[k0, k1] = val
+                                if by_int_st[k0, k1] < 0:
+                                    by_int_st[k0, k1] = stamp[0]
+                                    stamp[0] += 1
+                            if val > by_arc[bi, k0, b1i, k1]:
+                                by_arc[bi, k0, b1i, k1] = val
+                                if by_arc_st[bi, k0, b1i, k1] < 0:
+                                    by_arc_st[bi, k0, b1i, k1] = stamp[0]
+                                    stamp[0] += 1
+                            if val > min_rc:
+                                new_key = best_st[bi, k0, k1] < 0
+                                old = best_val[bi, k0, k1]
+                                if (new_key or val > old + _EPS or (
+                                        val >= old - _EPS
+                                        and F[a, _S] > best_S[bi, k0, k1] + _EPS)):
+                                    best_val[bi, k0, k1] = val
+                                    best_S[bi, k0, k1] = F[a, _S]
+                                    best_b1[bi, k0, k1] = b1
+                                    best_E[bi, k0, k1] = energy
+                                    run_best[k1] = a
+                                    if new_key:
+                                        best_st[bi, k0, k1] = stamp[0]
+                                        stamp[0] += 1
+                    if k1 > T - 2:
+                        continue
+                    for js in range(succ_ptr[loc], succ_ptr[loc + 1]):
+                        l2 = succ_idx[js]
+                        if k1 + hops[l2] > T - 1:
+                            continue
+                        R = F[a, _R] + nval[k1, l2]
+                        S = F[a, _S] + nwork[k1, l2]
+                        E0 = F[a, _E0] + e0[loc, l2]
+                        E1 = F[a, _E1] + e1[loc, l2]
+                        w0 = F[a, _W]
+                        C0 = Ci[a, _C]
+                        na = 0
+                        node = k1 * L + l2
+                        for jp in range(pk_ptr[node], pk_ptr[node + 1]):
+                            bit = pk_bit[jp]
+                            if ((C0 >> bit) & 1) == 0:
+                                avail[na] = bit
+                                na += 1
+                        # Every subset of the available packs, in the order of
+                        # itertools.combinations over sizes 0, 1, ... (as ``_decide``).
+                        for r in range(na + 1):
+                            for i in range(r):
+                                comb[i] = i
+                            while True:
+                                ws = 0.0
                                 for i in range(r):
-                                    comb[i] = i
-                                while True:
-                                    ws = 0.0
-                                    for i in range(r):
-                                        ws += pk_w[avail[comb[i]]]
-                                    w = w0 + ws
-                                    ok = not w > capacity + _EPS
-                                    row = Ci[a, _BACK]  # w0 + 0.0 is w0: the label's row
-                                    if ok and r > 0:
-                                        row, n_back = _back_lookup(w, back_keys, back_rows,
-                                                                   n_back, back, e0, e1,
-                                                                   can_move, is_depot)
-                                        if row < 0:
-                                            return _FULL_BACK
-                                    if ok:
-                                        ok = not E0 + E1 * w + back[row, l2] > (
-                                            battery + _BATTERY_TOL)
-                                    if ok:
-                                        Rn = R
-                                        Cn = C0
-                                        if r > 0:
-                                            sa = 0.0
-                                            for i in range(r):
-                                                p = avail[comb[i]]
-                                                sa += pk_a[p]
-                                                Cn |= np.int64(1) << p
-                                            Rn = R + sa
-                                        # Insert with dominance (``_Pricer._insert``).
-                                        c = cnt[nxt, l2]
-                                        dominated = False
+                                    ws += pk_w[avail[comb[i]]]
+                                w = w0 + ws
+                                ok = not w > capacity + _EPS
+                                row = Ci[a, _BACK]  # w0 + 0.0 is w0: the label's row
+                                if ok and r > 0:
+                                    row, n_back = _back_lookup(w, back_keys, back_rows,
+                                                               n_back, back, e0, e1,
+                                                               can_move, is_depot)
+                                    if row < 0:
+                                        return _FULL_BACK
+                                if ok:
+                                    ok = not E0 + E1 * w + back[row, l2] > (
+                                        battery + _BATTERY_TOL)
+                                if ok:
+                                    Rn = R
+                                    Cn = C0
+                                    if r > 0:
+                                        sa = 0.0
+                                        for i in range(r):
+                                            p = avail[comb[i]]
+                                            sa += pk_a[p]
+                                            Cn |= np.int64(1) << p
+                                        Rn = R + sa
+                                    # Insert with dominance (``_Pricer._insert``).
+                                    c = cnt[nxt, l2]
+                                    dominated = False
+                                    for j in range(c):
+                                        o = bk[nxt, l2, j]
+                                        if _dominates(F[o, _R], F[o, _S], F[o, _E0],
+                                                      F[o, _E1], Ci[o, _C], Rn, S, E0, E1,
+                                                      Cn, use_e1):
+                                            dominated = True
+                                            break
+                                    if not dominated:
+                                        if n >= cap_pool:
+                                            return _FULL_POOL
+                                        if c == 0:
+                                            order[nxt, n_order[nxt]] = l2
+                                            n_order[nxt] += 1
+                                        m = 0
                                         for j in range(c):
                                             o = bk[nxt, l2, j]
-                                            if _dominates(F[o, _R], F[o, _S], F[o, _E0],
-                                                          F[o, _E1], Ci[o, _C], Rn, S, E0, E1,
-                                                          Cn, use_e1):
-                                                dominated = True
-                                                break
-                                        if not dominated:
-                                            if n >= cap_pool:
-                                                return _FULL_POOL
-                                            if c == 0:
-                                                order[nxt, n_order[nxt]] = l2
-                                                n_order[nxt] += 1
-                                            m = 0
-                                            for j in range(c):
-                                                o = bk[nxt, l2, j]
-                                                if not _dominates(Rn, S, E0, E1, Cn, F[o, _R],
-                                                                  F[o, _S], F[o, _E0],
-                                                                  F[o, _E1], Ci[o, _C],
-                                                                  use_e1):
-                                                    bk[nxt, l2, m] = o
-                                                    m += 1
-                                            if m >= cap_bucket:
-                                                return _FULL_BUCKET
-                                            F[n, _R] = Rn
-                                            F[n, _S] = S
-                                            F[n, _E0] = E0
-                                            F[n, _E1] = E1
-                                            F[n, _W] = w
-                                            Ci[n, _C] = Cn
-                                            Ci[n, _LOC] = l2
-                                            Ci[n, _PARENT] = a
-                                            Ci[n, _BACK] = row
-                                            bk[nxt, l2, m] = n
-                                            cnt[nxt, l2] = m + 1
-                                            n += 1
-                                    # Next combination of size r.
-                                    i = r - 1
-                                    while i >= 0 and comb[i] == na - r + i:
-                                        i -= 1
-                                    if i < 0:
-                                        break
-                                    comb[i] += 1
-                                    for j in range(i + 1, r):
-                                        comb[j] = comb[j - 1] + 1
-                for oi in range(n_order[cur]):
-                    cnt[cur, order[cur, oi]] = 0
-                n_order[cur] = 0
-                cur = nxt
-                k = k1
-            # The pool is reused by the next run: copy the best labels' paths out now.
-            for k1 in range(k0 + 2, T):
-                a = run_best[k1]
-                if a < 0:
-                    continue
-                for pos in range(k1 - k0 - 2, -1, -1):
-                    best_path[bi, k0, k1, pos] = Ci[a, _LOC]
-                    best_C[bi, k0, k1, pos] = Ci[a, _C]
-                    a = Ci[a, _PARENT]
-                run_best[k1] = -1
+                                            if not _dominates(Rn, S, E0, E1, Cn, F[o, _R],
+                                                              F[o, _S], F[o, _E0],
+                                                              F[o, _E1], Ci[o, _C],
+                                                              use_e1):
+                                                bk[nxt, l2, m] = o
+                                                m += 1
+                                        if m >= cap_bucket:
+                                            return _FULL_BUCKET
+                                        F[n, _R] = Rn
+                                        F[n, _S] = S
+                                        F[n, _E0] = E0
+                                        F[n, _E1] = E1
+                                        F[n, _W] = w
+                                        Ci[n, _C] = Cn
+                                        Ci[n, _LOC] = l2
+                                        Ci[n, _PARENT] = a
+                                        Ci[n, _BACK] = row
+                                        bk[nxt, l2, m] = n
+                                        cnt[nxt, l2] = m + 1
+                                        n += 1
+                                # Next combination of size r.
+                                i = r - 1
+                                while i >= 0 and comb[i] == na - r + i:
+                                    i -= 1
+                                if i < 0:
+                                    break
+                                comb[i] += 1
+                                for j in range(i + 1, r):
+                                    comb[j] = comb[j - 1] + 1
+            for oi in range(n_order[cur]):
+                cnt[cur, order[cur, oi]] = 0
+            n_order[cur] = 0
+            cur = nxt
+            k = k1
+        # The pool is reused by the next run: copy the best labels' paths out now.
+        for k1 in range(k0 + 2, T):
+            a = run_best[k1]
+            if a < 0:
+                continue
+            for pos in range(k1 - k0 - 2, -1, -1):
+                best_path[bi, k0, k1, pos] = Ci[a, _LOC]
+                best_C[bi, k0, k1, pos] = Ci[a, _C]
+                a = Ci[a, _PARENT]
+            run_best[k1] = -1
     return n_labels
 
 
@@ -455,10 +470,86 @@ def _first_reach(pr: _Pricer, L: int) -> np.ndarray:
     return fwd
 
 
+@dataclass(frozen=True)
+class _SetRun:
+    """What the kernel leaves for one equipment set (its own accumulators and best keys)."""
+
+    by_int: np.ndarray
+    by_int_st: np.ndarray
+    by_arc: np.ndarray
+    by_arc_st: np.ndarray
+    stamps: int
+    n_labels: int
+    best_val: np.ndarray
+    best_b1: np.ndarray
+    best_E: np.ndarray
+    best_st: np.ndarray
+    best_path: np.ndarray
+    best_C: np.ndarray
+
+
+def _run_set(fixed: tuple[Any, ...], nD: int, nval: np.ndarray, nwork: np.ndarray,
+             packs: tuple[np.ndarray, ...], wQ: float, max_labels: int, min_rc: float,
+             use_e1: bool, starts: tuple[int, int], caps: list[int]) -> _SetRun:
+    """The kernel on one equipment set and the ``starts`` range, run again with more room
+    while a buffer is full.
+
+    ``caps`` (pool rows, bucket labels, back loads) is shared by the sets of one call: a set
+    that grew a buffer spares the sets that start after it the same reruns (the outputs do not
+    depend on the room, only whether a run completes)."""
+    T = int(fixed[0])
+    kernel: Any = _price_q      # (numba's dispatcher is typed for its own signatures only)
+    while True:
+        room = tuple(caps)
+        by_int, by_int_st = np.full((T, T), -np.inf), np.full((T, T), -1, np.int64)
+        by_arc, by_arc_st = np.full((nD, T, nD, T), -np.inf), np.full((nD, T, nD, T), -1, np.int64)
+        stamp = np.zeros(1, np.int64)
+        best_val = np.full((nD, T, T), -np.inf)
+        best_S = np.zeros((nD, T, T))
+        best_b1 = np.full((nD, T, T), -1, np.int64)
+        best_E = np.zeros((nD, T, T))
+        best_st = np.full((nD, T, T), -1, np.int64)
+        best_path = np.full((nD, T, T, T), -1, np.int64)
+        best_C = np.zeros((nD, T, T, T), np.int64)
+        status = int(kernel(*fixed, nval, nwork, *packs, wQ, max_labels, min_rc, use_e1,
+                            starts[0], starts[1], room[0], room[1], room[2], by_int,
+                            by_int_st, by_arc, by_arc_st, stamp, best_val, best_S, best_b1,
+                            best_E, best_st, best_path, best_C))
+        if status >= 0:
+            return _SetRun(by_int, by_int_st, by_arc, by_arc_st, int(stamp[0]), status,
+                           best_val, best_b1, best_E, best_st, best_path, best_C)
+        i = -status - 1
+        caps[i] = max(caps[i], 4 * room[i])
+
+
+def _threads(threads: int | None) -> int:
+    """Worker threads for the equipment sets (None: one per core)."""
+    if threads is None:
+        return os.cpu_count() or 1
+    if threads < 1:
+        raise ValueError(f"threads must be >= 1 or None, not {threads!r}")
+    return threads
+
+
+_ROOM: weakref.WeakKeyDictionary[Instance, dict[tuple[int, ...], list[int]]] = \
+    weakref.WeakKeyDictionary()
+_EXECUTORS: dict[int, ThreadPoolExecutor] = {}
+_EXECUTORS_LOCK = threading.Lock()
+
+
+def _executor(n: int) -> ThreadPoolExecutor:
+    """A process-wide pool of ``n`` pricing threads (made on first use, kept for later calls)."""
+    with _EXECUTORS_LOCK:
+        ex = _EXECUTORS.get(n)
+        if ex is None:
+            ex = _EXECUTORS[n] = ThreadPoolExecutor(n, thread_name_prefix="uavdecomp-pricing")
+        return ex
+
+
 def price_fast(inst: Instance, duals: Duals, *,
                equipment_sets: Sequence[Sequence[str]] | None = None, uav_class: int = 0,
                max_labels: int | None = None,
-               min_reduced_cost: float = POSITIVE) -> PricingResult:
+               min_reduced_cost: float = POSITIVE, threads: int | None = None) -> PricingResult:
     """Price all sorties like :func:`.labeling.price`, with the labeling compiled by numba.
 
     Parameters
@@ -473,6 +564,9 @@ def price_fast(inst: Instance, duals: Duals, *,
         Heuristic: keep at most this many labels (highest R, then S) per node; None is exact.
     min_reduced_cost
         Return the columns whose reduced cost exceeds this.
+    threads
+        Price the equipment sets on up to this many threads at once (the kernel releases the
+        GIL; None: one per core). The result does not depend on it.
 
     Returns
     -------
@@ -519,16 +613,22 @@ def price_fast(inst: Instance, duals: Duals, *,
     bonus = None if duals.visit is None else duals.visit[uav_class]
     mu_of: dict[tuple[str, ...], np.ndarray] = {}
 
-    # by_int[k0, k1], by_arc[b0, k0, b1, k1] (depot indices), the stamps of their first
-    # insertion and the stamp counter: accumulated over the equipment sets.
-    state: list[np.ndarray] = [np.full((T, T), -np.inf), np.full((T, T), -1, np.int64),
-                               np.full((nD, T, nD, T), -np.inf),
-                               np.full((nD, T, nD, T), -1, np.int64), np.zeros(1, np.int64)]
-    entries: list[_Entry] = []
-    n_labels = 0
+    # One kernel run per equipment set and range of starts, each with its own accumulators
+    # (by_int[k0, k1], by_arc[b0, k0, b1, k1] by depot index, the stamps of their first
+    # insertion and the stamp counter), on up to ``threads`` threads (the kernel releases the
+    # GIL); merged below in the order of the sets and the starts, the reference's order.
     ml = -1 if max_labels is None else int(max_labels)
+    fixed = (T, depots, dep_of, is_depot, psi, psi_end, e0, e1, can_move, float(inst.battery),
+             float(inst.capacity), succ_ptr, succ_idx, close_ptr, close_idx, hops)
+    packs = (pk_ptr, pk_bit, pk_w, pk_a)
     use_e1 = bool(labeling.DOMINANCE_USES_E1)
-    caps = list(INITIAL_CAPACITY)
+    n_threads = _threads(threads)
+    n_starts = nD * (T - 2)
+    # with threads, each set in a few ranges: one set holds most of the labels (about 65% on
+    # sf-large), and the pool hands the ranges out in order
+    parts = 1 if n_threads == 1 else min(n_starts, RANGES_PER_THREAD * n_threads)
+    cuts = [n_starts * i // parts for i in range(parts + 1)]
+    jobs: list[tuple[tuple[str, ...], np.ndarray, np.ndarray, float, tuple[int, int]]] = []
     for Q in dict.fromkeys(sets):
         wQ = sum(inst.equipment_weight[e] for e in Q)
         if wQ > inst.capacity + _EPS:
@@ -539,35 +639,44 @@ def price_fast(inst: Instance, duals: Duals, *,
                                           bonus, that)
         nval[node_k, node_loc] = val
         nwork[node_k, node_loc] = work
-        while True:
-            # The accumulators are copied so that a run stopped by a full buffer leaves no trace.
-            acc = [a.copy() for a in state]
-            best_val = np.full((nD, T, T), -np.inf)
-            best_S = np.zeros((nD, T, T))
-            best_b1 = np.full((nD, T, T), -1, np.int64)
-            best_E = np.zeros((nD, T, T))
-            best_st = np.full((nD, T, T), -1, np.int64)
-            best_path = np.full((nD, T, T, T), -1, np.int64)
-            best_C = np.zeros((nD, T, T, T), np.int64)
-            status = int(_price_q(
-                T, depots, dep_of, is_depot, psi, psi_end, e0, e1, can_move, float(inst.battery),
-                float(inst.capacity), succ_ptr, succ_idx, close_ptr, close_idx, hops, nval,
-                nwork, pk_ptr, pk_bit, pk_w, pk_a, float(wQ), ml, float(min_reduced_cost),
-                use_e1, caps[0], caps[1], caps[2], acc[0], acc[1], acc[2], acc[3], acc[4],
-                best_val, best_S, best_b1, best_E, best_st, best_path, best_C))
-            if status >= 0:
-                break
-            caps[-status - 1] *= 4
-        state = acc
-        n_labels += status
-        for bi, k0, k1 in zip(*np.nonzero(best_st >= 0), strict=True):
-            n_path = k1 - k0 - 1
-            entries.append((int(best_st[bi, k0, k1]), float(best_val[bi, k0, k1]),
-                            pr.depots[bi], int(k0), Q, int(k1), int(best_b1[bi, k0, k1]),
-                            float(best_E[bi, k0, k1]), best_path[bi, k0, k1, :n_path],
-                            best_C[bi, k0, k1, :n_path]))
+        jobs += [(Q, nval, nwork, float(wQ), (lo, hi))
+                 for lo, hi in zip(cuts, cuts[1:], strict=False) if hi > lo]
+    # the room the buffers grew to, kept for the instance's later calls (on sf-large the first
+    # two runs of every call had filled a buffer: 12% of its time), per initial room
+    caps = _ROOM.setdefault(inst, {}).setdefault(tuple(INITIAL_CAPACITY), list(INITIAL_CAPACITY))
 
-    by_int, by_int_st, by_arc, by_arc_st, _stamp = state
+    def run(job: tuple[tuple[str, ...], np.ndarray, np.ndarray, float, tuple[int, int]]
+            ) -> _SetRun:
+        return _run_set(fixed, nD, job[1], job[2], packs, job[3], ml, float(min_reduced_cost),
+                        use_e1, job[4], caps)
+
+    runs = list(_executor(n_threads).map(run, jobs)) if n_threads > 1 and len(jobs) > 1 \
+        else [run(job) for job in jobs]
+
+    by_int = np.full((T, T), -np.inf)
+    by_int_st = np.full((T, T), -1, np.int64)
+    by_arc = np.full((nD, T, nD, T), -np.inf)
+    by_arc_st = np.full((nD, T, nD, T), -1, np.int64)
+    entries: list[_Entry] = []
+    n_labels = offset = 0
+    for (Q_run, *_), r in zip(jobs, runs, strict=True):
+        # a cell's first insertion is that of the first set to insert it; the stamps of a later
+        # set come after every stamp of the earlier ones, in the later set's own order
+        for acc, acc_st, run_val, run_st in ((by_int, by_int_st, r.by_int, r.by_int_st),
+                                             (by_arc, by_arc_st, r.by_arc, r.by_arc_st)):
+            first = (acc_st < 0) & (run_st >= 0)
+            acc_st[first] = run_st[first] + offset
+            np.maximum(acc, run_val, out=acc)
+        n_labels += r.n_labels
+        for bi, k0, k1 in zip(*np.nonzero(r.best_st >= 0), strict=True):
+            n_path = k1 - k0 - 1
+            entries.append((int(r.best_st[bi, k0, k1]) + offset, float(r.best_val[bi, k0, k1]),
+                            pr.depots[bi], int(k0), Q_run, int(k1),
+                            int(r.best_b1[bi, k0, k1]),
+                            float(r.best_E[bi, k0, k1]), r.best_path[bi, k0, k1, :n_path],
+                            r.best_C[bi, k0, k1, :n_path]))
+        offset += r.stamps
+
     # The reference's dictionaries in their insertion order (the stamps), which also fixes the
     # order of equal reduced costs after the stable sort.
     by_interval = {(k0, k1): v for (k0, k1), v in _in_order(by_int_st, by_int)}

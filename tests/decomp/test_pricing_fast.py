@@ -154,6 +154,60 @@ def test_growing_buffers_gives_the_same_result(monkeypatch: pytest.MonkeyPatch,
     _assert_same(sf_micro, phase_one, max_labels=2)
 
 
+@pytest.mark.parametrize("capacity", [None, (2, 1, 1)])
+def test_threads_do_not_change_the_result(monkeypatch: pytest.MonkeyPatch,
+                                          sf_micro: instances.Instance,
+                                          micro_duals: list[Duals],
+                                          capacity: tuple[int, int, int] | None) -> None:
+    # The equipment sets run on two threads with their own accumulators, merged in set order:
+    # the same columns in the same order, the same dictionaries in the same insertion order
+    # (the reference's, which fixes the order of ties), as one thread. With tiny buffers the
+    # sets grow the shared room while the other runs.
+    if capacity is not None:
+        monkeypatch.setattr(fast, "INITIAL_CAPACITY", capacity)
+    for duals in (micro_duals[0], micro_duals[-1]):
+        for labels in (None, 2):
+            kw: dict[str, Any] = {"max_labels": labels}
+            one = price_fast(sf_micro, duals, threads=1, **kw)
+            two = price_fast(sf_micro, duals, threads=2, **kw)
+            assert two.columns == one.columns
+            assert list(two.best_by_interval.items()) == list(one.best_by_interval.items())
+            assert list(two.best_by_arc.items()) == list(one.best_by_arc.items())
+            assert two.n_labels == one.n_labels
+            assert two.reduced_costs == one.reduced_costs
+            ref = price(sf_micro, duals, **kw)
+            assert list(ref.best_by_interval) == list(one.best_by_interval)
+            assert list(ref.best_by_arc) == list(one.best_by_arc)
+
+
+def test_later_calls_start_with_the_grown_room(monkeypatch: pytest.MonkeyPatch,
+                                               micro_duals: list[Duals]) -> None:
+    # the first call on an instance grows its buffers from (2, 1, 1) by running sets again; the
+    # next call starts with that room: one kernel run per set, and the same result
+    inst = instances.load("sf-micro")            # (its own instance: the room is per instance)
+    monkeypatch.setattr(fast, "INITIAL_CAPACITY", (2, 1, 1))
+    real, runs = fast._price_q, []
+
+    def counting(*a: Any) -> Any:
+        status = real(*a)
+        runs.append(int(status))
+        return status
+
+    monkeypatch.setattr(fast, "_price_q", counting)
+    first = price_fast(inst, micro_duals[0], threads=1)
+    assert min(runs) < 0 and len(runs) > 4           # grown (four equipment sets)
+    runs.clear()
+    again = price_fast(inst, micro_duals[0], threads=1)
+    assert len(runs) == 4 and min(runs) >= 0
+    assert again.columns == first.columns and again.n_labels == first.n_labels
+
+
+def test_threads_must_be_positive(sf_micro: instances.Instance,
+                                  micro_duals: list[Duals]) -> None:
+    with pytest.raises(ValueError, match="threads must be >= 1"):
+        price_fast(sf_micro, micro_duals[0], threads=0)
+
+
 def test_many_packs_fall_back_to_reference(monkeypatch: pytest.MonkeyPatch) -> None:
     inst = instances.parse(_brute_doc())
     duals = _random_duals(inst, np.random.default_rng(2))

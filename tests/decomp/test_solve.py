@@ -613,3 +613,31 @@ def test_fix_and_reprice_gets_the_plateau_level_from_the_bound(
     else:
         assert res.bound is not None
         assert seen[0]["zero_level"] == pytest.approx(0.1 * res.bound, abs=1e-12)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_the_pricing_runs_on_the_threads_asked_for(
+        monkeypatch: pytest.MonkeyPatch, threads: int) -> None:
+    # pricing_threads reaches every compiled pricing call, and the solve ends where it ends
+    # with one thread: the columns do not depend on the threads
+    from decomp.pricing import fast
+
+    real, seen = fast.price_fast, set()
+
+    inst = instances.parse(instance_doc("tiny-relay"))
+
+    def recording(*a: Any, **kw: Any) -> Any:
+        if a[0] is inst:                  # (not the warm-up's, on sf-micro)
+            seen.add(kw.get("threads"))
+        return real(*a, **kw)
+
+    monkeypatch.setattr(fast, "price_fast", recording)
+    params = dataclasses.replace(FAST, concurrent=False, pricing_threads=threads)
+    res = solve(inst, 2, params=params)
+    assert seen == {threads}
+    assert res.objective == pytest.approx(TINY["tiny-relay"][1][2][2], abs=1e-6)
+    one = solve(inst, 2, params=dataclasses.replace(params, pricing_threads=1))
+    assert res.bound == one.bound and res.lp_value == one.lp_value
+    assert res.counts["columns"] == one.counts["columns"]
+    with pytest.raises(ValueError, match="pricing_threads"):
+        SolveParams(pricing_threads=0)
