@@ -281,7 +281,10 @@ class SolveParams:
         docs/benchmarks.md).
     pricing_threads
         Threads of the compiled pricing (:func:`decomp.pricing.fast.price_fast` ``threads``;
-        None: one per core). The columns do not depend on it.
+        None: one per core where a pricing call is long enough to gain from them, as on
+        sf-large, else one). The columns do not depend on it. On sf-large with 5 UAVs the
+        default took the root from 40-44 s to 31-32 s and fix-and-reprice's re-pricings from
+        12-18 s to 11-14 s against one thread (docs/benchmarks.md).
     log_every_s
         Progress lines at most this often.
     """

@@ -32,7 +32,7 @@ import time
 import weakref
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numba
@@ -48,7 +48,8 @@ from .labeling import _EPS, ALL_EQUIPMENT_SETS, POSITIVE, PricingResult, _Pricer
 from .node_kernel import node_values
 from .node_value import t_hat
 
-__all__ = ["INITIAL_CAPACITY", "MAX_PACKS", "price_fast", "warm_up"]
+__all__ = ["INITIAL_CAPACITY", "MAX_PACKS", "RANGES_PER_THREAD", "THREADS_MIN_WORK_S", "price_fast",
+           "warm_up"]
 
 #: Most packs (deliveries with α > 0) the int64 bitmask ``C`` holds; beyond, the reference runs.
 MAX_PACKS = 62
@@ -56,6 +57,13 @@ MAX_PACKS = 62
 #: With threads, :func:`price_fast` splits each equipment set's starts into this many ranges
 #: per thread.
 RANGES_PER_THREAD = 4
+
+#: ``threads=None`` prices on one thread per core only when the instance's last call spent at
+#: least this long in the kernel: below, the ranges cost more than they save. Measured call by
+#: call over a root (both on the same duals, in alternating order): sf-micro's calls (under
+#: 5 ms) took 13 ms on two threads against 2.3 ms on one; sf-small's under 50 ms of work 20%
+#: longer, those of 50-100 ms 25% shorter; sf-large's (about 1.3 s) half as long.
+THREADS_MIN_WORK_S = 0.1
 
 #: Battery tolerance of the reference (``> E + 1e-9`` prunes).
 _BATTERY_TOL = 1e-9
@@ -486,6 +494,7 @@ class _SetRun:
     best_st: np.ndarray
     best_path: np.ndarray
     best_C: np.ndarray
+    seconds: float
 
 
 def _run_set(fixed: tuple[Any, ...], nD: int, nval: np.ndarray, nwork: np.ndarray,
@@ -499,6 +508,7 @@ def _run_set(fixed: tuple[Any, ...], nD: int, nval: np.ndarray, nwork: np.ndarra
     depend on the room, only whether a run completes)."""
     T = int(fixed[0])
     kernel: Any = _price_q      # (numba's dispatcher is typed for its own signatures only)
+    t0 = time.perf_counter()
     while True:
         room = tuple(caps)
         by_int, by_int_st = np.full((T, T), -np.inf), np.full((T, T), -1, np.int64)
@@ -517,22 +527,36 @@ def _run_set(fixed: tuple[Any, ...], nD: int, nval: np.ndarray, nwork: np.ndarra
                             best_E, best_st, best_path, best_C))
         if status >= 0:
             return _SetRun(by_int, by_int_st, by_arc, by_arc_st, int(stamp[0]), status,
-                           best_val, best_b1, best_E, best_st, best_path, best_C)
+                           best_val, best_b1, best_E, best_st, best_path, best_C,
+                           time.perf_counter() - t0)
         i = -status - 1
         caps[i] = max(caps[i], 4 * room[i])
 
 
-def _threads(threads: int | None) -> int:
-    """Worker threads for the equipment sets (None: one per core)."""
+@dataclass
+class _Memory:
+    """What :func:`price_fast` keeps of an instance's earlier calls (it never changes a result)."""
+
+    #: The room the buffers grew to, per initial room (:data:`INITIAL_CAPACITY`).
+    room: dict[tuple[int, ...], list[int]] = field(default_factory=dict)
+    #: Seconds in the kernel in the last call (all runs added; None before the first).
+    work_s: float | None = None
+
+
+_MEMORY: weakref.WeakKeyDictionary[Instance, _Memory] = weakref.WeakKeyDictionary()
+
+
+def _threads(threads: int | None, work_s: float | None) -> int:
+    """Worker threads for the equipment sets (None: one per core once the instance's last call
+    took :data:`THREADS_MIN_WORK_S` in the kernel, else one)."""
     if threads is None:
-        return os.cpu_count() or 1
+        return (os.cpu_count() or 1) if work_s is not None and work_s >= THREADS_MIN_WORK_S \
+            else 1
     if threads < 1:
         raise ValueError(f"threads must be >= 1 or None, not {threads!r}")
     return threads
 
 
-_ROOM: weakref.WeakKeyDictionary[Instance, dict[tuple[int, ...], list[int]]] = \
-    weakref.WeakKeyDictionary()
 _EXECUTORS: dict[int, ThreadPoolExecutor] = {}
 _EXECUTORS_LOCK = threading.Lock()
 
@@ -566,7 +590,8 @@ def price_fast(inst: Instance, duals: Duals, *,
         Return the columns whose reduced cost exceeds this.
     threads
         Price the equipment sets on up to this many threads at once (the kernel releases the
-        GIL; None: one per core). The result does not depend on it.
+        GIL; None: one per core when the instance's last call spent at least
+        :data:`THREADS_MIN_WORK_S` in the kernel, else one). The result does not depend on it.
 
     Returns
     -------
@@ -622,7 +647,10 @@ def price_fast(inst: Instance, duals: Duals, *,
              float(inst.capacity), succ_ptr, succ_idx, close_ptr, close_idx, hops)
     packs = (pk_ptr, pk_bit, pk_w, pk_a)
     use_e1 = bool(labeling.DOMINANCE_USES_E1)
-    n_threads = _threads(threads)
+    memory = _MEMORY.get(inst)
+    if memory is None:
+        memory = _MEMORY[inst] = _Memory()
+    n_threads = _threads(threads, memory.work_s)
     n_starts = nD * (T - 2)
     # with threads, each set in a few ranges: one set holds most of the labels (about 65% on
     # sf-large), and the pool hands the ranges out in order
@@ -642,8 +670,8 @@ def price_fast(inst: Instance, duals: Duals, *,
         jobs += [(Q, nval, nwork, float(wQ), (lo, hi))
                  for lo, hi in zip(cuts, cuts[1:], strict=False) if hi > lo]
     # the room the buffers grew to, kept for the instance's later calls (on sf-large the first
-    # two runs of every call had filled a buffer: 12% of its time), per initial room
-    caps = _ROOM.setdefault(inst, {}).setdefault(tuple(INITIAL_CAPACITY), list(INITIAL_CAPACITY))
+    # two runs of every call had filled a buffer: 12% of its time)
+    caps = memory.room.setdefault(tuple(INITIAL_CAPACITY), list(INITIAL_CAPACITY))
 
     def run(job: tuple[tuple[str, ...], np.ndarray, np.ndarray, float, tuple[int, int]]
             ) -> _SetRun:
@@ -652,6 +680,7 @@ def price_fast(inst: Instance, duals: Duals, *,
 
     runs = list(_executor(n_threads).map(run, jobs)) if n_threads > 1 and len(jobs) > 1 \
         else [run(job) for job in jobs]
+    memory.work_s = sum(r.seconds for r in runs)
 
     by_int = np.full((T, T), -np.inf)
     by_int_st = np.full((T, T), -1, np.int64)

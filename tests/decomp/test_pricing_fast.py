@@ -202,6 +202,29 @@ def test_later_calls_start_with_the_grown_room(monkeypatch: pytest.MonkeyPatch,
     assert again.columns == first.columns and again.n_labels == first.n_labels
 
 
+@pytest.mark.parametrize("threshold", [0.0, 1e9])
+def test_default_threads_follow_the_work_of_the_last_call(
+        monkeypatch: pytest.MonkeyPatch, micro_duals: list[Duals], threshold: float) -> None:
+    # threads=None: the first call on an instance runs on one thread (nothing measured yet);
+    # later ones on one per core when the last call's kernel time reached the threshold
+    inst = instances.load("sf-micro")
+    monkeypatch.setattr(fast, "THREADS_MIN_WORK_S", threshold)
+    pools: list[int] = []
+    real = fast._executor
+
+    def recording(n: int) -> Any:
+        pools.append(n)
+        return real(n)
+
+    monkeypatch.setattr(fast, "_executor", recording)
+    monkeypatch.setattr(fast.os, "cpu_count", lambda: 2)
+    first = price_fast(inst, micro_duals[0])
+    assert pools == []
+    again = price_fast(inst, micro_duals[0])
+    assert pools == ([2] if threshold == 0.0 else [])
+    assert again.columns == first.columns
+
+
 def test_threads_must_be_positive(sf_micro: instances.Instance,
                                   micro_duals: list[Duals]) -> None:
     with pytest.raises(ValueError, match="threads must be >= 1"):
