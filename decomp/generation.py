@@ -29,6 +29,7 @@ import logging
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -49,13 +50,22 @@ STALL_WINDOW = 3
 Pricer = Callable[..., PricingResult]
 
 
-def default_pricer(threads: int | None = None) -> Pricer:
-    """The compiled pricing when it is importable (on ``threads`` threads, None: one per core),
-    else the plain-Python reference."""
+def default_pricer(threads: int | None | Callable[[], int | None] = None) -> Pricer:
+    """The compiled pricing when it is importable, else the plain-Python reference.
+
+    ``threads`` is :func:`~decomp.pricing.fast.price_fast`'s (None: its default), or a function
+    asked for it at every call (e.g. one thread while a child process has the other core)."""
     try:
         from .pricing.fast import price_fast
     except ImportError:  # pragma: no cover - numba missing
         return price
+    if callable(threads):
+        ask = threads
+
+        def pricer(*args: Any, **kw: Any) -> PricingResult:
+            return price_fast(*args, threads=ask(), **kw)
+
+        return pricer
     return price_fast if threads is None else functools.partial(price_fast, threads=threads)
 
 

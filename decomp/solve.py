@@ -282,7 +282,9 @@ class SolveParams:
     pricing_threads
         Threads of the compiled pricing (:func:`decomp.pricing.fast.price_fast` ``threads``;
         None: one per core where a pricing call is long enough to gain from them, as on
-        sf-large, else one). The columns do not depend on it. On sf-large with 5 UAVs the
+        sf-large, else one). One while a search runs in a child process (the concurrent
+        integer master, fix-and-reprice's pipelined or second searches), which has the other
+        core. The columns do not depend on it. On sf-large with 5 UAVs the
         default took the root from 40-44 s to 31-32 s and fix-and-reprice's re-pricings from
         12-18 s to 11-14 s against one thread (docs/benchmarks.md).
     log_every_s
@@ -461,6 +463,25 @@ def _agreeing(inst: Instance, plan: Plan | None, objective: float | None
     return plan_, rep_
 
 
+class ChildSearches:
+    """The searches a solve runs in child processes, for the pricing's threads: one while any
+    of them runs (it has the other core), else ``threads`` (:attr:`SolveParams.pricing_threads`).
+    """
+
+    def __init__(self, threads: int | None) -> None:
+        self.threads = threads
+        self._running: list[BackgroundRepair] = []
+
+    def add(self, search: BackgroundRepair) -> None:
+        """A search started in a child process."""
+        self._running.append(search)
+
+    def pricing_threads(self) -> int | None:
+        """The pricing's ``threads`` now."""
+        self._running = [c for c in self._running if not c.collected and not c.done()]
+        return 1 if self._running else self.threads
+
+
 def _warm_up() -> float:
     """Compile the default pricing's kernels before the clock starts: the first run after an
     installation takes about 15 s for it, which would otherwise be the root's share of a
@@ -585,6 +606,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         return None if best_rep is None or best_plan is None else best_rep.objective
 
     # ------------------------------------------------------------------ root CG
+    children = ChildSearches(p.pricing_threads)
     master = MasterLP(inst, n, n_classes=len(fleet.sizes), class_sizes=fleet.sizes,
                       ferry_loads=fleet.ferry_loads)
     if time_limit is not None:
@@ -592,7 +614,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     cg = ColumnGeneration(inst, master, fleet.equipment_sets, beta=p.beta,
                           class_missions=fleet.missions,
                           heuristic_labels=p.heuristic_labels,
-                          pricer=pricer or default_pricer(p.pricing_threads), clock=elapsed,
+                          pricer=pricer or default_pricer(children.pricing_threads), clock=elapsed,
                           lp_tol=p.lp_tol, max_active=p.max_active)
     lp_deadline = None if time_limit is None else p.lp_share * time_limit
     stopped_by = "converged"
@@ -705,6 +727,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                                   time_limit=bg_limit,
                                   **{**int_kwargs, "verbose": False,
                                      "params": {**CONCURRENT_PARAMS, **node_params}})
+            children.add(bg)
             log.info("concurrent integer master: %d root paths in another process, %.0f s",
                      len(root_cand), bg_limit)
 
@@ -993,6 +1016,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             def __init__(self, cands: list[Sortie], *args: Any, **kw: Any) -> None:
                 self.bg = BackgroundRepair(inst, n, cands, **lns_kwargs(*args, **kw),
                                            params=self.params)
+                children.add(self.bg)
 
             def result(self) -> Outcome:
                 return outcome(self.bg.result(None))

@@ -641,3 +641,28 @@ def test_the_pricing_runs_on_the_threads_asked_for(
     assert res.counts["columns"] == one.counts["columns"]
     with pytest.raises(ValueError, match="pricing_threads"):
         SolveParams(pricing_threads=0)
+
+
+def test_the_pricing_has_one_thread_while_a_child_process_searches() -> None:
+    # a running child search has the other core; one that has ended, or whose result was
+    # taken, does not
+    from decomp.solve import ChildSearches
+
+    class Child:
+        def __init__(self) -> None:
+            self.collected, self.finished = False, False
+
+        def done(self) -> bool:
+            return self.finished
+
+    cores = ChildSearches(None)
+    assert cores.pricing_threads() is None
+    a, b = Child(), Child()
+    cores.add(a)  # type: ignore[arg-type]
+    cores.add(b)  # type: ignore[arg-type]
+    assert cores.pricing_threads() == 1
+    a.finished = True
+    assert cores.pricing_threads() == 1
+    b.collected = True
+    assert cores.pricing_threads() is None
+    assert ChildSearches(2).pricing_threads() == 2
