@@ -666,3 +666,41 @@ def test_the_pricing_has_one_thread_while_a_child_process_searches() -> None:
     b.collected = True
     assert cores.pricing_threads() is None
     assert ChildSearches(2).pricing_threads() == 2
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
+def test_the_solve_prices_on_one_thread_while_the_concurrent_master_runs(
+        sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the concurrent master is held "running" until its result is collected: the dive's
+    # pricing then has one thread; the root's, before it starts, has the two asked for
+    import importlib
+
+    from decomp.pricing import fast
+    from formulations.background import BackgroundRepair
+
+    solve_module = importlib.import_module("decomp.solve")
+    started: list[Any] = []
+
+    class Held(BackgroundRepair):
+        def __init__(self, *a: Any, **kw: Any) -> None:
+            super().__init__(*a, **kw)
+            started.append(self)
+
+        def done(self) -> bool:
+            return bool(self.collected)
+
+    real, calls = fast.price_fast, []
+
+    def recording(*a: Any, **kw: Any) -> Any:
+        if a[0] is sf_micro:
+            calls.append((kw.get("threads"), bool(started) and not started[0].collected))
+        return real(*a, **kw)
+
+    monkeypatch.setattr(solve_module, "BackgroundRepair", Held)
+    monkeypatch.setattr(fast, "price_fast", recording)
+    res = solve(sf_micro, 2, params=dataclasses.replace(FAST, pricing_threads=2,
+                                                         branching=False, lns_rounds=0))
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert started and res.counts["dive_steps"] > 0
+    assert {t for t, running in calls if not running} == {2}
+    assert {t for t, running in calls if running} == {1}
