@@ -561,6 +561,17 @@ _EXECUTORS: dict[int, ThreadPoolExecutor] = {}
 _EXECUTORS_LOCK = threading.Lock()
 
 
+def _forget_executors() -> None:
+    """In a forked child: the parent's pricing threads do not exist there, so new pools."""
+    global _EXECUTORS_LOCK
+    _EXECUTORS.clear()
+    _EXECUTORS_LOCK = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_executors)
+
+
 def _executor(n: int) -> ThreadPoolExecutor:
     """A process-wide pool of ``n`` pricing threads (made on first use, kept for later calls)."""
     with _EXECUTORS_LOCK:

@@ -7,6 +7,7 @@ the bundled instances and the tiny ones, under random duals and the master's own
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import numpy as np
@@ -223,6 +224,30 @@ def test_default_threads_follow_the_work_of_the_last_call(
     again = price_fast(inst, micro_duals[0])
     assert pools == ([2] if threshold == 0.0 else [])
     assert again.columns == first.columns
+
+
+def _price_in_child(inst: instances.Instance, duals: Duals, out: Any) -> None:
+    out.put(len(price_fast(inst, duals, threads=2).columns))
+
+
+@pytest.mark.skipif(not hasattr(os, "register_at_fork"), reason="no fork here")
+def test_a_forked_child_prices_on_threads_of_its_own(sf_micro: instances.Instance,
+                                                     micro_duals: list[Duals]) -> None:
+    # the parent's pool of pricing threads does not exist in a forked child (a process pool
+    # of the experiment runner): without new pools there, its first threaded call hung
+    import multiprocessing
+
+    want = len(price_fast(sf_micro, micro_duals[-1], threads=2).columns)
+    ctx = multiprocessing.get_context("fork")
+    out = ctx.Queue()
+    child = ctx.Process(target=_price_in_child, args=(sf_micro, micro_duals[-1], out))
+    child.start()
+    child.join(60)
+    alive = child.is_alive()
+    if alive:
+        child.kill()
+    assert not alive and child.exitcode == 0
+    assert out.get(timeout=5) == want > 0
 
 
 def test_threads_must_be_positive(sf_micro: instances.Instance,
