@@ -480,7 +480,8 @@ def _first_reach(pr: _Pricer, L: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class _SetRun:
-    """What the kernel leaves for one equipment set (its own accumulators and best keys)."""
+    """What the kernel leaves for one equipment set and range of starts (its own accumulators
+    and best keys)."""
 
     by_int: np.ndarray
     by_int_st: np.ndarray
@@ -503,9 +504,9 @@ def _run_set(fixed: tuple[Any, ...], nD: int, nval: np.ndarray, nwork: np.ndarra
     """The kernel on one equipment set and the ``starts`` range, run again with more room
     while a buffer is full.
 
-    ``caps`` (pool rows, bucket labels, back loads) is shared by the sets of one call: a set
-    that grew a buffer spares the sets that start after it the same reruns (the outputs do not
-    depend on the room, only whether a run completes)."""
+    ``caps`` (pool rows, bucket labels, back loads) is shared by the runs of a call and kept
+    for the instance's later calls: a run that grew a buffer spares the runs that start after
+    it the same reruns (the outputs do not depend on the room, only whether a run completes)."""
     T = int(fixed[0])
     kernel: Any = _price_q      # (numba's dispatcher is typed for its own signatures only)
     t0 = time.perf_counter()
@@ -663,7 +664,7 @@ def price_fast(inst: Instance, duals: Duals, *,
         memory = _MEMORY[inst] = _Memory()
     n_threads = _threads(threads, memory.work_s)
     n_starts = nD * (T - 2)
-    # with threads, each set in a few ranges: one set holds most of the labels (about 65% on
+    # with threads, each set in a few ranges: one set holds most of the work (about 65% on
     # sf-large), and the pool hands the ranges out in order
     parts = 1 if n_threads == 1 else min(n_starts, RANGES_PER_THREAD * n_threads)
     cuts = [n_starts * i // parts for i in range(parts + 1)]
@@ -700,8 +701,8 @@ def price_fast(inst: Instance, duals: Duals, *,
     entries: list[_Entry] = []
     n_labels = offset = 0
     for (Q_run, *_), r in zip(jobs, runs, strict=True):
-        # a cell's first insertion is that of the first set to insert it; the stamps of a later
-        # set come after every stamp of the earlier ones, in the later set's own order
+        # a cell's first insertion is that of the first run (set, range) to insert it; the
+        # stamps of a later run come after every stamp of the earlier ones, in its own order
         for acc, acc_st, run_val, run_st in ((by_int, by_int_st, r.by_int, r.by_int_st),
                                              (by_arc, by_arc_st, r.by_arc, r.by_arc_st)):
             first = (acc_st < 0) & (run_st >= 0)
