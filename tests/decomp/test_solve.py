@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import os
+import re
 from typing import Any
 
 import pytest
@@ -189,6 +190,7 @@ def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["bp_skipped"] == 0 and res.counts["bp_paced"] == 1
     assert res.counts["bp_nodes"] == 3 and res.timings["lns"] > 0
+    assert res.counts["bp_resumed"] == 0       # time was left, but bp_resume is off
     assert any(r.getMessage().startswith("branch-and-price stopped:") for r in caplog.records)
     assert res.timings["total"] < 20.5
 
@@ -214,23 +216,26 @@ def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
 
 
 def test_a_stopped_tree_resumes_when_fix_and_reprice_is_done(
-        sf_micro: instances.Instance) -> None:
+        sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
     # the paced tree above, with 30 s: fix-and-reprice (two single UAVs and the pair, 5 s
     # masters) ends with more than RESUME_MIN_S left, and the tree goes on from its open nodes:
-    # more nodes, a bound no higher than the stopped tree's, still above the optimum
+    # more nodes than when it stopped, a bound no higher, still above the optimum (the tree's
+    # two summary lines give the nodes and the bound before and after)
     params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_node_limit=None)
-    stopped = solve(sf_micro, 2, time_limit=30,
-                    params=dataclasses.replace(params, bp_resume=False))
-    res = solve(sf_micro, 2, time_limit=30, params=params)
-    for r in (stopped, res):
-        _valid(r, sf_micro, SF_MICRO_OPTIMUM[2])
-        assert r.counts["bp_paced"] == 1 and r.timings["total"] < 30.5
-    # (the pace is judged after a tenth of the share: 3-9 nodes here, about 0.35 s each)
-    assert stopped.counts["bp_resumed"] == 0 and stopped.counts["bp_nodes"] >= 3
+    with caplog.at_level(logging.INFO, logger="uavdecomp"):
+        res = solve(sf_micro, 2, time_limit=30, params=params)
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert res.counts["bp_paced"] == 1 and res.timings["total"] < 30.5
     assert res.counts["bp_resumed"] == 1
-    assert res.counts["bp_nodes"] > stopped.counts["bp_nodes"] + 3
-    assert res.bound is not None and stopped.bound is not None
-    assert res.bound <= stopped.bound + 1e-9
+    summary = re.compile(r"branch-and-price: (\d+) nodes, \d+ open, \d+ unresolved, "
+                         r"bound ([0-9.]+), ")
+    found = [m for r in caplog.records if (m := summary.match(r.getMessage()))]
+    assert len(found) == 2
+    (stopped_nodes, stopped_bound), (nodes, bound) = [(int(m[1]), float(m[2])) for m in found]
+    # (the pace is judged after a tenth of the share: 3-9 nodes here, about 0.35 s each)
+    assert stopped_nodes >= 3 and nodes == res.counts["bp_nodes"] > stopped_nodes + 3
+    assert res.bound is not None and res.bound == pytest.approx(bound, abs=1e-6)
+    assert bound <= stopped_bound + 1e-9
 
 
 @pytest.mark.parametrize(("root_lp", "says"), [(None, "(all in the rounding's LP)"),
@@ -310,18 +315,22 @@ def test_two_hop_relay_plan() -> None:
     assert {("A", "R1"), ("R1", "R2"), ("R2", "omega")} <= hops
 
 
-@pytest.mark.parametrize("uavs", sorted(SF_MICRO_OPTIMUM))
-def test_sf_micro_plan_below_and_bound_above_the_compact_optimum(uavs: int) -> None:
-    inst = instances.load("sf-micro")
-    res = solve(inst, uavs, params=FAST)
-    _valid(res, inst, SF_MICRO_OPTIMUM[uavs])
+def _bound_above(res: Result, optimum: float) -> None:
     # the root LP's value (within lp_tol of its bound) and the tree's bound below it
     assert res.lp_converged and res.lp_value is not None and res.bound is not None
-    assert res.lp_value >= SF_MICRO_OPTIMUM[uavs] - 1e-6
+    assert res.lp_value >= optimum - 1e-6
     assert res.bound <= res.lp_value + 1e-4
-    assert res.status == "feasible"          # price-and-branch leaves a gap here (measured)
-    print(f"sf-micro {uavs} UAVs: J {res.objective:.6f}, bound {res.bound:.6f}, "
-          f"optimum {SF_MICRO_OPTIMUM[uavs]:.6f}, {res.timings['total']:.1f} s")
+    assert res.status == "feasible"          # a gap is left here (measured)
+
+
+def test_sf_micro_plan_below_and_bound_above_the_compact_optimum() -> None:
+    # two UAVs here; three in the next test, whose solve checks the same and more
+    inst = instances.load("sf-micro")
+    res = solve(inst, 2, params=FAST)
+    _valid(res, inst, SF_MICRO_OPTIMUM[2])
+    _bound_above(res, SF_MICRO_OPTIMUM[2])
+    print(f"sf-micro 2 UAVs: J {res.objective:.6f}, bound {res.bound:.6f}, "
+          f"optimum {SF_MICRO_OPTIMUM[2]:.6f}, {res.timings['total']:.1f} s")
 
 
 def test_sf_micro_three_uavs_reaches_the_compact_optimum() -> None:
@@ -334,6 +343,7 @@ def test_sf_micro_three_uavs_reaches_the_compact_optimum() -> None:
     inst = instances.load("sf-micro")
     res = solve(inst, 3, params=SolveParams(bp_node_limit=10))
     _valid(res, inst, SF_MICRO_OPTIMUM[3])
+    _bound_above(res, SF_MICRO_OPTIMUM[3])
     assert res.objective == pytest.approx(SF_MICRO_OPTIMUM[3], abs=1e-6)
     assert res.counts["dive_steps"] > 0
     assert res.source in {"integer-master", "fix-and-reprice", "concurrent-integer-master",
