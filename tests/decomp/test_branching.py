@@ -172,14 +172,6 @@ def test_tree_bound_valid_and_falling_on_sf_micro(sf_micro: instances.Instance) 
     assert not cg.master.branch_bounds          # the master is the root master again
 
 
-def test_solve_with_branch_and_price_on_sf_micro(sf_micro: instances.Instance) -> None:
-    res = solve(sf_micro, 2, params=SolveParams(bp_node_limit=10, integer_time_limit=10))
-    assert res.plan is not None and res.objective is not None and res.bound is not None
-    assert res.objective <= SF_MICRO_2 + 1e-6 <= res.bound + 2e-6
-    assert check(sf_micro, res.plan).objective == pytest.approx(res.objective, abs=1e-9)
-    assert res.counts["bp_nodes"] <= 10
-
-
 @pytest.mark.parametrize("after", [1, 5, 40])
 def test_ctrl_c_inside_a_node_keeps_the_node_and_the_bound_valid(
         sf_micro: instances.Instance, after: int) -> None:

@@ -324,11 +324,13 @@ def _bound_above(res: Result, optimum: float) -> None:
 
 
 def test_sf_micro_plan_below_and_bound_above_the_compact_optimum() -> None:
-    # two UAVs here; three in the next test, whose solve checks the same and more
+    # two UAVs here; three in the next test, whose solve checks the same and more. The tree
+    # stops at its node limit at the latest (its bound still above the optimum)
     inst = instances.load("sf-micro")
     res = solve(inst, 2, params=FAST)
     _valid(res, inst, SF_MICRO_OPTIMUM[2])
     _bound_above(res, SF_MICRO_OPTIMUM[2])
+    assert 1 <= res.counts["bp_nodes"] <= 10
     print(f"sf-micro 2 UAVs: J {res.objective:.6f}, bound {res.bound:.6f}, "
           f"optimum {SF_MICRO_OPTIMUM[2]:.6f}, {res.timings['total']:.1f} s")
 

@@ -52,7 +52,7 @@ def test_decisions_use_proofs_only() -> None:
 
 
 def test_a_single_service_solve_respects_its_classes() -> None:
-    t = Task("fleet-size", "sf-micro", 2, "cg", "fixed", time_limit_s=20.0,
+    t = Task("fleet-size", "sf-micro", 2, "cg", "fixed", time_limit_s=8.0,
              classes=single_service_classes(1, 1))
     row = run_task(t)
     assert row["feasible"] and row["classes"] == t.classes and row["bound"] >= row["J"] - 1e-9

@@ -55,7 +55,8 @@ def test_sf_micro_three_uavs_is_feasible() -> None:
     assert inst.content_hash == SF_MICRO_HASH
     pool = lp_bound(inst, 3, time_limit=15).master
     assert pool is not None
-    res = repair(inst, 3, [c.sortie for c in pool.columns], time_limit=15)
+    # (SCIP's plan over the whole pool is J = 0 after 4 s and after 15 s alike: measured)
+    res = repair(inst, 3, [c.sortie for c in pool.columns], time_limit=5)
     assert res.plan is not None
     rep = check(inst, res.plan)
     assert rep.feasible, rep.summary()
