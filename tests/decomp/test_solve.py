@@ -199,10 +199,11 @@ def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
         sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
     # the same tree judged on its bound instead of its pace: asked to close a million times
     # the gap in its share, it stops after three nodes; asked for nothing (0), it runs on
-    def run(progress: float) -> Result:
+    def run(progress: float, **kw: Any) -> Result:
         return solve(sf_micro, 2, time_limit=20,
                      params=dataclasses.replace(FAST, dive=False, bp_min_nodes=None,
-                                                bp_min_progress=progress, bp_resume=False))
+                                                bp_min_progress=progress, bp_resume=False,
+                                                **kw))
 
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
         res = run(1e6)
@@ -210,7 +211,7 @@ def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
     assert res.counts["bp_stalled"] == 1 and res.counts["bp_paced"] == 0
     assert res.counts["bp_nodes"] == 3 and res.timings["lns"] > 0
     assert any("lowered the bound" in r.getMessage() for r in caplog.records)
-    ran = run(0.0)
+    ran = run(0.0, lns_rounds=0)       # (only the tree is looked at)
     _valid(ran, sf_micro, SF_MICRO_OPTIMUM[2])
     assert ran.counts["bp_stalled"] == 0 and ran.counts["bp_nodes"] > 3
 
@@ -603,16 +604,16 @@ def test_fix_and_reprice_gets_the_plateau_level_from_the_bound(
         sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch,
         level: float | None) -> None:
     # lns_zero_level is a fraction of the bound on J when fix-and-reprice starts (without a
-    # tree the bound does not change after it); None passes None
+    # tree the bound does not change after it); None passes None. Only the call is looked
+    # at: fix-and-reprice itself is left out (the plan it is given comes back, no step tried)
     import importlib
 
     solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
-    real = solve_module.improve
     seen: list[dict[str, Any]] = []
 
-    def recording(*a: Any, **kw: Any) -> Any:
+    def recording(cg: Any, plan: Any, j: float, *a: Any, **kw: Any) -> Any:
         seen.append(kw)
-        return real(*a, **kw)
+        return plan, j, {"tried": 0, "improved": 0}
 
     monkeypatch.setattr(solve_module, "improve", recording)
     params = dataclasses.replace(FAST, concurrent=False, dive=False, branching=False,
