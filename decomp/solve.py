@@ -72,7 +72,8 @@ POLICIES = ("flexible", "full", "fixed")
 CONCURRENT_PARAMS: dict[str, Any] = {"separating/maxroundsroot": 0}
 
 #: A tree left out beside the concurrent integer master gives its share to fix-and-reprice
-#: when that share holds this many of its small integer masters (``lns_repair_s`` each).
+#: when that share holds this many of its small integer masters (``lns_repair_s`` each, or
+#: ``lns_step_share`` of the time limit when that is less).
 LNS_MIN_UAVS = 3
 
 #: Without a concurrent integer master too, when the integer master's own share is at least
@@ -248,7 +249,13 @@ class SolveParams:
         (8-14 s against about 10 s) and the solves ended lower (9 UAVs 0.6331 against
         0.6368, 6 UAVs 0.4043 against 0.4089; single runs, docs/benchmarks.md).
     lns_repair_s
-        Time limit of each of its small integer masters.
+        Time limit of each of its small integer masters (at most; see ``lns_step_share``).
+    lns_step_share
+        With a time limit, each of those integer masters also gets at most this share of it
+        (None: ``lns_repair_s`` alone). With 0.1, solves of 100 s and more are unchanged, a
+        30 s solve's steps get 3 s: on sf-small fix-and-reprice then tries a UAV in the time
+        the integer master would otherwise have taken to the end, and a 60 s solve leaves
+        less of its end idle (docs/benchmarks.md, "Fix-and-reprice in short solves").
     lns_relay_columns
         ``relay_columns`` of those integer masters. Off by default: re-pricing already offers
         the free UAVs relay sorties where the master's duals ask for them, and without the
@@ -329,6 +336,7 @@ class SolveParams:
     lns_near: int = 0
     lns_second_search: bool = False
     lns_repair_s: float = 10.0
+    lns_step_share: float | None = 0.1
     lns_relay_columns: bool = False
     lns_pipeline: bool = False
     concurrent: bool = True
@@ -359,6 +367,10 @@ class SolveParams:
             raise ValueError("lns_stall must be >= 0 or None")
         if self.lns_near < 0:
             raise ValueError("lns_near must be >= 0")
+        if self.lns_repair_s <= 0:
+            raise ValueError("lns_repair_s must be > 0")
+        if self.lns_step_share is not None and not 0 < self.lns_step_share <= 1:
+            raise ValueError("lns_step_share must be in (0, 1] or None")
         if self.integer_rounding_root_lp is not None and self.integer_rounding_root_lp < 0:
             raise ValueError("integer_rounding_root_lp must be >= 0 or None")
         if self.bp_min_nodes is not None and self.bp_min_nodes < 0:
@@ -617,6 +629,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                           pricer=pricer or default_pricer(children.pricing_threads), clock=elapsed,
                           lp_tol=p.lp_tol, max_active=p.max_active)
     lp_deadline = None if time_limit is None else p.lp_share * time_limit
+    # each of fix-and-reprice's integer masters: lns_repair_s, and a share of a time limit
+    step_s = p.lns_repair_s if time_limit is None or p.lns_step_share is None else \
+        min(p.lns_repair_s, p.lns_step_share * time_limit)
     stopped_by = "converged"
     lp_value: float | None = None
     converged = False
@@ -794,7 +809,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         # own share is long (on sf-large with 15 UAVs, without a concurrent master: J 0.4898
         # against 0.4051 with the tree's share in the integer master; docs/benchmarks.md)
         bp_to_lns = skip_bp and p.lns_rounds > 0 and \
-            p.bp_share * time_limit >= LNS_MIN_UAVS * p.lns_repair_s and \
+            p.bp_share * time_limit >= LNS_MIN_UAVS * step_s and \
             (bg is not None or p.integer_share * time_limit >= INTEGER_ALONE_S)
         if skip_bp:
             log.info("branch-and-price left out: about %.0f nodes in its share (fewer than "
@@ -820,11 +835,11 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             end_int = (p.lp_share + p.dive_share + p.integer_share
                        + (p.bp_share if skip_bp and not bp_to_lns else 0.0)) * time_limit
             # fix-and-reprice does not start a UAV in less time than the integer master
-            # took (capped at lns_repair_s): when it would not start, its time is the integer
+            # took (capped at its step's limit): when it would not start, its time is the integer
             # master's too, not idle at the end (6 s of 60 on sf-small)
             if skip_bp and not bp_to_lns and (
                     p.lns_rounds == 0 or time_limit - p.min_integer_s - end_int
-                    < min(p.lns_repair_s, end_int - elapsed())):
+                    < min(step_s, end_int - elapsed())):
                 end_int = time_limit - p.min_integer_s
             limit = max(p.min_integer_s, end_int - elapsed())
         t_int = elapsed()
@@ -988,8 +1003,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         def lns_kwargs(required: list[Sortie], req_cls: list[int], hint: list[Sortie],
                        hint_cls: list[int], floor: tuple[float, float] | None = None
                        ) -> dict[str, Any]:
-            lim = p.lns_repair_s if end is None else max(0.5, min(p.lns_repair_s,
-                                                                   end - elapsed()))
+            lim = step_s if end is None else max(0.5, min(step_s, end - elapsed()))
             return {"required": required, "hint": required + hint, "time_limit": lim,
                     "relay_columns": p.lns_relay_columns, "method": "cg", "policy": policy,
                     "classes": fleet.classes, "required_classes": req_cls,
@@ -1041,7 +1055,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                 cg, best_plan, best_rep.objective, solve_paths, deadline=lns_deadline,
                 rounds=p.lns_rounds,
                 remaining=None if end is None else lambda: end - p.min_integer_s - elapsed(),
-                first_step=min(p.lns_repair_s, timings.get("integer", 0.0)),
+                first_step=min(step_s, timings.get("integer", 0.0)),
                 launch=Launched if two else None, pairs=p.lns_pairs, lift=p.lns_lift,
                 near=p.lns_near, ahead=Ahead if pipe else None,
                 zero_level=None if p.lns_zero_level is None or bound is None or bound <= 0

@@ -131,6 +131,38 @@ def test_fix_and_reprice_with_a_second_search_in_a_child(sf_micro: instances.Ins
     assert res.counts["lns_tried"] >= 1 and res.timings["total"] < 20.5
 
 
+@pytest.mark.parametrize(("share", "expected"), [(0.1, 3.0), (None, 5.0)])
+def test_fix_and_reprice_steps_get_a_share_of_the_time_limit(
+        monkeypatch: pytest.MonkeyPatch, share: float | None, expected: float) -> None:
+    # tiny-relay with 2 UAVs at 30 s, no tree (whose bound would close the gap): each of
+    # fix-and-reprice's integer masters (the calls with a ``floor`` keyword) gets at most
+    # lns_step_share of the 30 s, or lns_repair_s (5 s) without the share; the first, with the
+    # whole time ahead of it, gets exactly that
+    import importlib
+
+    solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
+    real = solve_module.repair
+    limits: list[float] = []
+
+    def recording(*a: Any, **kw: Any) -> Any:
+        if "floor" in kw:
+            limits.append(float(kw["time_limit"]))
+        return real(*a, **kw)
+
+    monkeypatch.setattr(solve_module, "repair", recording)
+    inst = instances.parse(instance_doc("tiny-relay"))
+    params = dataclasses.replace(FAST, branching=False, concurrent=False, lns_step_share=share)
+    res = solve(inst, 2, time_limit=30, params=params)
+    _valid(res, inst, TINY["tiny-relay"][1][2][2])
+    assert limits and res.counts["lns_tried"] == len(limits)
+    assert limits[0] == pytest.approx(expected) and max(limits) <= expected + 1e-9
+    for bad in (0.0, 1.5):
+        with pytest.raises(ValueError, match="lns_step_share"):
+            SolveParams(lns_step_share=bad)
+    with pytest.raises(ValueError, match="lns_repair_s"):
+        SolveParams(lns_repair_s=0)
+
+
 def test_fix_and_reprice_options_reach_its_integer_masters(
         sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
     # sf-micro with 2 UAVs, the tree stopped at once, plateau moves and wider candidates on:
