@@ -73,7 +73,8 @@ CONCURRENT_PARAMS: dict[str, Any] = {"separating/maxroundsroot": 0}
 
 #: A tree left out beside the concurrent integer master gives its share to fix-and-reprice
 #: when that share holds this many of its small integer masters (``lns_repair_s`` each, or
-#: ``lns_step_share`` of the time limit when that is less).
+#: ``lns_step_share`` of the time limit when that is less; with the default shares the
+#: second never decides it, since bp_share < 3 × lns_step_share).
 LNS_MIN_UAVS = 3
 
 #: Without a concurrent integer master too, when the integer master's own share is at least
@@ -367,7 +368,7 @@ class SolveParams:
             raise ValueError("lns_stall must be >= 0 or None")
         if self.lns_near < 0:
             raise ValueError("lns_near must be >= 0")
-        if self.lns_repair_s <= 0:
+        if not self.lns_repair_s > 0:
             raise ValueError("lns_repair_s must be > 0")
         if self.lns_step_share is not None and not 0 < self.lns_step_share <= 1:
             raise ValueError("lns_step_share must be in (0, 1] or None")
@@ -630,8 +631,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                           lp_tol=p.lp_tol, max_active=p.max_active)
     lp_deadline = None if time_limit is None else p.lp_share * time_limit
     # each of fix-and-reprice's integer masters: lns_repair_s, and a share of a time limit
+    # (at least the 0.5 s a step's integer master always gets)
     step_s = p.lns_repair_s if time_limit is None or p.lns_step_share is None else \
-        min(p.lns_repair_s, p.lns_step_share * time_limit)
+        max(0.5, min(p.lns_repair_s, p.lns_step_share * time_limit))
     stopped_by = "converged"
     lp_value: float | None = None
     converged = False
@@ -973,8 +975,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         if slow is not None:
             tree.stopped_by = slow
         phase_event("branch")
-        log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f, %s, %.1f s",
-                 tree.nodes, tree.open_nodes, tree.unresolved, bound, tree.stopped_by,
+        log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f (the tree's "
+                 "%.6f), %s, %.1f s", tree.nodes, tree.open_nodes, tree.unresolved, bound,
+                 math.inf if tree.bound is None else tree.bound, tree.stopped_by,
                  timings["branch"])
     # ------------------------------------------------------------------ concurrent master
     # it ends with the tree's share: fix-and-reprice starts from the better of the two plans
@@ -1092,8 +1095,9 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         log.info("branch-and-price resumed: %.0f s left after fix-and-reprice", bp_end - t_re)
         tree = run_tree(lambda: elapsed() >= bp_end)
         timings["branch"] = timings.get("branch", 0.0) + elapsed() - t_re
-        log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f, %s, %.1f s",
-                 tree.nodes, tree.open_nodes, tree.unresolved, bound, tree.stopped_by,
+        log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f (the tree's "
+                 "%.6f), %s, %.1f s", tree.nodes, tree.open_nodes, tree.unresolved, bound,
+                 math.inf if tree.bound is None else tree.bound, tree.stopped_by,
                  elapsed() - t_re)
     if interrupted:
         message = (message + "; " if message else "") + "interrupted: best plan and bound so far"

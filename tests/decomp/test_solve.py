@@ -250,10 +250,11 @@ def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
 
 def test_a_stopped_tree_resumes_when_fix_and_reprice_is_done(
         sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
-    # the paced tree above, with 30 s: fix-and-reprice (two single UAVs and the pair, 5 s
-    # masters) ends with more than RESUME_MIN_S left, and the tree goes on from its open nodes:
-    # more nodes than when it stopped, a bound no higher, still above the optimum (the tree's
-    # two summary lines give the nodes and the bound before and after)
+    # the paced tree above, with 30 s: fix-and-reprice (two single UAVs and the pair, 3 s
+    # masters: a tenth of the limit) ends with more than RESUME_MIN_S left, and the tree goes
+    # on from its open nodes: more nodes than when it stopped and a tree bound no higher (a
+    # tree started again at the root would be back at the root's bound), still above the
+    # optimum. The tree's two summary lines give the nodes and the bounds before and after
     params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_node_limit=None)
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
         res = solve(sf_micro, 2, time_limit=30, params=params)
@@ -261,14 +262,18 @@ def test_a_stopped_tree_resumes_when_fix_and_reprice_is_done(
     assert res.counts["bp_paced"] == 1 and res.timings["total"] < 30.5
     assert res.counts["bp_resumed"] == 1
     summary = re.compile(r"branch-and-price: (\d+) nodes, \d+ open, \d+ unresolved, "
-                         r"bound ([0-9.]+), ")
+                         r"bound ([0-9.]+) \(the tree's ([0-9.]+)\), ")
     found = [m for r in caplog.records if (m := summary.match(r.getMessage()))]
     assert len(found) == 2
-    (stopped_nodes, stopped_bound), (nodes, bound) = [(int(m[1]), float(m[2])) for m in found]
+    (stopped_nodes, _, stopped_tree), (nodes, bound, tree) = [
+        (int(m[1]), float(m[2]), float(m[3])) for m in found]
     # (the pace is judged after a tenth of the share: 3-9 nodes here, about 0.35 s each)
     assert stopped_nodes >= 3 and nodes == res.counts["bp_nodes"] > stopped_nodes + 3
     assert res.bound is not None and res.bound == pytest.approx(bound, abs=1e-6)
-    assert bound <= stopped_bound + 1e-9
+    assert SF_MICRO_OPTIMUM[2] - 1e-6 <= tree <= stopped_tree + 1e-9
+    root = min(it.upper_bound for it in res.iterations
+               if it.phase == "root" and it.upper_bound is not None)
+    assert tree < root - 1e-6
 
 
 @pytest.mark.parametrize(("root_lp", "says"), [(None, "(all in the rounding's LP)"),
