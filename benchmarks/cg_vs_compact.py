@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 import instances
+from decomp.pricing.fast import warm_up
 from decomp.solve import solve
 from formulations.check import check
 from formulations.compact import solve_compact
@@ -80,6 +81,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="CSV to append to")
     a = p.parse_args(argv)
     factors = [float(x) for x in a.compact_factors.split(",") if x.strip()]
+    # the one-off compile of the pricing kernels (about 15 s after an installation or in a
+    # new checkout) is not part of any solve's wall time: the first row would carry it
+    warm_up()
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     new = not out.exists()
