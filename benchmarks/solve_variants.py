@@ -1,0 +1,124 @@
+"""Whole solves under variants of :class:`decomp.solve.SolveParams`, repeated, alternating.
+
+A time-limited solve's J moves between identical runs (SCIP's searches end on time, and which
+plan a phase hands on changes what the next one finds), so one run per variant cannot separate
+two settings. Here every variant is solved ``--repeat`` times, the variants alternating within
+each round, so that the machine's noise falls on all of them alike. Each solve's plan is
+checked (``decomp.solve`` does it; the script checks the plan again). One CSV row per solve,
+then a summary per variant (median, least and greatest J). Usage::
+
+    python benchmarks/solve_variants.py --instance sf-small --uavs 9 --time 30 --repeat 5 \\
+        --variant base --variant lns_step_share=None \\
+        --out benchmarks/results/solve_variants.csv
+
+A variant is ``base`` (the defaults) or comma-separated ``FIELD=VALUE`` of ``SolveParams``
+(``None``, ``true``/``false``, integers and floats are understood; e.g.
+``lns_repair_s=5,lns_step_share=None``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from root_runs import append_row
+
+import instances
+from decomp.pricing.fast import warm_up
+from decomp.solve import SolveParams, solve
+from formulations.check import check
+
+_FIELDS = {f.name for f in dataclasses.fields(SolveParams)}
+
+
+def _value(text: str) -> Any:
+    low = text.strip().lower()
+    if low == "none":
+        return None
+    if low in ("true", "false"):
+        return low == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text.strip()
+
+
+def parse_variant(spec: str) -> dict[str, Any]:
+    """``base`` or ``FIELD=VALUE,...`` as keyword arguments of :class:`SolveParams`."""
+    if spec.strip() == "base":
+        return {}
+    out: dict[str, Any] = {}
+    for part in spec.split(","):
+        key, sep, text = part.partition("=")
+        key = key.strip()
+        if not sep or key not in _FIELDS:
+            raise ValueError(f"variant {spec!r}: {key!r} is not a SolveParams field "
+                             f"(FIELD=VALUE expected)")
+        out[key] = _value(text)
+    SolveParams(**out)                          # its own checks, before any solve runs
+    return out
+
+
+def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
+        kwargs: dict[str, Any], round_: int) -> dict[str, object]:
+    """One solve of the variant; its row."""
+    t = time.perf_counter()
+    res = solve(inst, n, time_limit=time_limit, params=SolveParams(**kwargs))
+    wall = time.perf_counter() - t
+    if res.plan is not None:
+        rep = check(inst, res.plan)
+        if not rep.feasible or res.objective is None or \
+                abs(rep.objective - res.objective) > 1e-6:
+            raise RuntimeError(f"variant {spec}: the plan does not pass the checker")
+    return {"instance": inst.name, "uavs": n, "time_limit_s": time_limit, "variant": spec,
+            "round": round_, "status": res.status,
+            "J": "" if res.objective is None else round(res.objective, 6),
+            "bound": "" if res.bound is None else round(res.bound, 6),
+            "gap": "" if res.gap is None else round(res.gap, 6), "source": res.source or "",
+            "lns_tried": res.counts.get("lns_tried", 0),
+            "wall_s": round(wall, 2), "total_s": round(res.timings["total"], 2)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--instance", required=True)
+    ap.add_argument("--uavs", type=int, required=True)
+    ap.add_argument("--time", type=float, required=True, help="each solve's time limit (s)")
+    ap.add_argument("--variant", action="append", required=True)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out", type=Path)
+    a = ap.parse_args(argv)
+    try:
+        variants = [(v, parse_variant(v)) for v in a.variant]
+        if a.repeat < 1 or a.uavs < 1 or a.time <= 0:
+            raise ValueError("--repeat and --uavs must be >= 1, --time > 0")
+        inst = instances.load(a.instance)
+    except (ValueError, TypeError, instances.InputError) as exc:
+        print(f"solve_variants: {exc}", file=sys.stderr)
+        return 2
+    warm_up()                      # numba's compile is not part of any row
+    js: dict[str, list[float]] = {v: [] for v, _ in variants}
+    for r in range(a.repeat):
+        for spec, kwargs in variants:
+            row = run(inst, a.uavs, a.time, spec, kwargs, r)
+            print(", ".join(f"{k} {v}" for k, v in row.items()), flush=True)
+            if a.out is not None:
+                append_row(a.out, row)
+            if row["J"] != "":
+                js[spec].append(float(row["J"]))   # type: ignore[arg-type]
+    for spec, values in js.items():
+        if values:
+            print(f"{spec}: median J {statistics.median(values):.6f}, least {min(values):.6f}, "
+                  f"greatest {max(values):.6f} ({len(values)} solves)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
