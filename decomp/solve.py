@@ -510,6 +510,13 @@ def _warm_up() -> float:
     return secs
 
 
+def _log_tree(tree: TreeResult, bound: float, seconds: float) -> None:
+    """The tree's summary line: the solve's bound and the tree's own (which the tests read)."""
+    log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f (the tree's "
+             "%.6f), %s, %.1f s", tree.nodes, tree.open_nodes, tree.unresolved, bound,
+             math.inf if tree.bound is None else tree.bound, tree.stopped_by, seconds)
+
+
 def _checked(inst: Instance, plan: Plan | None) -> tuple[Plan | None, CheckReport | None]:
     if plan is None:
         return None, None
@@ -975,10 +982,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         if slow is not None:
             tree.stopped_by = slow
         phase_event("branch")
-        log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f (the tree's "
-                 "%.6f), %s, %.1f s", tree.nodes, tree.open_nodes, tree.unresolved, bound,
-                 math.inf if tree.bound is None else tree.bound, tree.stopped_by,
-                 timings["branch"])
+        _log_tree(tree, bound, timings["branch"])
     # ------------------------------------------------------------------ concurrent master
     # it ends with the tree's share: fix-and-reprice starts from the better of the two plans
     if bg is not None and not interrupted:
@@ -1095,10 +1099,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
         log.info("branch-and-price resumed: %.0f s left after fix-and-reprice", bp_end - t_re)
         tree = run_tree(lambda: elapsed() >= bp_end)
         timings["branch"] = timings.get("branch", 0.0) + elapsed() - t_re
-        log.info("branch-and-price: %d nodes, %d open, %d unresolved, bound %.6f (the tree's "
-                 "%.6f), %s, %.1f s", tree.nodes, tree.open_nodes, tree.unresolved, bound,
-                 math.inf if tree.bound is None else tree.bound, tree.stopped_by,
-                 elapsed() - t_re)
+        _log_tree(tree, bound, elapsed() - t_re)
     if interrupted:
         message = (message + "; " if message else "") + "interrupted: best plan and bound so far"
     if bg is not None:

@@ -31,6 +31,16 @@ CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n in by_n]
 FAST = SolveParams(integer_time_limit=20, lns_repair_s=5, bp_node_limit=10)
 
 
+def _recording(real: Any, into: list[dict[str, Any]]) -> Any:
+    """``real``, recording the keywords of its calls that pass ``floor`` (fix-and-reprice's
+    integer masters) into ``into``."""
+    def call(*a: object, **kw: Any) -> object:
+        if "floor" in kw:
+            into.append(kw)
+        return real(*a, **kw)
+    return call
+
+
 def _valid(res: Result, inst: instances.Instance, optimum: float) -> None:
     assert res.plan is not None and res.objective is not None
     rep = check(inst, res.plan)
@@ -141,19 +151,13 @@ def test_fix_and_reprice_steps_get_a_share_of_the_time_limit(
     import importlib
 
     solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
-    real = solve_module.repair
-    limits: list[float] = []
-
-    def recording(*a: Any, **kw: Any) -> Any:
-        if "floor" in kw:
-            limits.append(float(kw["time_limit"]))
-        return real(*a, **kw)
-
-    monkeypatch.setattr(solve_module, "repair", recording)
+    calls: list[dict[str, Any]] = []
+    monkeypatch.setattr(solve_module, "repair", _recording(solve_module.repair, calls))
     inst = instances.parse(instance_doc("tiny-relay"))
     params = dataclasses.replace(FAST, branching=False, concurrent=False, lns_step_share=share)
     res = solve(inst, 2, time_limit=30, params=params)
     _valid(res, inst, TINY["tiny-relay"][1][2][2])
+    limits = [float(kw["time_limit"]) for kw in calls]
     assert limits and res.counts["lns_tried"] == len(limits)
     assert limits[0] == pytest.approx(expected) and max(limits) <= expected + 1e-9
     for bad in (0.0, 1.5):
@@ -172,15 +176,8 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     import importlib
 
     solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
-    def recording(real: Any, into: list[dict[str, object]]) -> Any:
-        def call(*a: object, **kw: object) -> object:
-            if "floor" in kw:
-                into.append(kw)
-            return real(*a, **kw)
-        return call
-
-    calls: list[dict[str, object]] = []
-    monkeypatch.setattr(solve_module, "repair", recording(solve_module.repair, calls))
+    calls: list[dict[str, Any]] = []
+    monkeypatch.setattr(solve_module, "repair", _recording(solve_module.repair, calls))
     params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_resume=False,
                                  lns_lift=0.05, lns_near=10)
     res = solve(sf_micro, 2, time_limit=20, params=params)
@@ -191,9 +188,9 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     # pipelined (on two cores): the single passes' integer masters run in child processes,
     # with the same options and the seed of the in-process ones
     if (os.cpu_count() or 1) >= 2:
-        children: list[dict[str, object]] = []
+        children: list[dict[str, Any]] = []
         monkeypatch.setattr(solve_module, "BackgroundRepair",
-                            recording(solve_module.BackgroundRepair, children))
+                            _recording(solve_module.BackgroundRepair, children))
         calls.clear()
         res = solve(sf_micro, 2, time_limit=20,
                     params=dataclasses.replace(params, lns_pipeline=True))
