@@ -138,8 +138,15 @@ class BranchAndPrice:
         Column generation iterations per node (a node stopped by it stays open with the least
         bound it reached, and is not solved again: it is left unresolved).
     plan_every
-        ``try_plan`` runs at every node whose visits are integral, and at every
-        ``plan_every``-th node solved (the first included; None: only the integral ones).
+        ``try_plan`` runs at every node whose visits are integral, and at the first node
+        solved and then every ``plan_every``-th (None: only the integral ones); see
+        ``plan_backoff``.
+    plan_backoff
+        After a periodic ``try_plan`` that does not raise the incumbent, the interval to the
+        next one is multiplied by this (1: a fixed interval); a plan that raises it resets the
+        interval to ``plan_every``. On sf-micro with 2 UAVs the 16 periodic integer masters
+        of a 60 s tree took a third of its time and none raised the incumbent
+        (docs/benchmarks.md).
     node_beta
         Wentges smoothing weight inside the nodes (a node starts near its parent's optimum, so
         smoothing mostly adds iterations there; measured in docs/benchmarks.md).
@@ -154,14 +161,20 @@ class BranchAndPrice:
                  incumbent: Callable[[], float | None],
                  try_plan: Callable[[Sequence[int]], float | None], *,
                  penalty: float = 10.0, max_node_iterations: int = 200,
-                 plan_every: int | None = 10, node_beta: float = 0.0,
-                 node_lp_tol: float = 1e-3) -> None:
+                 plan_every: int | None = 10, plan_backoff: float = 2.0,
+                 node_beta: float = 0.0, node_lp_tol: float = 1e-3) -> None:
         if cg.master.phase != 2:
             raise ValueError("branch-and-price starts from a phase-two master")
         self.cg, self.master = cg, cg.master
         self.incumbent, self.try_plan = incumbent, try_plan
         self.max_node_iterations = max_node_iterations
-        self.plan_every = plan_every
+        if plan_every is not None and plan_every < 1:
+            raise ValueError(f"plan_every must be None or >= 1, not {plan_every!r}")
+        if not plan_backoff >= 1:
+            raise ValueError(f"plan_backoff must be >= 1, not {plan_backoff!r}")
+        self.plan_every, self.plan_backoff = plan_every, plan_backoff
+        # the periodic plans: the node count at which the next one runs, and the interval
+        self._plan_at, self._plan_gap = 1, float(plan_every or 0)
         self.master.enable_penalties(penalty)
         self._node_beta, self._node_tol = node_beta, node_lp_tol
         self._root_beta, self._root_tol = cg.beta, cg.lp_tol
@@ -246,14 +259,22 @@ class BranchAndPrice:
                 float(arr[side, c, b, k])
         return None
 
-    def _plan(self, x: np.ndarray) -> float | None:
+    def _plan(self, x: np.ndarray, periodic: bool = False) -> float | None:
         pos = [j for j in range(len(x)) if x[j] > _FRAC]
         self.result.positive.update(pos)
         key = frozenset(self.master.pool.path_key(j) for j in pos)
         if key in self._tried:
             return None
         self._tried.add(key)
-        return self.try_plan(pos)
+        before = self.incumbent()
+        j = self.try_plan(pos)
+        if periodic and self.plan_every is not None:
+            after = self.incumbent()
+            raised = after is not None and (before is None or after > before + 1e-12)
+            self._plan_gap = float(self.plan_every) if raised else \
+                self._plan_gap * self.plan_backoff
+            self._plan_at = self.result.nodes + max(1, round(self._plan_gap))
+        return j
 
     # ------------------------------------------------------------------ the search
     def run(self, deadline: Callable[[], bool], max_nodes: int | None = None,
@@ -349,9 +370,9 @@ class BranchAndPrice:
                 return
             x = self._lp_point()
             cand = self._branch_candidate(x)
-        # the first node solved, then every plan_every-th (nodes counts this one already)
-        j = self._plan(x) if cand is None or self.plan_every and \
-            (self.result.nodes - 1) % self.plan_every == 0 else None
+        # the first node solved, then at the (backed-off) interval; nodes counts this one
+        periodic = self.plan_every is not None and self.result.nodes >= self._plan_at
+        j = self._plan(x, periodic) if cand is None or periodic else None
         if j is not None and bound - j <= GAP_CLOSED * max(1.0, abs(bound)):
             self.result.pruned += 1           # its plan reaches its bound: the node is closed
             return

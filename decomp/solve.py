@@ -214,6 +214,11 @@ class SolveParams:
         nothing more: 77 s of 300 were left on sf-small with 3 UAVs).
     node_repair_s
         Time limit of the integer master at each branch-and-price node.
+    bp_plan_backoff
+        The tree's periodic integer masters (every 10th node at first) come at an interval
+        multiplied by this after each that does not raise the incumbent, and back at every
+        10th after one that does (:class:`~decomp.branching.BranchAndPrice`, ``plan_backoff``;
+        1: a fixed interval). Masters at nodes with integral visits always run.
     lns_rounds
         Fix-and-reprice after the integer master (:mod:`decomp.lns`; 0: none): at most this
         many single-UAV passes in a row, and passes over the pairs of UAVs in all (each ends
@@ -329,6 +334,7 @@ class SolveParams:
     bp_min_progress: float | None = 0.1
     bp_resume: bool = True
     node_repair_s: float = 2.0
+    bp_plan_backoff: float = 2.0
     lns_rounds: int = 10
     lns_pairs: bool = True
     lns_lift: float | None = None
@@ -376,6 +382,8 @@ class SolveParams:
             raise ValueError("integer_rounding_root_lp must be >= 0 or None")
         if self.bp_min_nodes is not None and self.bp_min_nodes < 0:
             raise ValueError("bp_min_nodes must be >= 0 or None")
+        if not self.bp_plan_backoff >= 1:
+            raise ValueError("bp_plan_backoff must be >= 1")
         if self.bp_min_progress is not None and self.bp_min_progress < 0:
             raise ValueError("bp_min_progress must be >= 0 or None")
         if self.pricing_threads is not None and self.pricing_threads < 1:
@@ -952,7 +960,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                      "-" if bj is None or tr.bound is None else
                      f"{100 * relative_gap(tr.bound, bj):.3f}%", elapsed())
 
-        bp = BranchAndPrice(cg, bound, best_j, try_plan)
+        bp = BranchAndPrice(cg, bound, best_j, try_plan, plan_backoff=p.bp_plan_backoff)
 
         def run_tree(deadline: Callable[[], bool]) -> TreeResult:
             """Search the tree (on from its open nodes), its bound into ``bound``."""

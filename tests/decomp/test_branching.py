@@ -161,15 +161,42 @@ def test_tree_bound_valid_and_falling_on_sf_micro(sf_micro: instances.Instance) 
     root = cg.upper_bound
     assert root is not None
     seen: list[float] = []
-    bp = BranchAndPrice(cg, root, lambda: None, lambda pos: None)
+    planned: list[int] = []
+
+    def try_plan(pos: object) -> float | None:
+        planned.append(bp.result.nodes)
+        return None
+
+    bp = BranchAndPrice(cg, root, lambda: None, try_plan, plan_every=1)
     res = bp.run(lambda: False, max_nodes=12,
                  on_node=lambda tr: seen.append(math.nan if tr.bound is None else tr.bound))
     assert res.nodes == 12 and res.stopped_by == "node_limit"
+    # no plan raises the incumbent: the periodic integer masters back off (every node, then
+    # 2, 4, 8 nodes later); these nodes' visits are fractional, so no other master runs
+    assert planned == [1, 3, 7]
     assert res.branched >= 1
     assert all(b >= SF_MICRO_2 - 1e-6 for b in seen)
     assert all(b2 <= b1 + 1e-12 for b1, b2 in zip(seen, seen[1:]))
     assert res.bound is not None and SF_MICRO_2 - 1e-6 <= res.bound <= root + 1e-12
     assert not cg.master.branch_bounds          # the master is the root master again
+
+
+def test_tree_plans_at_every_interval_while_they_raise_the_incumbent(
+        sf_micro: instances.Instance) -> None:
+    cg = converged_root(sf_micro, 2)
+    assert cg.upper_bound is not None
+    planned: list[int] = []
+
+    def try_plan(pos: object) -> float | None:
+        planned.append(bp.result.nodes)      # each plan raises J a little (no node is pruned)
+        return 1e-3 * len(planned)
+
+    bp = BranchAndPrice(cg, cg.upper_bound, lambda: 1e-3 * len(planned) if planned else None,
+                        try_plan, plan_every=2)
+    bp.run(lambda: False, max_nodes=7)
+    assert planned == [1, 3, 5, 7]
+    with pytest.raises(ValueError, match="plan_backoff"):
+        BranchAndPrice(cg, cg.upper_bound, lambda: None, try_plan, plan_backoff=0.5)
 
 
 @pytest.mark.parametrize("after", [1, 5, 40])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import math
 import os
 import re
 from typing import Any
@@ -165,6 +166,9 @@ def test_fix_and_reprice_steps_get_a_share_of_the_time_limit(
             SolveParams(lns_step_share=bad)
     with pytest.raises(ValueError, match="lns_repair_s"):
         SolveParams(lns_repair_s=0)
+    for bad_backoff in (0.5, math.nan):
+        with pytest.raises(ValueError, match="bp_plan_backoff"):
+            SolveParams(bp_plan_backoff=bad_backoff)
 
 
 def test_fix_and_reprice_options_reach_its_integer_masters(
