@@ -13,7 +13,8 @@ then a summary per variant (median, least and greatest J). Usage::
 
 A variant is ``base`` (the defaults) or comma-separated ``FIELD=VALUE`` of ``SolveParams``
 (``None``, ``true``/``false``, integers and floats are understood; e.g.
-``lns_repair_s=5,lns_step_share=None``).
+``lns_repair_s=5,lns_step_share=None``). ``--time 0`` solves without a time limit (each
+phase's own limits then hold, e.g. ``bp_time_limit`` for the tree).
 """
 
 from __future__ import annotations
@@ -70,7 +71,8 @@ def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
         kwargs: dict[str, Any], round_: int) -> dict[str, object]:
     """One solve of the variant; its row."""
     t = time.perf_counter()
-    res = solve(inst, n, time_limit=time_limit, params=SolveParams(**kwargs))
+    res = solve(inst, n, time_limit=time_limit if time_limit > 0 else None,
+                params=SolveParams(**kwargs))
     wall = time.perf_counter() - t
     if res.plan is not None:
         rep = check(inst, res.plan)
@@ -83,6 +85,9 @@ def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
             "bound": "" if res.bound is None else round(res.bound, 6),
             "gap": "" if res.gap is None else round(res.gap, 6), "source": res.source or "",
             "lns_tried": res.counts.get("lns_tried", 0),
+            "bp_nodes": res.counts.get("bp_nodes", 0),
+            "bp_complete": int(bool(res.counts.get("bp_complete", 0))),
+            "branch_s": round(res.timings.get("branch", 0.0), 2),
             "wall_s": round(wall, 2), "total_s": round(res.timings["total"], 2)}
 
 
@@ -90,15 +95,16 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--instance", required=True)
     ap.add_argument("--uavs", type=int, required=True)
-    ap.add_argument("--time", type=float, required=True, help="each solve's time limit (s)")
+    ap.add_argument("--time", type=float, required=True,
+                    help="each solve's time limit (s); 0: none")
     ap.add_argument("--variant", action="append", required=True)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", type=Path)
     a = ap.parse_args(argv)
     try:
         variants = [(v, parse_variant(v)) for v in a.variant]
-        if a.repeat < 1 or a.uavs < 1 or a.time <= 0:
-            raise ValueError("--repeat and --uavs must be >= 1, --time > 0")
+        if a.repeat < 1 or a.uavs < 1 or not a.time >= 0:
+            raise ValueError("--repeat and --uavs must be >= 1, --time >= 0")
         inst = instances.load(a.instance)
     except (ValueError, TypeError, instances.InputError) as exc:
         print(f"solve_variants: {exc}", file=sys.stderr)
