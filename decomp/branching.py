@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .generation import ColumnGeneration
-from .master import END, START, VISIT
+from .master import END, START, VISIT, SavedBasis
 from .result import GAP_CLOSED
 
 log = logging.getLogger("uavdecomp")
@@ -65,12 +65,19 @@ class Node:
         The branching decisions on the path from the root.
     ident
         Creation order (the heap's last tie-break).
+    basis
+        The parent's last basis, which the node's first solve starts from unless the parent
+        was the node solved just before (None: the basis the master has).
+    parent
+        The parent's ``ident`` (-1 for the root).
     """
 
     bound: float
     depth: int
     decisions: tuple[Decision, ...]
     ident: int
+    basis: SavedBasis | None = field(default=None, repr=False, compare=False)
+    parent: int = -1
 
     def sort_key(self) -> tuple[float, int, int]:
         return (-self.bound, -self.depth, self.ident)
@@ -155,6 +162,12 @@ class BranchAndPrice:
         of its LP value: the node is branched on with that bound, which is valid whatever the
         tolerance (tailing off is cut short). A node with nothing left to branch on goes on at
         the root's tolerance before it is left unresolved.
+    warm_children
+        A node's children start their first solve from its last basis (kept with them,
+        :meth:`MasterLP.save_basis`), not from that of the node solved just before. Best-first
+        search jumps across the tree: on sf-micro with 2 UAVs 115 of 119 nodes were not a child
+        of the node before, and their first dual re-solve took about 720 iterations and 110 ms,
+        more than the rest of their column generation (docs/benchmarks.md).
     """
 
     def __init__(self, cg: ColumnGeneration, root_bound: float,
@@ -162,7 +175,8 @@ class BranchAndPrice:
                  try_plan: Callable[[Sequence[int]], float | None], *,
                  penalty: float = 10.0, max_node_iterations: int = 200,
                  plan_every: int | None = 10, plan_backoff: float = 2.0,
-                 node_beta: float = 0.0, node_lp_tol: float = 1e-3) -> None:
+                 node_beta: float = 0.0, node_lp_tol: float = 1e-3,
+                 warm_children: bool = True) -> None:
         if cg.master.phase != 2:
             raise ValueError("branch-and-price starts from a phase-two master")
         self.cg, self.master = cg, cg.master
@@ -177,6 +191,8 @@ class BranchAndPrice:
         self._plan_at, self._plan_gap = 1, float(plan_every or 0)
         self.master.enable_penalties(penalty)
         self._node_beta, self._node_tol = node_beta, node_lp_tol
+        self._warm = warm_children
+        self._last_solved = -1          # ident of the node whose solve the master holds
         self._root_beta, self._root_tol = cg.beta, cg.lp_tol
         self._heap: list[tuple[tuple[float, int, int], Node]] = []
         self._next = 0
@@ -212,6 +228,12 @@ class BranchAndPrice:
         m.clear_branch_bounds()
         for (kind, c, i, k), (lo, up) in node.limits().items():
             m.set_branch_bounds(kind, c, i, k, lo, up)
+        if node.basis is not None and node.parent != self._last_solved:
+            # (right after the parent the master still has its basis, and highspy its dual
+            # edge weights, which a basis set anew loses: 122 iterations against 228)
+            m.restore_basis(node.basis)
+        node.basis = None
+        self._last_solved = node.ident
         cg.begin_node()
         return self._iterate(node.bound, deadline)
 
@@ -286,6 +308,7 @@ class BranchAndPrice:
         sorties like any other, so the nodes' bounds stay valid."""
         res = self.result
         cg = self.cg
+        self._last_solved = -1          # the master may have changed since an earlier call
         self._root_beta, self._root_tol = cg.beta, cg.lp_tol
         cg.beta, cg.lp_tol = self._node_beta, self._node_tol
         try:
@@ -389,8 +412,10 @@ class BranchAndPrice:
         kind, c, i, k, v = cand
         self.result.branched += 1
         lo, up = math.floor(v), math.ceil(v)
+        basis = self.master.save_basis() if self._warm else None
         for dec in ((kind, c, i, k, -math.inf, float(lo)), (kind, c, i, k, float(up), math.inf)):
-            self._push(Node(bound, node.depth + 1, (*node.decisions, dec), self._new_id()))
+            self._push(Node(bound, node.depth + 1, (*node.decisions, dec), self._new_id(),
+                            basis, node.ident))
 
 
 __all__ = ["BranchAndPrice", "Node", "TreeResult"]

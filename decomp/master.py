@@ -59,6 +59,25 @@ BRANCH_KINDS = (VISIT, START, END)
 
 
 @dataclass(frozen=True)
+class SavedBasis:
+    """A basis of the master (:meth:`MasterLP.save_basis`).
+
+    Attributes
+    ----------
+    rows
+        highspy's status of every row then.
+    other
+        The status of every column that is not a sortie, in highspy's order.
+    basic_pool
+        Pool indices of the basic sortie columns (the others were non-basic at 0).
+    """
+
+    rows: npt.NDArray[np.int8]
+    other: npt.NDArray[np.int8]
+    basic_pool: npt.NDArray[np.int64]
+
+
+@dataclass(frozen=True)
 class MasterSolution:
     """The result of one :meth:`MasterLP.solve`.
 
@@ -412,6 +431,49 @@ class MasterLP:
             out.append(self.pool.add(col)[0])
             self._col_index.append(j)
         return out
+
+    # ------------------------------------------------------------------ bases
+    def save_basis(self) -> SavedBasis:
+        """The current basis, in terms that survive :meth:`purge` and later columns and rows
+        (:meth:`restore_basis`): a branch-and-price node's children start from it."""
+        b = self._h.getBasis()
+        cs = np.fromiter((int(v) for v in b.col_status), np.int8, self._h.getNumCol())
+        rs = np.fromiter((int(v) for v in b.row_status), np.int8, self._h.getNumRow())
+        ci = np.asarray(self._col_index, dtype=np.int64)
+        active = np.flatnonzero(ci >= 0)
+        sortie = np.zeros(len(cs), dtype=bool)
+        sortie[ci[active]] = True
+        basic = active[cs[ci[active]] == int(highspy.HighsBasisStatus.kBasic)]
+        return SavedBasis(rs, cs[~sortie], basic.astype(np.int64))
+
+    def restore_basis(self, saved: SavedBasis) -> bool:
+        """Make ``saved`` (:meth:`save_basis`) the basis of the next solve, which then uses the
+        dual simplex. Sortie columns basic in it that were purged since come back into the LP;
+        columns added since are non-basic at 0, rows added since basic. Returns whether highspy
+        took the basis (if not, the current one stays)."""
+        for j in saved.basic_pool:
+            if self._col_index[j] < 0:
+                self._col_index[j] = self._add(0.0, 0.0, INF, self._entries(self.pool.column(j)))
+        ncol, nrow = self._h.getNumCol(), self._h.getNumRow()
+        ci = np.asarray(self._col_index, dtype=np.int64)
+        sortie = np.zeros(ncol, dtype=bool)
+        sortie[ci[ci >= 0]] = True
+        cs = np.full(ncol, int(highspy.HighsBasisStatus.kLower), dtype=np.int8)
+        other = np.flatnonzero(~sortie)
+        # the other columns are never deleted and new ones are appended: the k-th is the k-th
+        cs[other[:len(saved.other)]] = saved.other[:len(other)]
+        cs[ci[saved.basic_pool]] = int(highspy.HighsBasisStatus.kBasic)
+        rs = np.full(nrow, int(highspy.HighsBasisStatus.kBasic), dtype=np.int8)
+        rs[:len(saved.rows)] = saved.rows[:nrow]
+        basis = highspy.HighsBasis()
+        status = highspy.HighsBasisStatus
+        basis.col_status = [status(int(v)) for v in cs]
+        basis.row_status = [status(int(v)) for v in rs]
+        basis.valid = True
+        ok = self._h.setBasis(basis) == highspy.HighsStatus.kOk
+        if ok:
+            self._dual_next = True
+        return ok
 
     # ------------------------------------------------------------------ branching
     def enable_penalties(self, penalty: float = 10.0) -> None:

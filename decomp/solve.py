@@ -214,6 +214,10 @@ class SolveParams:
         nothing more: 77 s of 300 were left on sf-small with 3 UAVs).
     node_repair_s
         Time limit of the integer master at each branch-and-price node.
+    bp_warm_children
+        Each branch-and-price node starts from its parent's last basis
+        (:class:`~decomp.branching.BranchAndPrice`, ``warm_children``), not from the basis of
+        the node solved before it.
     bp_plan_backoff
         The tree's periodic integer masters (every 10th node at first) come at an interval
         multiplied by this after each that does not raise the incumbent, and back at every
@@ -335,6 +339,7 @@ class SolveParams:
     bp_resume: bool = True
     node_repair_s: float = 2.0
     bp_plan_backoff: float = 2.0
+    bp_warm_children: bool = True
     lns_rounds: int = 10
     lns_pairs: bool = True
     lns_lift: float | None = None
@@ -960,7 +965,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
                      "-" if bj is None or tr.bound is None else
                      f"{100 * relative_gap(tr.bound, bj):.3f}%", elapsed())
 
-        bp = BranchAndPrice(cg, bound, best_j, try_plan, plan_backoff=p.bp_plan_backoff)
+        bp = BranchAndPrice(cg, bound, best_j, try_plan, plan_backoff=p.bp_plan_backoff,
+                            warm_children=p.bp_warm_children)
 
         def run_tree(deadline: Callable[[], bool]) -> TreeResult:
             """Search the tree (on from its open nodes), its bound into ``bound``."""

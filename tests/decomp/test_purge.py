@@ -101,3 +101,38 @@ def test_bad_max_active_is_refused() -> None:
     inst = instances.load("sf-micro")
     with pytest.raises(ValueError, match="max_active"):
         ColumnGeneration(inst, MasterLP(inst, 2), [list(ALL_EQUIPMENT_SETS)], max_active=0)
+
+
+def test_saved_basis_survives_a_node_purging_and_new_columns_and_rows() -> None:
+    """A node's children start from its basis (BranchAndPrice ``warm_children``): saved at the
+    root optimum, restored after a node that added columns, a branching row and its slacks and
+    purged some of the saved basic columns, it is the root optimum again."""
+    cg = _converged(2)
+    m = cg.master
+    m.enable_penalties(10.0)
+    root = m.solve()
+    saved = m.save_basis()
+    assert len(saved.basic_pool) > 0
+    occ = m.pool.occupancy(root.x, m.n_classes)
+    frac = np.abs(occ - np.round(occ))
+    c, k, loc = np.unravel_index(int(np.argmax(frac)), frac.shape)
+    assert frac[c, k, loc] > 1e-6
+    m.set_branch_bounds(VISIT, int(c), int(k), int(loc), float(np.ceil(occ[c, k, loc])), np.inf)
+    cg.begin_node()
+    n_before = m.n_columns
+    for _ in range(5):
+        if cg.iterate("node").converged:
+            break
+    cg.end_nodes()
+    m.purge(0)                              # every non-basic column out of the LP
+    gone = [j for j in saved.basic_pool if not m.contains(m.pool.column(int(j)))]
+    assert gone, "the node's basis should differ from the root's"
+    m.clear_branch_bounds()
+    assert m.restore_basis(saved)
+    assert all(m.contains(m.pool.column(int(j))) for j in saved.basic_pool)
+    again = m.solve()
+    assert again.objective == pytest.approx(root.objective, abs=1e-7)
+    # from the saved basis the root optimum needs (next to) no pivot; the node's columns
+    # priced at the node's duals may still improve on it by the LP tolerance
+    assert again.iterations <= 5, again.iterations
+    assert m.n_columns >= n_before
