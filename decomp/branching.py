@@ -229,8 +229,8 @@ class BranchAndPrice:
         for (kind, c, i, k), (lo, up) in node.limits().items():
             m.set_branch_bounds(kind, c, i, k, lo, up)
         if node.basis is not None and node.parent != self._last_solved:
-            # (right after the parent the master still has its basis, and highspy its dual
-            # edge weights, which a basis set anew loses: 122 iterations against 228)
+            # (right after the parent the master still has that basis, and highspy its
+            # factorisation and dual edge weights, which a basis set anew loses)
             m.restore_basis(node.basis)
         node.basis = None
         self._last_solved = node.ident

@@ -209,9 +209,10 @@ class SolveParams:
         0.0011 in 75 s against a gap of 0.096, while on sf-micro with 2 UAVs at 30 s it
         lowered it by 0.0135 in 15 s against 0.089 (and found the compact optimum).
     bp_resume
-        A tree stopped for its pace or progress goes on from its open nodes when
-        fix-and-reprice ends with at least :data:`RESUME_MIN_S` left (its neighbourhoods found
-        nothing more: 77 s of 300 were left on sf-small with 3 UAVs).
+        A tree stopped for its pace or progress, or at the end of its share, goes on from its
+        open nodes when fix-and-reprice ends with at least :data:`RESUME_MIN_S` left (its
+        neighbourhoods found nothing more: 77 s of 300 were left on sf-small with 3 UAVs, and
+        11 s of 60 on sf-micro with 2 after a tree that had used its whole share).
     node_repair_s
         Time limit of the integer master at each branch-and-price node.
     bp_warm_children
@@ -1099,15 +1100,19 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
             bound = cg.upper_bound if bound is None else min(bound, cg.upper_bound)
     # ------------------------------------------------------------------ the tree again
     # fix-and-reprice ended with time left (no neighbourhood improved J any more): a tree
-    # stopped for its pace or progress goes on from its open nodes, its bound still valid
+    # stopped for its pace or progress, or at its share's end, goes on from its open nodes,
+    # its bound still valid (a node limit is the tree's in all: it stays)
     resumed = False
-    if p.bp_resume and bp is not None and tree is not None and slow is not None \
+    if p.bp_resume and bp is not None and tree is not None \
+            and (slow is not None or tree.stopped_by == "time_limit") \
             and time_limit is not None and not interrupted and tree.open_nodes \
             and bound is not None \
             and time_limit - p.min_integer_s - elapsed() >= RESUME_MIN_S \
             and not (best_rep is not None
                      and relative_gap(bound, best_rep.objective) <= GAP_CLOSED):
         resumed = True
+        if slow is None:
+            slow = "share"        # (the pace and progress checks are for the tree's share)
         t_re = elapsed()
         bp_end = time_limit - p.min_integer_s
         log.info("branch-and-price resumed: %.0f s left after fix-and-reprice", bp_end - t_re)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import logging
 import math
 import os
@@ -149,8 +150,6 @@ def test_fix_and_reprice_steps_get_a_share_of_the_time_limit(
     # fix-and-reprice's integer masters (the calls with a ``floor`` keyword) gets at most
     # lns_step_share of the 30 s, or lns_repair_s (5 s) without the share; the first, with the
     # whole time ahead of it, gets exactly that
-    import importlib
-
     solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
     calls: list[dict[str, Any]] = []
     monkeypatch.setattr(solve_module, "repair", _recording(solve_module.repair, calls))
@@ -177,8 +176,6 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     # fix-and-reprice's integer masters (the calls with a ``floor`` keyword) get no relay
     # candidates of their own (lns_relay_columns) and the floor only with lns_lift; the plan
     # stays checked and within the optimum
-    import importlib
-
     solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
     calls: list[dict[str, Any]] = []
     monkeypatch.setattr(solve_module, "repair", _recording(solve_module.repair, calls))
@@ -277,6 +274,33 @@ def test_a_stopped_tree_resumes_when_fix_and_reprice_is_done(
     assert tree < root - 1e-6
 
 
+def test_a_tree_that_used_its_share_resumes_when_fix_and_reprice_is_done(
+        sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture,
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # a tree neither paced nor judged on progress runs to the end of its share (a tenth of
+    # the 24 s, after the LP's, the dive's and the integer master's: 14.4 s); one pass of
+    # fix-and-reprice over the two UAVs (2.4 s masters) ends with more than RESUME_MIN_S
+    # (2 s here) left, and the tree goes on (before, only a paced or stalled tree did: on
+    # sf-micro with 2 UAVs at 60 s, 11 s were left idle)
+    solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
+    monkeypatch.setattr(solve_module, "RESUME_MIN_S", 2.0)
+    params = dataclasses.replace(FAST, bp_node_limit=None, bp_min_nodes=None,
+                                 bp_min_progress=None, bp_share=0.1, lns_rounds=1,
+                                 lns_pairs=False)
+    with caplog.at_level(logging.INFO, logger="uavdecomp"):
+        res = solve(sf_micro, 2, time_limit=24, params=params)
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert res.counts["bp_resumed"] == 1 and res.timings["total"] < 24.5
+    assert res.counts["bp_paced"] == 0 and res.counts["bp_stalled"] == 0
+    summary = re.compile(r"branch-and-price: (\d+) nodes, \d+ open, \d+ unresolved, "
+                         r"bound [0-9.]+ \(the tree's ([0-9.]+)\), (\w+), ")
+    found = [m for r in caplog.records if (m := summary.match(r.getMessage()))]
+    assert [m[3] for m in found] == ["time_limit", "time_limit"]
+    (first, first_tree), (nodes, tree) = [(int(m[1]), float(m[2])) for m in found]
+    assert nodes == res.counts["bp_nodes"] > first
+    assert SF_MICRO_OPTIMUM[2] - 1e-6 <= tree <= first_tree + 1e-9
+
+
 @pytest.mark.parametrize(("root_lp", "says"), [(None, "(all in the rounding's LP)"),
                                                 (0, " in the rounding's LP)")])
 def test_the_rounding_lp_holds_the_root_paths_past_a_candidate_count(
@@ -301,8 +325,6 @@ def test_the_concurrent_integer_master_plans_when_the_integer_master_cannot(
     # tiny-relay with 2 UAVs: the start plan has J = 0 and the optimum is 0.25025. With every
     # in-process integer master returning nothing, only the one in the child process (on the
     # root LP's paths) can find the optimum; without it the start plan stays
-    import importlib
-
     from formulations.repair import RepairResult
 
     solve_module = importlib.import_module("decomp.solve")
@@ -606,8 +628,6 @@ def test_ctrl_c_that_scip_caught_ends_the_solve(
     # on to the tree and fix-and-reprice (measured: a Ctrl-C 18 s into sf-small's 30 s solve
     # ended it 5.1 s later, reported as not interrupted). Here the first repair call of the
     # phase ``where`` says it was interrupted: the solve stops there, with its plan so far.
-    import importlib
-
     solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
     real = solve_module.repair
     calls: list[str] = []
@@ -645,8 +665,6 @@ def test_fix_and_reprice_gets_the_plateau_level_from_the_bound(
     # lns_zero_level is a fraction of the bound on J when fix-and-reprice starts (without a
     # tree the bound does not change after it); None passes None. Only the call is looked
     # at: fix-and-reprice itself is left out (the plan it is given comes back, no step tried)
-    import importlib
-
     solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
     seen: list[dict[str, Any]] = []
 
@@ -725,8 +743,6 @@ def test_the_solve_prices_on_one_thread_while_the_concurrent_master_runs(
         sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
     # the concurrent master is held "running" until its result is collected: the dive's
     # pricing then has one thread; the root's, before it starts, has the two asked for
-    import importlib
-
     from decomp.pricing import fast
     from formulations.background import BackgroundRepair
 
