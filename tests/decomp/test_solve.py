@@ -415,10 +415,11 @@ def test_sf_micro_three_uavs_reaches_the_compact_optimum() -> None:
 
 @pytest.mark.slow
 def test_sf_micro_two_uavs_branch_and_price_reaches_the_optimum_and_nearly_proves_it() -> None:
-    # Measured (docs/benchmarks.md, "Plans in the tree"): without the concurrent master and
-    # fix-and-reprice the tree is searched to the end in 216 s (611 nodes; 272 s with the
-    # periodic integer masters at a fixed interval); two leaves with integral visits stay
-    # unresolved at up to 0.346815, so the proven gap is 0.006%, not 0.
+    # Measured (docs/benchmarks.md, "The tree's pace"): without the concurrent master and
+    # fix-and-reprice the tree is searched to the end in 112 s (475 nodes; 225 s with nodes
+    # started from the node solved before, 272 s also with the periodic integer masters at a
+    # fixed interval); a leaf with integral visits stays unresolved at 0.346801, so the
+    # proven gap is 0.002%, not 0.
     inst = instances.load("sf-micro")
     res = solve(inst, 2, params=SolveParams(bp_time_limit=1800))
     _valid(res, inst, SF_MICRO_OPTIMUM[2])
