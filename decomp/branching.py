@@ -184,8 +184,8 @@ class BranchAndPrice:
         self.max_node_iterations = max_node_iterations
         if plan_every is not None and plan_every < 1:
             raise ValueError(f"plan_every must be None or >= 1, not {plan_every!r}")
-        if not plan_backoff >= 1:
-            raise ValueError(f"plan_backoff must be >= 1, not {plan_backoff!r}")
+        if not (math.isfinite(plan_backoff) and plan_backoff >= 1):
+            raise ValueError(f"plan_backoff must be finite and >= 1, not {plan_backoff!r}")
         self.plan_every, self.plan_backoff = plan_every, plan_backoff
         # the periodic plans: the node count at which the next one runs, and the interval
         self._plan_at, self._plan_gap = 1, float(plan_every or 0)
@@ -293,8 +293,9 @@ class BranchAndPrice:
         if periodic and self.plan_every is not None:
             after = self.incumbent()
             raised = after is not None and (before is None or after > before + 1e-12)
+            # (capped: a large factor must not overflow round() after a few plans)
             self._plan_gap = float(self.plan_every) if raised else \
-                self._plan_gap * self.plan_backoff
+                min(self._plan_gap * self.plan_backoff, 1e15)
             self._plan_at = self.result.nodes + max(1, round(self._plan_gap))
         return j
 

@@ -388,8 +388,8 @@ class SolveParams:
             raise ValueError("integer_rounding_root_lp must be >= 0 or None")
         if self.bp_min_nodes is not None and self.bp_min_nodes < 0:
             raise ValueError("bp_min_nodes must be >= 0 or None")
-        if not self.bp_plan_backoff >= 1:
-            raise ValueError("bp_plan_backoff must be >= 1")
+        if not (math.isfinite(self.bp_plan_backoff) and self.bp_plan_backoff >= 1):
+            raise ValueError("bp_plan_backoff must be finite and >= 1")
         if self.bp_min_progress is not None and self.bp_min_progress < 0:
             raise ValueError("bp_min_progress must be >= 0 or None")
         if self.pricing_threads is not None and self.pricing_threads < 1:

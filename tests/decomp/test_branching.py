@@ -195,8 +195,9 @@ def test_tree_plans_at_every_interval_while_they_raise_the_incumbent(
                         try_plan, plan_every=2)
     bp.run(lambda: False, max_nodes=7)
     assert planned == [1, 3, 5, 7]
-    with pytest.raises(ValueError, match="plan_backoff"):
-        BranchAndPrice(cg, cg.upper_bound, lambda: None, try_plan, plan_backoff=0.5)
+    for bad in (0.5, math.inf):
+        with pytest.raises(ValueError, match="plan_backoff"):
+            BranchAndPrice(cg, cg.upper_bound, lambda: None, try_plan, plan_backoff=bad)
 
 
 @pytest.mark.parametrize("after", [1, 5, 40])

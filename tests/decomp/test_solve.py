@@ -165,7 +165,7 @@ def test_fix_and_reprice_steps_get_a_share_of_the_time_limit(
             SolveParams(lns_step_share=bad)
     with pytest.raises(ValueError, match="lns_repair_s"):
         SolveParams(lns_repair_s=0)
-    for bad_backoff in (0.5, math.nan):
+    for bad_backoff in (0.5, math.nan, math.inf):
         with pytest.raises(ValueError, match="bp_plan_backoff"):
             SolveParams(bp_plan_backoff=bad_backoff)
 
@@ -279,14 +279,14 @@ def test_a_tree_that_used_its_share_resumes_when_fix_and_reprice_is_done(
         monkeypatch: pytest.MonkeyPatch) -> None:
     # a tree neither paced nor judged on progress runs to the end of its share (a tenth of
     # the 24 s, after the LP's, the dive's and the integer master's: 14.4 s); one pass of
-    # fix-and-reprice over the two UAVs (2.4 s masters) ends with more than RESUME_MIN_S
-    # (2 s here) left, and the tree goes on (before, only a paced or stalled tree did: on
-    # sf-micro with 2 UAVs at 60 s, 11 s were left idle)
+    # fix-and-reprice over the two UAVs (1 s masters) ends with more than RESUME_MIN_S
+    # (1 s here) left of the 7.6 s, and the tree goes on (before, only a paced or stalled
+    # tree did: on sf-micro with 2 UAVs at 60 s, 11 s were left idle)
     solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
-    monkeypatch.setattr(solve_module, "RESUME_MIN_S", 2.0)
+    monkeypatch.setattr(solve_module, "RESUME_MIN_S", 1.0)
     params = dataclasses.replace(FAST, bp_node_limit=None, bp_min_nodes=None,
                                  bp_min_progress=None, bp_share=0.1, lns_rounds=1,
-                                 lns_pairs=False)
+                                 lns_pairs=False, lns_repair_s=1.0)
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
         res = solve(sf_micro, 2, time_limit=24, params=params)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
