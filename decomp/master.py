@@ -439,10 +439,8 @@ class MasterLP:
         b = self._h.getBasis()
         cs = np.fromiter((int(v) for v in b.col_status), np.int8, self._h.getNumCol())
         rs = np.fromiter((int(v) for v in b.row_status), np.int8, self._h.getNumRow())
-        ci = np.asarray(self._col_index, dtype=np.int64)
+        ci, sortie = self._sortie_columns()
         active = np.flatnonzero(ci >= 0)
-        sortie = np.zeros(len(cs), dtype=bool)
-        sortie[ci[active]] = True
         basic = active[cs[ci[active]] == int(highspy.HighsBasisStatus.kBasic)]
         return SavedBasis(rs, cs[~sortie], basic.astype(np.int64))
 
@@ -451,13 +449,10 @@ class MasterLP:
         dual simplex. Sortie columns basic in it that were purged since come back into the LP;
         columns added since are non-basic at 0, rows added since basic. Returns whether highspy
         took the basis (if not, the current one stays)."""
-        for j in saved.basic_pool:
-            if self._col_index[j] < 0:
-                self._col_index[j] = self._add(0.0, 0.0, INF, self._entries(self.pool.column(j)))
+        self.add_columns([self.pool.column(int(j)) for j in saved.basic_pool
+                          if self._col_index[j] < 0])       # (purged ones come back)
         ncol, nrow = self._h.getNumCol(), self._h.getNumRow()
-        ci = np.asarray(self._col_index, dtype=np.int64)
-        sortie = np.zeros(ncol, dtype=bool)
-        sortie[ci[ci >= 0]] = True
+        ci, sortie = self._sortie_columns()
         cs = np.full(ncol, int(highspy.HighsBasisStatus.kLower), dtype=np.int8)
         other = np.flatnonzero(~sortie)
         # the other columns are never deleted and new ones are appended: the k-th is the k-th
@@ -474,6 +469,14 @@ class MasterLP:
         if ok:
             self._dual_next = True
         return ok
+
+    def _sortie_columns(self) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.bool_]]:
+        """The highspy column of each pool column (-1: purged) and, per highspy column,
+        whether it is a sortie's."""
+        ci = np.asarray(self._col_index, dtype=np.int64)
+        sortie = np.zeros(self._h.getNumCol(), dtype=bool)
+        sortie[ci[ci >= 0]] = True
+        return ci, sortie
 
     # ------------------------------------------------------------------ branching
     def enable_penalties(self, penalty: float = 10.0) -> None:

@@ -31,6 +31,18 @@ from tests.tiny import TINY, instance_doc
 
 CASES = [(name, n) for name, (_, by_n) in sorted(TINY.items()) for n in by_n]
 FAST = SolveParams(integer_time_limit=20, lns_repair_s=5, bp_node_limit=10)
+#: The module decomp.solve (the package's ``decomp.solve`` is the function), to patch in.
+SOLVE_MODULE = importlib.import_module("decomp.solve")
+#: The tree's summary line (``decomp.solve._log_tree``): nodes, the solve's bound, the tree's
+#: own bound and why it stopped.
+TREE_LINE = re.compile(r"branch-and-price: (\d+) nodes, \d+ open, \d+ unresolved, "
+                       r"bound ([0-9.]+) \(the tree's ([0-9.]+)\), (\w+), ")
+
+
+def _tree_lines(caplog: pytest.LogCaptureFixture) -> list[tuple[int, float, float, str]]:
+    """Every tree summary line logged: (nodes, bound, the tree's bound, stopped by)."""
+    return [(int(m[1]), float(m[2]), float(m[3]), m[4]) for r in caplog.records
+            if (m := TREE_LINE.match(r.getMessage()))]
 
 
 def _recording(real: Any, into: list[dict[str, Any]]) -> Any:
@@ -150,9 +162,8 @@ def test_fix_and_reprice_steps_get_a_share_of_the_time_limit(
     # fix-and-reprice's integer masters (the calls with a ``floor`` keyword) gets at most
     # lns_step_share of the 30 s, or lns_repair_s (5 s) without the share; the first, with the
     # whole time ahead of it, gets exactly that
-    solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
     calls: list[dict[str, Any]] = []
-    monkeypatch.setattr(solve_module, "repair", _recording(solve_module.repair, calls))
+    monkeypatch.setattr(SOLVE_MODULE, "repair", _recording(SOLVE_MODULE.repair, calls))
     inst = instances.parse(instance_doc("tiny-relay"))
     params = dataclasses.replace(FAST, branching=False, concurrent=False, lns_step_share=share)
     res = solve(inst, 2, time_limit=30, params=params)
@@ -176,9 +187,8 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     # fix-and-reprice's integer masters (the calls with a ``floor`` keyword) get no relay
     # candidates of their own (lns_relay_columns) and the floor only with lns_lift; the plan
     # stays checked and within the optimum
-    solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
     calls: list[dict[str, Any]] = []
-    monkeypatch.setattr(solve_module, "repair", _recording(solve_module.repair, calls))
+    monkeypatch.setattr(SOLVE_MODULE, "repair", _recording(SOLVE_MODULE.repair, calls))
     params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_resume=False,
                                  lns_lift=0.05, lns_near=10)
     res = solve(sf_micro, 2, time_limit=20, params=params)
@@ -190,8 +200,8 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     # with the same options and the seed of the in-process ones
     if (os.cpu_count() or 1) >= 2:
         children: list[dict[str, Any]] = []
-        monkeypatch.setattr(solve_module, "BackgroundRepair",
-                            _recording(solve_module.BackgroundRepair, children))
+        monkeypatch.setattr(SOLVE_MODULE, "BackgroundRepair",
+                            _recording(SOLVE_MODULE.BackgroundRepair, children))
         calls.clear()
         res = solve(sf_micro, 2, time_limit=20,
                     params=dataclasses.replace(params, lns_pipeline=True))
@@ -259,12 +269,9 @@ def test_a_stopped_tree_resumes_when_fix_and_reprice_is_done(
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["bp_paced"] == 1 and res.timings["total"] < 30.5
     assert res.counts["bp_resumed"] == 1
-    summary = re.compile(r"branch-and-price: (\d+) nodes, \d+ open, \d+ unresolved, "
-                         r"bound ([0-9.]+) \(the tree's ([0-9.]+)\), ")
-    found = [m for r in caplog.records if (m := summary.match(r.getMessage()))]
+    found = _tree_lines(caplog)
     assert len(found) == 2
-    (stopped_nodes, _, stopped_tree), (nodes, bound, tree) = [
-        (int(m[1]), float(m[2]), float(m[3])) for m in found]
+    (stopped_nodes, _, stopped_tree, _), (nodes, bound, tree, _) = found
     # (the pace is judged after a tenth of the share: 3-9 nodes here, about 0.35 s each)
     assert stopped_nodes >= 3 and nodes == res.counts["bp_nodes"] > stopped_nodes + 3
     assert res.bound is not None and res.bound == pytest.approx(bound, abs=1e-6)
@@ -282,8 +289,7 @@ def test_a_tree_that_used_its_share_resumes_when_fix_and_reprice_is_done(
     # fix-and-reprice over the two UAVs (1 s masters) ends with more than RESUME_MIN_S
     # (1 s here) left of the 7.6 s, and the tree goes on (before, only a paced or stalled
     # tree did: on sf-micro with 2 UAVs at 60 s, 11 s were left idle)
-    solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
-    monkeypatch.setattr(solve_module, "RESUME_MIN_S", 1.0)
+    monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_S", 1.0)
     params = dataclasses.replace(FAST, bp_node_limit=None, bp_min_nodes=None,
                                  bp_min_progress=None, bp_share=0.1, lns_rounds=1,
                                  lns_pairs=False, lns_repair_s=1.0)
@@ -292,11 +298,9 @@ def test_a_tree_that_used_its_share_resumes_when_fix_and_reprice_is_done(
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["bp_resumed"] == 1 and res.timings["total"] < 24.5
     assert res.counts["bp_paced"] == 0 and res.counts["bp_stalled"] == 0
-    summary = re.compile(r"branch-and-price: (\d+) nodes, \d+ open, \d+ unresolved, "
-                         r"bound [0-9.]+ \(the tree's ([0-9.]+)\), (\w+), ")
-    found = [m for r in caplog.records if (m := summary.match(r.getMessage()))]
-    assert [m[3] for m in found] == ["time_limit", "time_limit"]
-    (first, first_tree), (nodes, tree) = [(int(m[1]), float(m[2])) for m in found]
+    found = _tree_lines(caplog)
+    assert [line[3] for line in found] == ["time_limit", "time_limit"]
+    (first, _, first_tree, _), (nodes, _, tree, _) = found
     assert nodes == res.counts["bp_nodes"] > first
     assert SF_MICRO_OPTIMUM[2] - 1e-6 <= tree <= first_tree + 1e-9
 
@@ -327,8 +331,7 @@ def test_the_concurrent_integer_master_plans_when_the_integer_master_cannot(
     # root LP's paths) can find the optimum; without it the start plan stays
     from formulations.repair import RepairResult
 
-    solve_module = importlib.import_module("decomp.solve")
-    monkeypatch.setattr(solve_module, "repair",
+    monkeypatch.setattr(SOLVE_MODULE, "repair",
                         lambda *a, **k: RepairResult("infeasible", None, None, 0.0, 0))
     inst = instances.parse(instance_doc("tiny-relay"))
     optimum = TINY["tiny-relay"][1][2][2]
@@ -629,8 +632,7 @@ def test_ctrl_c_that_scip_caught_ends_the_solve(
     # on to the tree and fix-and-reprice (measured: a Ctrl-C 18 s into sf-small's 30 s solve
     # ended it 5.1 s later, reported as not interrupted). Here the first repair call of the
     # phase ``where`` says it was interrupted: the solve stops there, with its plan so far.
-    solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
-    real = solve_module.repair
+    real = SOLVE_MODULE.repair
     calls: list[str] = []
 
     def phase(kw: dict[str, Any]) -> str:
@@ -645,7 +647,7 @@ def test_ctrl_c_that_scip_caught_ends_the_solve(
             return dataclasses.replace(r, meta={**r.meta, "interrupted": True})
         return r
 
-    monkeypatch.setattr(solve_module, "repair", interrupting)
+    monkeypatch.setattr(SOLVE_MODULE, "repair", interrupting)
     params = dataclasses.replace(FAST, concurrent=False, dive=False)
     if where == "lns":      # the tree left out: fix-and-reprice follows the integer master
         params = dataclasses.replace(params, branching=False)
@@ -666,14 +668,13 @@ def test_fix_and_reprice_gets_the_plateau_level_from_the_bound(
     # lns_zero_level is a fraction of the bound on J when fix-and-reprice starts (without a
     # tree the bound does not change after it); None passes None. Only the call is looked
     # at: fix-and-reprice itself is left out (the plan it is given comes back, no step tried)
-    solve_module = importlib.import_module("decomp.solve")   # (decomp.solve is the function)
     seen: list[dict[str, Any]] = []
 
     def recording(cg: Any, plan: Any, j: float, *a: Any, **kw: Any) -> Any:
         seen.append(kw)
         return plan, j, {"tried": 0, "improved": 0}
 
-    monkeypatch.setattr(solve_module, "improve", recording)
+    monkeypatch.setattr(SOLVE_MODULE, "improve", recording)
     params = dataclasses.replace(FAST, concurrent=False, dive=False, branching=False,
                                  lns_zero_level=level)
     res = solve(sf_micro, 2, time_limit=30, params=params)
@@ -747,7 +748,6 @@ def test_the_solve_prices_on_one_thread_while_the_concurrent_master_runs(
     from decomp.pricing import fast
     from formulations.background import BackgroundRepair
 
-    solve_module = importlib.import_module("decomp.solve")
     started: list[Any] = []
 
     class Held(BackgroundRepair):
@@ -765,7 +765,7 @@ def test_the_solve_prices_on_one_thread_while_the_concurrent_master_runs(
             calls.append((kw.get("threads"), bool(started) and not started[0].collected))
         return real(*a, **kw)
 
-    monkeypatch.setattr(solve_module, "BackgroundRepair", Held)
+    monkeypatch.setattr(SOLVE_MODULE, "BackgroundRepair", Held)
     monkeypatch.setattr(fast, "price_fast", recording)
     res = solve(sf_micro, 2, params=dataclasses.replace(FAST, pricing_threads=2,
                                                          branching=False, lns_rounds=0))
