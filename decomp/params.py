@@ -1,0 +1,324 @@
+"""The options of :func:`decomp.solve.solve`, with the measurements behind their defaults."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class SolveParams:
+    """Options of :func:`decomp.solve.solve` (the defaults are the measured ones,
+    docs/benchmarks.md).
+
+    Attributes
+    ----------
+    lp_share, dive_share, integer_share, bp_share
+        Fractions of ``time_limit`` for the root column generation, the dive, the integer
+        master (at least ``min_integer_s``) and branch-and-price; fix-and-reprice gets the
+        rest. The dive's share is 0.1: on sf-small its dive ends by itself in 17-29 s of a
+        300 s solve, and on sf-large with 15 UAVs the time a longer dive took (75 s, not
+        integral) did more in fix-and-reprice (J 0.4051 and 0.4290 against 0.3656-0.3974 at
+        300 s; 0.3842 against 0.3633 on sf-small with 6 UAVs at 60 s; docs/benchmarks.md).
+    lp_tol
+        The root column generation stops once the least bound is within this (relative) of the
+        master's value: the LP is solved to that precision (the integrality gap is far larger).
+    beta
+        Wentges smoothing weight (0: no stabilisation). It slows the root LP (docs/benchmarks.md),
+        but changes the dive's path: the end-to-end runs measured used 0.5.
+    heuristic_labels
+        Labels per node of heuristic pricing (None: always exact).
+    max_active
+        Sortie columns kept in the master LP (:meth:`MasterLP.purge`: the most negative ones
+        leave the LP, never the pool, once it holds 1.5 times as many; None: never). With 3000
+        the root on sf-large takes 9-14% less CPU time and the branch-and-price tree on
+        sf-micro with 2 UAVs solved its first 340 nodes in 241 s instead of about 570 s
+        (docs/benchmarks.md).
+    dive
+        Run the dive.
+    max_dive_steps
+        Fixings of the dive.
+    dive_batch
+        The dive also fixes, in one step, the fractional sorties whose fractional part is at
+        least this (None: one per step; :func:`decomp.dive.dive`).
+    integer_time_limit
+        Seconds for the integer master when the solve has no ``time_limit``.
+    min_integer_s
+        The integer master always gets at least this.
+    integer_stall_s
+        With a ``time_limit``, the integer master and the concurrent one stop once SCIP has
+        a plan and has not improved it for this many seconds
+        (:class:`formulations.scip.StallWatch`); the time goes to the phases after them
+        (None: each runs to its share's end). On sf-small with 9 UAVs at 300 s the integer
+        master found its last plan at 64 s of its 160 s, and fix-and-reprice was still
+        improving J when the time ran out.
+    integer_gap
+        SCIP's relative gap limit on the integer master (None: 0).
+    integer_node_limit
+        A deterministic work limit on the integer master (SCIP nodes; with it and a root
+        iteration limit the result does not depend on the machine's speed).
+    relay_columns
+        Relay candidates in the integer master (:func:`formulations.repair.relay_sorties`;
+        fix-and-reprice's: ``lns_relay_columns``).
+    integer_relay
+        ``optimistic`` (default): the integer master selects the sorties with the master's
+        optimistic offload, and the selection is completed with the exact relay (:func:`repair`
+        with ``relay="optimistic"``); ``exact``: one MILP with the exact relay, whose LP SCIP
+        could not solve on sf-small (docs/benchmarks.md). Tree nodes' plans use it too.
+    integer_rounding
+        The share of the integer master's SCIP time spent first on the rounding of its LP
+        relaxation (solved by HiGHS; :func:`formulations.repair.repair`'s ``rounding``; None:
+        off). With 1, the whole model is searched only when the rounding is solved with time
+        left: on sf-small's root pools that found better plans within 30 and 60 s than 0.5 or
+        SCIP alone in 3 of 4 cases, and end to end at 300 s it raised J from 0.3878 to 0.6032
+        (9 UAVs) and from 0.2908 to 0.3633 (6 UAVs) (docs/benchmarks.md). When HiGHS does not
+        solve that LP in time, the root master LP's path values are rounded instead.
+    integer_rounding_root_lp
+        With more candidate paths than this, the LP the integer master rounds holds only the
+        root LP's paths (and the hint's and the start plan's; the dive's others are 0 in it;
+        None: always every candidate). On sf-large (412-601 candidates) HiGHS did not solve
+        the LP over all 508 candidates of 15 UAVs in 57 s, over the root's in 37 s, and J
+        rose from 0.2846 to 0.3491 at 300 s. On sf-small (141-239) the LP over every
+        candidate fits, and with 3 UAVs the root's alone lost the plan, twice: 0.0824 against
+        0.1338 (its LP value 0.2456 against 0.2525); in single runs it was better with 6 UAVs
+        at 300 s (0.3777 against 0.3633) and 9 at 60 s (0.4342 against 0.3956)
+        (docs/benchmarks.md).
+    integer_rounding_free
+        At most this many path variables keep a range in the rounding (the others are rounded:
+        ``rounding_max_free`` of :func:`formulations.repair.repair`). sf-small's roundings
+        have 66-90 free; on sf-large with 15 UAVs, 198-239 free gave nothing beyond the hint
+        in 120 s and the 146 with an LP value of at least 0.1 gave J = 0.3499.
+    use_greedy
+        Start from the constructive plan.
+    use_heuristic
+        Also start from the insertion heuristic's plans (:mod:`formulations.heuristic`, its three
+        settings), keeping the best start; under ``fixed``, a plan of the radio+camera class
+        alone with the other classes idle. Its sorties then seed the integer master like the
+        constructive plan's.
+    branching
+        Run branch-and-price (:mod:`decomp.branching`) after the integer master: its tree bound
+        replaces the root's, and its nodes' integer masters may improve the plan.
+    bp_time_limit
+        Seconds for branch-and-price when the solve has no ``time_limit``.
+    bp_node_limit
+        At most this many branch-and-price nodes (a deterministic work limit).
+    bp_min_nodes
+        With a ``time_limit``, branch-and-price is left out when its share would not solve
+        this many nodes at the dive's pace (seconds per re-optimisation round), and the
+        integer master gets its share (and fix-and-reprice's, when that could not start a UAV
+        in it). At 60 s on sf-small the tree solved 1-3 nodes in 16 s; left out, the integer
+        master raised J from 0.2395 to 0.3690 (6 UAVs) and from 0.3593 to 0.3956 (9 UAVs).
+        At 300 s on sf-large with 15 UAVs it solved 1 node (docs/benchmarks.md; None: always
+        run it). Beside the concurrent integer master, or when the integer master's own share
+        is at least :data:`decomp.solve.INTEGER_ALONE_S`, a tree left out gives its share
+        to fix-and-reprice instead, when that share holds :data:`decomp.solve.LNS_MIN_UAVS`
+        of its integer masters. A tree that runs stops, too, once its measured pace (checked
+        between nodes after a tenth of its share and three nodes, the first node left out)
+        would solve fewer nodes than this; fix-and-reprice then gets the rest of the time.
+        Either way the concurrent integer master is asked for its plan so far
+        (:meth:`~formulations.background.BackgroundRepair.interrupt`). At 300 s on sf-small
+        that raised J from 0.6181 to 0.6366 (9 UAVs, three runs each) and to 0.4043 against
+        0.3633-0.3869 (6 UAVs; docs/benchmarks.md).
+    bp_min_progress
+        With a ``time_limit``, a running branch-and-price tree also stops (checked with the
+        pace, above) once the bound's fall since its first node, projected linearly over its
+        share, would close less than this fraction of the gap left (bound minus J); None:
+        never on progress. On sf-small with 9 UAVs at 300 s the tree lowered the bound by
+        0.0011 in 75 s against a gap of 0.096, while on sf-micro with 2 UAVs at 30 s it
+        lowered it by 0.0135 in 15 s against 0.089 (and found the compact optimum).
+    bp_resume
+        A tree stopped for its pace or progress, or at the end of its share, goes on from its
+        open nodes when fix-and-reprice ends with at least :data:`decomp.solve.RESUME_MIN_S`
+        left (its
+        neighbourhoods found nothing more: 77 s of 300 were left on sf-small with 3 UAVs, and
+        11 s of 60 on sf-micro with 2 after a tree that had used its whole share).
+    node_repair_s
+        Time limit of the integer master at each branch-and-price node.
+    bp_warm_children
+        Each branch-and-price node starts from its parent's last basis
+        (:class:`~decomp.branching.BranchAndPrice`, ``warm_children``), not from the basis of
+        the node solved before it.
+    bp_plan_backoff
+        The tree's periodic integer masters (every 10th node at first) come at an interval
+        multiplied by this after each that does not raise the incumbent, and back at every
+        10th after one that does (:class:`~decomp.branching.BranchAndPrice`, ``plan_backoff``;
+        1: a fixed interval). Masters at nodes with integral visits always run.
+    lns_rounds
+        Fix-and-reprice after the integer master (:mod:`decomp.lns`; 0: none): at most this
+        many single-UAV passes in a row, and passes over the pairs of UAVs in all (each ends
+        early when it gains less than :data:`decomp.lns.MIN_GAIN` of J). It shares the integer
+        master's time, and it stops when the time is used.
+    lns_pairs
+        Free two UAVs at once in fix-and-reprice once single UAVs no longer improve J.
+    lns_lift
+        Fix-and-reprice's moves on a plateau of θ (:func:`decomp.lns.improve` ``lift``): its
+        integer masters also reward lifting the (window, zone) pairs towards
+        ``θ·(1 + lns_lift)``, and a plan of the same θ that lifts them more replaces the
+        current one. None: only a higher J moves the plan.
+    lns_zero_level
+        Fix-and-reprice's moves on the plateau at θ = 0 (:func:`decomp.lns.improve`
+        ``zero_level``): while the plan's θ is 0, its integer masters also reward lifting the
+        (window, zone) pairs towards this fraction of the bound on J, and a plan that lifts
+        them more replaces the current one. None: only a higher J moves the plan. Only while θ
+        is 0, where plain steps cannot raise θ and trade tie-break alone: on sf-large with 5
+        UAVs, from a solve's end plan with θ = 0 (27 of 580 pairs unserved), 0.1 reached
+        J = 0.0547 in 150 s where plain steps stayed at 0.0002 (docs/benchmarks.md).
+    lns_stall
+        Fix-and-reprice ends each re-pricing once its master's value rose by at most this
+        fraction of its rise so far in the last three iterations (:func:`decomp.lns.improve`
+        ``stall``). None: it runs to convergence or 50 iterations.
+    lns_near
+        Fix-and-reprice's integer masters also get up to this many paths of the pool of highest
+        reduced cost at the restricted master's duals (:func:`decomp.lns.improve` ``near``),
+        beside its positive columns.
+    lns_second_search
+        On a machine with at least two cores, search each fix-and-reprice integer master a
+        second time at once, in a child process with another seed
+        (:data:`decomp.solve.LNS_SECOND_PARAMS`), and keep the better plan. Off by default: at
+        300 s on
+        sf-small both searches found the same J at nearly every step, the steps took longer
+        (8-14 s against about 10 s) and the solves ended lower (9 UAVs 0.6331 against
+        0.6368, 6 UAVs 0.4043 against 0.4089; single runs, docs/benchmarks.md).
+    lns_repair_s
+        Time limit of each of its small integer masters (at most; see ``lns_step_share``).
+    lns_step_share
+        With a time limit, each of those integer masters also gets at most this share of it
+        (None: ``lns_repair_s`` alone). With 0.1, solves of 100 s and more are unchanged, a
+        30 s solve's steps get 3 s: on sf-small fix-and-reprice then tries a UAV in the time
+        the integer master would otherwise have taken to the end, and a 60 s solve leaves
+        less of its end idle (docs/benchmarks.md, "Fix-and-reprice in short solves").
+    lns_relay_columns
+        ``relay_columns`` of those integer masters. Off by default: re-pricing already offers
+        the free UAVs relay sorties where the master's duals ask for them, and without the
+        pool's radio-only candidates the integer masters take about half as long (from the
+        same start plans and in the same 150 s, 21-22 steps instead of 13 on sf-small, J
+        0.4339 against 0.3820 with 6 UAVs and 0.6386 against 0.6386 with 9: docs/benchmarks.md).
+    lns_pipeline
+        On a machine with at least two cores (and without ``lns_second_search``), pipeline
+        fix-and-reprice's single passes: each UAV's integer master runs in a child process
+        while the next UAV is re-priced (:func:`decomp.lns.improve`, ``ahead``). Off: more
+        steps fit (18 against 16 on sf-large with 15 UAVs in 300 s), but each is priced
+        against a plan one step old, and whole solves did not end higher (sf-large 15 0.4292
+        against 0.4457; sf-small 3 and 6 the same J; docs/benchmarks.md).
+    concurrent
+        On a machine with at least two cores, run a second integer master in a separate
+        process (:class:`formulations.background.BackgroundRepair`) from the end of the root
+        column generation to the end of branch-and-price's share (with no ``time_limit``: for
+        ``integer_time_limit``), on the root LP's paths and the start plan, with SCIP's root
+        cuts off (:data:`decomp.solve.CONCURRENT_PARAMS`); its plan, checked, replaces the
+        incumbent when it is better. SCIP and the labeling use one core each, so the second
+        one otherwise idles (docs/benchmarks.md, "A concurrent integer master").
+    concurrent_max_paths
+        The concurrent integer master is not started when the root LP has more paths than
+        this (None: any number). At 300 s on sf-large with 15 UAVs (272-293 root paths, more
+        than ``integer_rounding_root_lp`` candidates, so the in-process integer master rounds
+        nearly the same LP) the in-process plans were worse beside the second process in
+        three runs of three (J 0.2846-0.2991 against 0.3462 and 0.4203 alone), and so were the
+        results (0.3646-0.3949 against 0.4084 and 0.4268); with 10 UAVs (207 root paths) the
+        result was better (0.2409 against 0.1363), as on sf-small (84-125; single runs,
+        docs/benchmarks.md).
+    pricing_threads
+        Threads of the compiled pricing (:func:`decomp.pricing.fast.price_fast` ``threads``;
+        None: one per core where a pricing call is long enough to gain from them, as on
+        sf-large, else one). One while a search runs in a child process (the concurrent
+        integer master, fix-and-reprice's pipelined or second searches), which has the other
+        core. The columns do not depend on it. On sf-large with 5 UAVs the
+        default took the root from 40-44 s to 31-32 s and fix-and-reprice's re-pricings from
+        12-18 s to 11-14 s against one thread (docs/benchmarks.md).
+    log_every_s
+        Progress lines at most this often.
+    """
+
+    lp_share: float = 0.25
+    dive_share: float = 0.1
+    integer_share: float = 0.15
+    bp_share: float = 0.25
+    lp_tol: float = 1e-4
+    beta: float = 0.5
+    heuristic_labels: int | None = 8
+    max_active: int | None = 3000
+    dive: bool = True
+    max_dive_steps: int = 100
+    dive_batch: float | None = 0.3
+    integer_time_limit: float = 60.0
+    min_integer_s: float = 2.0
+    integer_stall_s: float | None = 30.0
+    integer_gap: float | None = None
+    integer_node_limit: int | None = None
+    relay_columns: bool = True
+    integer_relay: str = "optimistic"
+    integer_rounding: float | None = 1.0
+    integer_rounding_free: int | None = 150
+    integer_rounding_root_lp: int | None = 300
+    use_greedy: bool = True
+    use_heuristic: bool = True
+    branching: bool = True
+    bp_time_limit: float = 60.0
+    bp_node_limit: int | None = None
+    bp_min_nodes: int | None = 20
+    bp_min_progress: float | None = 0.1
+    bp_resume: bool = True
+    node_repair_s: float = 2.0
+    bp_plan_backoff: float = 2.0
+    bp_warm_children: bool = True
+    lns_rounds: int = 10
+    lns_pairs: bool = True
+    lns_lift: float | None = None
+    lns_zero_level: float | None = 0.1
+    lns_stall: float | None = None
+    lns_near: int = 0
+    lns_second_search: bool = False
+    lns_repair_s: float = 10.0
+    lns_step_share: float | None = 0.1
+    lns_relay_columns: bool = False
+    lns_pipeline: bool = False
+    concurrent: bool = True
+    concurrent_max_paths: int | None = 250
+    pricing_threads: int | None = None
+    log_every_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        shares = (self.lp_share, self.dive_share, self.integer_share, self.bp_share)
+        if min(shares) < 0 or sum(shares) > 1:
+            raise ValueError("lp_share, dive_share, integer_share and bp_share must be >= 0 "
+                             "with a sum of at most 1")
+        if not 0 <= self.beta < 1:
+            raise ValueError(f"beta must be in [0, 1), got {self.beta}")
+        if self.heuristic_labels is not None and self.heuristic_labels < 1:
+            raise ValueError("heuristic_labels must be >= 1 or None")
+        if self.max_active is not None and self.max_active < 1:
+            raise ValueError("max_active must be >= 1 or None")
+        if self.integer_rounding is not None and not 0 < self.integer_rounding <= 1:
+            raise ValueError("integer_rounding must be None or in (0, 1]")
+        if self.integer_rounding_free is not None and self.integer_rounding_free < 0:
+            raise ValueError("integer_rounding_free must be >= 0 or None")
+        if self.lns_lift is not None and self.lns_lift < 0:
+            raise ValueError("lns_lift must be >= 0 or None")
+        if self.lns_zero_level is not None and not 0 < self.lns_zero_level <= 1:
+            raise ValueError("lns_zero_level must be in (0, 1] or None")
+        if self.lns_stall is not None and self.lns_stall < 0:
+            raise ValueError("lns_stall must be >= 0 or None")
+        if self.lns_near < 0:
+            raise ValueError("lns_near must be >= 0")
+        if not self.lns_repair_s > 0:
+            raise ValueError("lns_repair_s must be > 0")
+        if self.lns_step_share is not None and not 0 < self.lns_step_share <= 1:
+            raise ValueError("lns_step_share must be in (0, 1] or None")
+        if self.integer_rounding_root_lp is not None and self.integer_rounding_root_lp < 0:
+            raise ValueError("integer_rounding_root_lp must be >= 0 or None")
+        if self.bp_min_nodes is not None and self.bp_min_nodes < 0:
+            raise ValueError("bp_min_nodes must be >= 0 or None")
+        if not (math.isfinite(self.bp_plan_backoff) and self.bp_plan_backoff >= 1):
+            raise ValueError("bp_plan_backoff must be finite and >= 1")
+        if self.bp_min_progress is not None and self.bp_min_progress < 0:
+            raise ValueError("bp_min_progress must be >= 0 or None")
+        if self.pricing_threads is not None and self.pricing_threads < 1:
+            raise ValueError("pricing_threads must be >= 1 or None")
+        if self.concurrent_max_paths is not None and self.concurrent_max_paths < 0:
+            raise ValueError("concurrent_max_paths must be >= 0 or None")
+        if self.integer_relay not in ("exact", "optimistic"):
+            raise ValueError(f"integer_relay must be exact or optimistic, not "
+                             f"{self.integer_relay!r}")
+
+
+__all__ = ["SolveParams"]
