@@ -39,7 +39,8 @@ holds a pure relay sortie (radio only, no service value of its own). With ``rela
 hovering sorties at every location that has a ground link and an incoming UAV link, for every
 ``(b0, k0, b1, k1)`` of the pool whose energy allows it.
 
-The plan: the integral fleet flow is decomposed into one schedule per UAV (stays, sorties and
+The model is built by :func:`formulations.repair_model.build_model`; this module searches it
+and extracts the plan. The plan: the integral fleet flow is decomposed into one schedule per UAV (stays, sorties and
 ferries; a ferry is a sortie with an empty path from ``b`` at ``k`` to ``b'`` at ``k+1`` and no
 equipment); UAVs the flow leaves unused stay grounded at the first depot.
 """
@@ -48,7 +49,7 @@ from __future__ import annotations
 
 import time
 from collections import defaultdict
-from collections.abc import Collection, Iterable, Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -59,7 +60,6 @@ from instances import MISSIONS, Instance
 from .plan import (
     OMEGA,
     RELAY,
-    SERVICE_MISSIONS,
     Plan,
     Service,
     Sortie,
@@ -67,8 +67,15 @@ from .plan import (
     UavClass,
     UavSchedule,
 )
+from .repair_model import (
+    DEFAULT_PARAMS,
+    build_model,
+    candidates,
+    classes_of,
+    path_key,
+    relay_sorties,
+)
 from .rounding import Rounding, restore_bounds, restrict_to_rounding
-from .scip import StallWatch, configure
 
 EPS = 1e-9
 
@@ -76,10 +83,6 @@ EPS = 1e-9
 #: selection (it starts from the selection, which SCIP completes at once): enough to return
 #: the plan found so far, short enough that an interrupt ends the call promptly.
 INTERRUPT_COMPLETION_S = 2.0
-
-#: SCIP parameters of the repair MILP (``params`` overrides them).
-DEFAULT_PARAMS: dict[str, Any] = {"separating/maxrounds": 0, "separating/maxroundsroot": 5}
-
 
 @dataclass
 class RepairResult:
@@ -122,59 +125,6 @@ class RepairResult:
     milp_objective: float | None = None
     bound: float | None = None
     meta: dict[str, Any] = field(default_factory=dict)
-
-
-def path_key(s: Sortie) -> tuple[object, ...]:
-    """A sortie's path identity: depots, epochs, path, equipment and packs (not its claims)."""
-    return (s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path, s.equipment, s.items)
-
-
-def _covers(inst: Instance, s: Sortie) -> tuple[tuple[int, ...], tuple[tuple[int, int], ...]]:
-    """Deliveries the sortie serves and the (delivery, epoch) claims (first epoch at target)."""
-    cov, serves = [], []
-    for p in s.items:
-        for k in s.airborne_epochs:
-            if (s.location(k) == int(inst.delivery_target[p])
-                    and int(inst.delivery_start[p]) <= k <= int(inst.delivery_end[p])):
-                cov.append(p)
-                serves.append((p, k))
-                break
-    return tuple(cov), tuple(serves)
-
-
-def _energy_ok(inst: Instance, s: Sortie) -> bool:
-    locs = s.locations()
-    if any(not inst.can_move[a, b] for a, b in zip(locs[:-1], locs[1:])):
-        return False
-    return s.energy(inst) <= inst.battery + 1e-9 and s.load(inst) <= inst.capacity + 1e-9
-
-
-def relay_sorties(inst: Instance, sorties: Iterable[Sortie],
-                  equipment: tuple[str, ...] = ("radio",)) -> list[Sortie]:
-    """Relay candidates: a copy of every sortie with ``equipment`` only (radio, or radio and
-    camera under the ``full`` policy) and no packs, and such sorties hovering at relay locations
-    (an incoming UAV link and a way on: to Ω or to another UAV) for every (b0, k0, b1, k1)
-    seen; only those the battery allows."""
-    out: list[Sortie] = []
-    depots = {int(b) for b in inst.depots}
-    L = len(inst.location_names)
-    link = np.asarray(inst.link_rate)
-    # a relay receives from a UAV and sends on, to Ω or to a further UAV (multi-hop)
-    relay_locs = [l for l in range(L) if l not in depots and (link[:, l] > 0).any()
-                  and (inst.ground_rate[l] > 0 or (link[l, :] > 0).any())]
-    spans = set()
-    for s in sorties:
-        if s.path:
-            c = Sortie(s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path, equipment)
-            if _energy_ok(inst, c):
-                out.append(c)
-            spans.add((s.start_depot, s.start_epoch, s.end_depot, s.end_epoch))
-    for b0, k0, b1, k1 in spans:
-        for l in relay_locs:
-            s = Sortie(b0, k0, b1, k1, (l,) * (k1 - k0 - 1), equipment)
-            if _energy_ok(inst, s):
-                out.append(s)
-    return out
 
 
 def spare_relays(relays: Sequence[Sortie], flown: Sequence[tuple[Sortie, int]],
@@ -311,21 +261,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     ValueError
         A required sortie that breaks the horizon.
     """
-    from pyscipopt import Model, quicksum
-
     t0 = time.perf_counter()
-    T, Z, H = inst.n_epochs, inst.n_zones, inst.horizon
-    n = np.asarray(inst.demand)
-    N = np.asarray(inst.window_demand)
-    qual = np.asarray(inst.quality)
-    link = np.asarray(inst.link_rate)
-    ground = np.asarray(inst.ground_rate)
-    spw = np.asarray(inst.data_per_work)
-    L = len(inst.location_names)
-    depots = [int(b) for b in inst.depots]
-    dep = {b: i for i, b in enumerate(depots)}
-
-    # ---------------------------------------------------------------- classes
     if policy not in ("flexible", "full", "fixed"):
         raise ValueError(f"unknown policy {policy!r}")
     if relay not in ("exact", "optimistic"):
@@ -335,264 +271,18 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     if floor is not None and (floor[0] < 0 or floor[1] < 0):
         raise ValueError(f"floor must be (level >= 0, weight >= 0), not {floor!r}")
     optimistic = relay == "optimistic"
-    cls: list[tuple[str | None, tuple[str, ...] | None, set[str], int]]
-    if policy == "fixed":
-        if not classes or sum(c for _, c in classes) != n_uavs:
-            raise ValueError("policy fixed needs classes whose counts sum to n_uavs")
-        cls = [(c.name, tuple(c.equipment), set(c.missions), int(k)) for c, k in classes]
-    elif policy == "full":
-        cls = [(None, ("radio", "camera"), set(SERVICE_MISSIONS), n_uavs)]
-    else:
-        cls = [(None, None, set(SERVICE_MISSIONS), n_uavs)]
+    cls = classes_of(policy, classes, n_uavs)
     C = len(cls)
-
-    def kit_of(c: int) -> tuple[str, ...]:
-        eq = cls[c][1]
-        return ("radio",) if eq is None else eq     # what relay candidates and ferries carry
-
-    def flies(c: int, s: Sortie) -> bool:
-        return cls[c][1] is None or tuple(s.equipment) == cls[c][1]
-
-    # ---------------------------------------------------------------- distinct paths
-    paths: list[Sortie] = []
-    pcls: list[int] = []
-    seen: set[tuple[object, ...]] = set()
-    need: dict[tuple[object, ...], int] = defaultdict(int)
-    need_list: list[int] = []
-    for s in required:
-        if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
-            raise ValueError(f"required sortie {s.start_epoch}..{s.end_epoch} is not a sortie "
-                             f"within 0..{T - 1}")
-        match = [c for c in range(C) if flies(c, s)]
-        if required_classes is not None and C > 1:
-            c_req = int(required_classes[len(need_list)])
-            if c_req not in match:
-                raise ValueError(f"policy {policy}: a required sortie carrying "
-                                 f"{{{', '.join(s.equipment)}}} cannot fly in class {c_req}")
-            match = [c_req]
-        if len(match) != 1:
-            raise ValueError(f"policy {policy}: a required sortie carrying "
-                             f"{{{', '.join(s.equipment)}}} matches {len(match)} classes "
-                             "(give required_classes)")
-        need_list.append(match[0])
-        need[(match[0], *path_key(s))] += 1
-    base = list(required) + list(sorties) + list(hint)
-    relays: list[Sortie] = []          # the relay candidates of every class
-    relay_path: list[bool] = []        # a relay candidate that is no candidate of its own
-    for c in range(C):
-        cand = [s for s in base if flies(c, s)]
-        n_own = len(cand)
-        if relay_columns and "radio" in kit_of(c) and (RELAY in cls[c][2] or cls[c][1] is None):
-            extra = relay_sorties(inst, cand, kit_of(c))
-            relays += extra
-            cand += extra
-        for j, s in enumerate(cand):
-            if s.end_epoch <= s.start_epoch + 1 or s.end_epoch > T - 1 or s.start_epoch < 0:
-                continue
-            key = (c, *path_key(s))
-            if key in seen:
-                continue
-            seen.add(key)
-            relay_path.append(j >= n_own)
-            _cov, serves = _covers(inst, s)
-            paths.append(Sortie(s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path,
-                                s.equipment, s.items, serves))
-            pcls.append(c)
-    covers = [_covers(inst, s)[0] for s in paths]
+    cand = candidates(inst, cls, sorties, required, hint, required_classes, relay_columns,
+                      policy)
+    paths, pcls, keys = cand.paths, cand.pcls, cand.keys
     S = len(paths)
-    # best outgoing rate per location (receiver gating)
-    that = np.maximum(ground, link.max(axis=1) if L else 0.0)
-
-    m = Model(f"integer-master-{inst.name}-{n_uavs}")
-    configure(m, verbose=verbose, time_limit=time_limit, gap=gap)
-    watch = None if stall_s is None else StallWatch(m, stall_s)
-    if aggressive_heuristics:
-        from pyscipopt import SCIP_PARAMSETTING
-        m.setHeuristics(SCIP_PARAMSETTING.AGGRESSIVE)
-    # cut rounds at the root took most of the time on pools of ~100 paths, for little bound
-    for pname, pval in {**DEFAULT_PARAMS, **(params or {})}.items():  # after the heuristics
-        m.setParam(pname, pval)
-
-    def cvar(name: str, ub: float | None = None) -> Any:
-        return m.addVar(name=name, vtype="C", lb=0.0, ub=ub)
-
-    keys = [(pcls[i], *path_key(s)) for i, s in enumerate(paths)]
-    x = [m.addVar(name=f"x[{i}]", vtype="I", lb=need.get(keys[i], 0), ub=cls[pcls[i]][3])
-         for i in range(S)]
-    # ---------------------------------------------------------------- fleet flow, per class
-    nb = len(depots)
-    u = {(c, b): m.addVar(name=f"u[{c},{b}]", vtype="I", lb=0, ub=cls[c][3])
-         for c in range(C) for b in range(nb)}
-    stay = {(c, b, k): m.addVar(name=f"I[{c},{b},{k}]", vtype="I", lb=0, ub=cls[c][3])
-            for c in range(C) for b in range(nb) for k in range(T)}
-    ferry: dict[tuple[int, int, int, int], Any] = {}
-    for c in range(C):
-        w_kit = sum(inst.equipment_weight[e] for e in cls[c][1] or ()) if policy == "fixed" \
-            else 0.0
-        for b, lb in enumerate(depots):
-            for b2, lb2 in enumerate(depots):
-                if b != b2 and inst.can_move[lb, lb2] and \
-                        inst.move_energy(lb, lb2, w_kit) <= inst.battery + 1e-9:
-                    for k in range(T - 1):
-                        ferry[c, b, b2, k] = m.addVar(name=f"F[{c},{b},{b2},{k}]", vtype="I",
-                                                      lb=0, ub=cls[c][3])
-    starts: dict[tuple[int, int, int], list[int]] = defaultdict(list)
-    ends: dict[tuple[int, int, int], list[int]] = defaultdict(list)
-    for i, s in enumerate(paths):
-        starts[pcls[i], dep[s.start_depot], s.start_epoch].append(i)
-        ends[pcls[i], dep[s.end_depot], s.end_epoch].append(i)
-    f_in: dict[tuple[int, int, int], list[Any]] = defaultdict(list)
-    f_out: dict[tuple[int, int, int], list[Any]] = defaultdict(list)
-    for (c, b1, b2, k), v in ferry.items():
-        f_out[c, b1, k].append(v)
-        f_in[c, b2, k + 1].append(v)
-    for c in range(C):
-        for b in range(nb):
-            for k in range(T):
-                inflow = [x[i] for i in ends[c, b, k]] + f_in[c, b, k]
-                inflow.append(u[c, b] if k == 0 else stay[c, b, k - 1])
-                outflow = [x[i] for i in starts[c, b, k]] + f_out[c, b, k] + [stay[c, b, k]]
-                m.addCons(quicksum(inflow) == quicksum(outflow), name=f"flow[{c},{b},{k}]")
-        m.addCons(quicksum(u[c, b] for b in range(nb)) <= cls[c][3], name=f"fleet[{c}]")
-    for p in range(inst.n_deliveries):
-        m.addCons(quicksum(x[i] for i in range(S) if p in covers[i]) >= 1, name=f"deliv[{p}]")
-
-    # ---------------------------------------------------------------- service and relay
-    mu: dict[tuple[int, int, int, int], Any] = {}
-    rho: dict[tuple[int, int], Any] = {}
-    tau_node: dict[tuple[int, int, int], Any] = {}     # (s, l, k) -> τ(s → node (l,k))
-    tau_om: dict[tuple[int, int], Any] = {}
-    recv: dict[tuple[int, int], Any] = {}
-    at: dict[tuple[int, int], list[int]] = defaultdict(list)   # (l, k) -> paths there
-    y_terms: dict[tuple[int, int, int], list[Any]] = defaultdict(list)
-    into: dict[tuple[int, int], list[Any]] = defaultdict(list)
-    epoch_data: dict[int, list[Any]] = defaultdict(list)    # optimistic: data made in k
-    epoch_cap: dict[int, list[Any]] = defaultdict(list)     # optimistic: ground capacity in k
-    loc_data: dict[tuple[int, int], list[Any]] = defaultdict(list)   # made at l without Ω
-    receivers: dict[tuple[int, int], list[Any]] = defaultdict(list)  # x of relays at (l, k)
-    for i, s in enumerate(paths):
-        for k in s.airborne_epochs:
-            at[s.location(k), k].append(i)
-    for i, s in enumerate(paths):
-        radio = "radio" in s.equipment
-        camera = "camera" in s.equipment
-        allowed = cls[pcls[i]][2]
-        for k in s.airborne_epochs:
-            l = s.location(k)
-            gen = []
-            for mi, ok in ((0, radio and "coverage" in allowed),
-                           (1, camera and "monitoring" in allowed)):
-                if not ok:
-                    continue
-                for z in range(Z):
-                    if qual[l, mi, z] > 0 and n[k, mi, z] > 0:
-                        v = cvar(f"mu[{i},{k},{mi},{z}]")
-                        mu[i, k, mi, z] = v
-                        y_terms[k, mi, z].append(float(qual[l, mi, z]) * v)
-                        if spw[mi] > 0:
-                            gen.append(float(spw[mi] * qual[l, mi, z]) * v)
-            if camera:
-                mon = [mu[i, k, 1, z] for z in range(Z) if (i, k, 1, z) in mu]
-                if mon:
-                    m.addCons(quicksum(mon) <= x[i], name=f"cam[{i},{k}]")
-            if not radio:
-                if gen:   # no radio: cannot offload, so generate nothing
-                    m.addCons(quicksum(gen) <= 0, name=f"nodata[{i},{k}]")
-                continue
-            r = rho[i, k] = cvar(f"rho[{i},{k}]")
-            cov_mu = [mu[i, k, 0, z] for z in range(Z) if (i, k, 0, z) in mu]
-            m.addCons(quicksum(cov_mu) + r <= x[i], name=f"radio[{i},{k}]")
-            if optimistic:
-                if gen:
-                    m.addCons(quicksum(gen) <= float(that[l]) * r, name=f"offload[{i},{k}]")
-                    epoch_data[k].extend(gen)
-                    if ground[l] <= 0:
-                        loc_data[l, k].extend(gen)
-                if ground[l] > 0:
-                    epoch_cap[k].append(float(ground[l]) * (x[i] - quicksum(cov_mu)))
-                if RELAY in allowed:
-                    receivers[l, k].append(x[i])
-                continue
-            out, usage = [], []
-            for l2 in range(L):
-                if link[l, l2] > 0 and at.get((l2, k)) and \
-                        any(j != i for j in at[l2, k]):
-                    v = tau_node[i, l2, k] = cvar(f"tau[{i},{l2},{k}]")
-                    into[l2, k].append(v)
-                    out.append(v)
-                    usage.append(float(1.0 / link[l, l2]) * v)
-            if ground[l] > 0:
-                v = tau_om[i, k] = cvar(f"tauO[{i},{k}]")
-                out.append(v)
-                usage.append(float(1.0 / ground[l]) * v)
-            inc = []
-            if RELAY in allowed and any(link[l1, l] > 0 for l1 in range(L)):
-                v = recv[i, k] = cvar(f"recv[{i},{k}]")
-                inc.append(v)
-                m.addCons(v <= float(that[l]) * x[i], name=f"gate[{i},{k}]")
-            if gen or inc or out:
-                m.addCons(quicksum(inc) + quicksum(gen) == quicksum(out), name=f"cons[{i},{k}]")
-            if usage:
-                m.addCons(quicksum(usage) <= r, name=f"link[{i},{k}]")
-    for k, data in epoch_data.items():
-        # all data of epoch k reaches Ω in k, through the UAVs that have a ground link there
-        m.addCons(quicksum(data) <= quicksum(epoch_cap.get(k, [])), name=f"omega[{k}]")
-    for (l, k), data in loc_data.items():
-        # without a ground link the data made at l leaves to UAVs at linked locations, each
-        # taking at most t̂ of its own location (the exact model's receiver gating)
-        cap = [float(that[l2]) * v for l2 in range(L) if link[l, l2] > 0
-               for v in receivers.get((l2, k), [])]
-        m.addCons(quicksum(data) <= quicksum(cap), name=f"receivers[{l},{k}]")
-    for (l2, k), here in at.items():
-        snd = into.get((l2, k), [])
-        rcv = [recv[j, k] for j in here if (j, k) in recv]
-        if snd or rcv:
-            m.addCons(quicksum(snd) == quicksum(rcv), name=f"node[{l2},{k}]")
-
-    total = n.sum(axis=(0, 2))
-    missions = [mi for mi in range(2) if total[mi] > 0]
-    ycost = {mi: inst.tie_break / (len(missions) * total[mi]) for mi in missions}
-    for (k, mi, z), terms in y_terms.items():
-        m.addCons(quicksum(terms) <= float(n[k, mi, z]), name=f"need[{k},{mi},{z}]")
-    theta = m.addVar(name="theta", vtype="C", lb=0.0, ub=1.0)
-    pairs = list(zip(*np.nonzero(N > 0)))
-    lift = []
-    for i_, mi, z in pairs:
-        terms = [t for h in range(int(i_), int(i_) + H + 1) for t in y_terms.get((h, mi, z), [])]
-        m.addCons(float(N[i_, mi, z]) * theta <= quicksum(terms), name=f"win[{i_},{mi},{z}]")
-        if floor is not None:
-            w = m.addVar(name=f"lift[{i_},{mi},{z}]", vtype="C", lb=0.0, ub=float(floor[0]))
-            m.addCons(float(N[i_, mi, z]) * w <= quicksum(terms), name=f"lift[{i_},{mi},{z}]")
-            lift.append(float(floor[1]) / len(pairs) * w)
-    if not pairs:
-        m.chgVarLb(theta, 1.0)
-    m.setObjective(theta + quicksum(ycost[mi] * t for (k, mi, z), terms in y_terms.items()
-                                    if mi in ycost for t in terms) + quicksum(lift),
-                   sense="maximize")
-    hint_x: dict[str, float] = {}
-    if hint:
-        counts: dict[tuple[object, ...], int] = defaultdict(int)
-        for j, s in enumerate(hint):
-            if hint_classes is not None and C > 1:
-                counts[(int(hint_classes[j]), *path_key(s))] += 1
-            else:
-                counts[path_key(s)] += 1
-        # the hint fixes x only; SCIP completes it (service, relay) by a sub-MIP, which it
-        # skips by default when most variables are unknown
-        m.setParam("heuristics/completesol/maxunknownrate", 1.0)
-        for i, key in enumerate(keys):   # without classes: the first class flying it
-            v = counts.pop(key, 0) if hint_classes is not None and C > 1 else \
-                counts.pop(tuple(key[1:]), 0)
-            hint_x[x[i].name] = float(v)
-
-    def add_hint() -> None:
-        if hint_x:
-            start = m.createPartialSol()
-            for xi in x:
-                m.setSolVal(start, xi, hint_x[xi.name])
-            m.addSol(start)
-
-    add_hint()
+    rm = build_model(inst, n_uavs, cls, cand, policy=policy, optimistic=optimistic, hint=hint,
+                     hint_classes=hint_classes, floor=floor, time_limit=time_limit, gap=gap,
+                     verbose=verbose, stall_s=stall_s,
+                     aggressive_heuristics=aggressive_heuristics, params=params)
+    m, x, watch, hint_x = rm.m, rm.x, rm.watch, rm.hint_x
+    rm.add_hint()
     held = 0.0 if not optimistic or time_limit is None else min(10.0, 0.1 * float(time_limit))
 
     def left() -> float:
@@ -605,7 +295,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         given = None if rounding_fallback is None else \
             {x[i].name: float(rounding_fallback.get(keys[i], 0.0)) for i in range(S)}
         zero = [] if rounding_lp_paths is None else \
-            [x[i].name for i in range(S) if not relay_path[i] and keys[i] not in rounding_lp_paths]
+            [x[i].name for i in range(S)
+             if not cand.relay_path[i] and keys[i] not in rounding_lp_paths]
         rounded = restrict_to_rounding(m, x, keep=hint_x, time_limit=lp_budget,
                                        max_free=rounding_max_free, fallback=given, lp_zero=zero)
     narrowed_bounds = {} if rounded is None else rounded.bounds
@@ -636,7 +327,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                 m.setSolVal(full, v, value)
             m.addSol(full)
         else:
-            add_hint()
+            rm.add_hint()
         if time_limit is not None:
             m.setParam("limits/time", left())
         m.optimize()
@@ -676,7 +367,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         # a spare UAV could fly: where the chosen sorties keep a whole class airborne, no UAV
         # of it is left for a relay (on sf-large with 15 UAVs this left the completion's
         # presolve to fix all 2290 candidates to 0, in 13 s)
-        spare = spare_relays(relays, chosen, [c_[3] for c_ in cls], T,
+        spare = spare_relays(cand.relays, chosen, [c_[3] for c_ in cls], inst.n_epochs,
                              [c_[1] for c_ in cls])
         # the selection itself, no relay flown, is the completion's start: SCIP completes it
         # at once, where on a large pool (sf-large) its own search found only J = 0 in time
@@ -693,12 +384,14 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                                   "completion_s": done.wall_time_s,
                                   "selection_objective": float(m.getSolObjVal(sol)),
                                   "paths_used": sum(1 for v in xv if v > 0)})
-    plan = _extract(inst, paths, pcls, cls, xv, {a: int(round(val(v))) for a, v in u.items()},
-                    {a: int(round(val(v))) for a, v in stay.items()},
-                    {a: int(round(val(v))) for a, v in ferry.items()},
-                    {a: val(v) for a, v in mu.items()}, {a: val(v) for a, v in rho.items()},
-                    {a: val(v) for a, v in tau_node.items()},
-                    {a: val(v) for a, v in tau_om.items()}, {a: val(v) for a, v in recv.items()},
+    plan = _extract(inst, paths, pcls, cls, xv,
+                    {a: int(round(val(v))) for a, v in rm.u.items()},
+                    {a: int(round(val(v))) for a, v in rm.stay.items()},
+                    {a: int(round(val(v))) for a, v in rm.ferry.items()},
+                    {a: val(v) for a, v in rm.mu.items()}, {a: val(v) for a, v in rm.rho.items()},
+                    {a: val(v) for a, v in rm.tau_node.items()},
+                    {a: val(v) for a, v in rm.tau_om.items()},
+                    {a: val(v) for a, v in rm.recv.items()},
                     method, policy, tuple(c for c, _ in classes or ()))
     J = _objective(inst, plan)
     try:
@@ -848,4 +541,5 @@ def _objective(inst: Instance, plan: Plan) -> float:
     return theta + (inst.tie_break * float(np.mean(phis)) if phis else 0.0)
 
 
-__all__ = ["RepairResult", "path_key", "relay_sorties", "repair", "spare_relays"]
+__all__ = ["DEFAULT_PARAMS", "RepairResult", "path_key", "relay_sorties", "repair",
+           "spare_relays"]
