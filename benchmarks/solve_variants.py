@@ -20,7 +20,6 @@ phase's own limits then hold, e.g. ``bp_time_limit`` for the tree).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import statistics
 import sys
 import time
@@ -30,41 +29,23 @@ from typing import Any
 from root_runs import append_row
 
 import instances
+from decomp.params import parse_params
 from decomp.pricing.fast import warm_up
 from decomp.solve import SolveParams, solve
 from formulations.check import check
 
-_FIELDS = {f.name for f in dataclasses.fields(SolveParams)}
-
-
-def _value(text: str) -> Any:
-    low = text.strip().lower()
-    if low == "none":
-        return None
-    if low in ("true", "false"):
-        return low == "true"
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text.strip()
-
 
 def parse_variant(spec: str) -> dict[str, Any]:
-    """``base`` or ``FIELD=VALUE,...`` as keyword arguments of :class:`SolveParams`."""
+    """``base`` or ``FIELD=VALUE,...`` as keyword arguments of :class:`SolveParams`
+    (:func:`decomp.parse_params`: each value by its field's type, ``none`` where allowed)."""
     if spec.strip() == "base":
         return {}
-    out: dict[str, Any] = {}
-    for part in spec.split(","):
-        key, sep, text = part.partition("=")
-        key = key.strip()
-        if not sep or key not in _FIELDS:
-            raise ValueError(f"variant {spec!r}: {key!r} is not a SolveParams field "
-                             f"(FIELD=VALUE expected)")
-        out[key] = _value(text)
-    SolveParams(**out)                          # its own checks, before any solve runs
-    return out
+    parts = spec.split(",")
+    try:
+        params = parse_params(parts)              # its own checks, before any solve runs
+    except instances.InputError as e:
+        raise ValueError(f"variant {spec!r}: {e}") from None
+    return {k: getattr(params, k) for k in (p.partition("=")[0].strip() for p in parts)}
 
 
 def run(inst: instances.Instance, n: int, time_limit: float, spec: str,

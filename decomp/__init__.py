@@ -9,9 +9,10 @@ The entry point is :func:`solve`::
     result.plan, result.objective, result.bound, result.gap
 """
 
+from .params import SolveParams, parse_params
 from .result import Result
-from .solve import SolveParams, solve
+from .solve import solve
 from .stop import AnyOf, GapReached, MaxIterations, MaxRuntime, NoImprovement, StoppingCriterion
 
 __all__ = ["AnyOf", "GapReached", "MaxIterations", "MaxRuntime", "NoImprovement", "Result",
-           "SolveParams", "StoppingCriterion", "solve"]
+           "SolveParams", "StoppingCriterion", "parse_params", "solve"]

@@ -149,6 +149,10 @@ def _parser() -> argparse.ArgumentParser:
                    help="cg: deterministic work limit on the root column generation")
     s.add_argument("--beta", type=float, default=0.5,
                    help="cg: Wentges dual smoothing weight in [0, 1); 0 is off (default 0.5)")
+    s.add_argument("--param", action="append", default=[], metavar="FIELD=VALUE",
+                   help="cg: any option of decomp.SolveParams, e.g. bp_time_limit=300, "
+                   "concurrent=false, lns_stall=none (repeatable; applied after the flags "
+                   "above, so it wins over them)")
     s.add_argument("--setting", choices=["save-time", "privilege-coverage",
                                          "privilege-monitoring"],
                    help="heuristic: the paper's named weights (default privilege-coverage)")
@@ -517,6 +521,8 @@ def _cmd_solve(a: argparse.Namespace) -> int:
     nodes = 0
     message = ""
     extra: dict[str, Any] = {}
+    if a.method != "cg" and a.param:
+        raise InputError("--param", "only the cg method takes it")
     if a.method != "heuristic":
         for opt, v in (("--setting", a.setting), ("--alpha1", a.alpha1),
                        ("--alpha2", a.alpha2), ("--bound", a.bound or None)):
@@ -582,6 +588,7 @@ def _cmd_solve(a: argparse.Namespace) -> int:
         plan = greedy_plan(inst, n)
         status, own = "feasible", None
     elif a.method == "cg":
+        from decomp.params import parse_params
         from decomp.solve import SolveParams, solve
         from decomp.stop import GapReached, MaxIterations
 
@@ -591,6 +598,11 @@ def _cmd_solve(a: argparse.Namespace) -> int:
             raise InputError("--beta", f"must be in [0, 1), got {a.beta}")
         if a.max_iterations is not None and a.max_iterations < 1:
             raise InputError("--max-iterations", f"must be >= 1, got {a.max_iterations}")
+        params = parse_params(a.param, SolveParams(
+            beta=a.beta, integer_gap=a.gap, branching=not a.no_branching,
+            bp_node_limit=a.node_limit, integer_relay=a.integer_relay,
+            concurrent=not a.no_concurrent, pricing_threads=1 if a.no_concurrent else None),
+            option="--param")
         crit: list[Any] = []
         if a.gap is not None:
             crit.append(GapReached(min(a.gap, 0.999999)))
@@ -604,12 +616,7 @@ def _cmd_solve(a: argparse.Namespace) -> int:
                   "(branch-and-price)", file=sys.stderr, flush=True)
         r = solve(inst, n, policy=a.policy, classes=classes, stop=stop,
                   time_limit=a.time_limit,
-                  params=SolveParams(beta=a.beta, integer_gap=a.gap,
-                                     branching=not a.no_branching,
-                                     bp_node_limit=a.node_limit,
-                                     integer_relay=a.integer_relay,
-                                     concurrent=not a.no_concurrent,
-                                     pricing_threads=1 if a.no_concurrent else None),
+                  params=params,
                   callback=None if a.quiet or a.solver_log else _cg_progress_line,
                   verbose=a.solver_log > 0)
         plan, own, bound, gap = r.plan, r.objective, r.bound, r.gap

@@ -2,8 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
+
+from instances import InputError
 
 
 @dataclass(frozen=True)
@@ -321,4 +326,61 @@ class SolveParams:
                              f"{self.integer_relay!r}")
 
 
-__all__ = ["SolveParams"]
+
+_TRUE, _FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
+
+
+def _parse_value(name: str, kind: str, text: str, option: str) -> Any:
+    """``text`` as a value of the field ``name``, whose annotation is ``kind``."""
+    t = text.strip()
+    if t.lower() == "none":
+        if "None" not in kind:
+            raise InputError(f"{option} {name}", f"cannot be None (it is a {kind})")
+        return None
+    base = kind.replace("| None", "").strip()
+    if base == "bool":
+        if t.lower() in _TRUE:
+            return True
+        if t.lower() in _FALSE:
+            return False
+        raise InputError(f"{option} {name}", f"expected true or false, got {text!r}")
+    if base in ("int", "float"):
+        try:
+            return int(t) if base == "int" else float(t)
+        except ValueError:
+            what = "an integer" if base == "int" else "a number"
+            orn = " or none" if "None" in kind else ""
+            raise InputError(f"{option} {name}", f"expected {what}{orn}, got {text!r}") from None
+    return t
+
+
+def parse_params(items: Iterable[str], base: SolveParams | None = None,
+                 option: str = "param") -> SolveParams:
+    """``base`` (default: the defaults) with ``FIELD=VALUE`` items applied, e.g.
+    ``["bp_time_limit=300", "concurrent=false", "lns_stall=none"]``; ``option`` names the
+    items in error messages (e.g. the command line's ``--param``).
+
+    Raises
+    ------
+    InputError
+        An item that is not ``FIELD=VALUE``, an unknown field, a value of the wrong type, or
+        options that :class:`SolveParams` rejects (its reason is kept).
+    """
+    fields = {f.name: str(f.type) for f in dataclasses.fields(SolveParams)}
+    changes: dict[str, Any] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise InputError(option, f"expected FIELD=VALUE, got {item!r}")
+        if name not in fields:
+            raise InputError(f"{option} {name}", "not an option of SolveParams (see "
+                             "`python -c 'import decomp; help(decomp.SolveParams)'`)")
+        changes[name] = _parse_value(name, fields[name], text, option)
+    try:
+        return dataclasses.replace(base or SolveParams(), **changes)
+    except ValueError as e:
+        raise InputError(option, str(e)) from None
+
+
+__all__ = ["SolveParams", "parse_params"]

@@ -366,3 +366,34 @@ def test_solve_cg_no_concurrent_switch(tmp_path: Path, capsys: pytest.CaptureFix
         doc = json.loads(res.read_text())
         assert doc["cg"]["counts"]["concurrent"] == ran
         assert doc["objective"] == pytest.approx(TINY["tiny-relay"][1][2][2], abs=1e-6)
+
+
+def test_solve_cg_param_sets_any_option_and_wins_over_the_flags(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # tiny-split: only the tree closes its root gap, so branching=false leaves it feasible
+    # (as --no-branching does) and branching=true after --no-branching proves the optimum
+    from tests.decomp.test_branching import J_SPLIT, _split_doc
+
+    ipath = tmp_path / "split.json"
+    ipath.write_text(json.dumps(_split_doc()))
+    out = {}
+    for name, extra in (("off", ["--param", "branching=false"]),
+                        ("on", ["--no-branching", "--param", "branching=true",
+                                "--param", "bp_node_limit=none"])):
+        res = tmp_path / f"{name}.json"
+        code, _, _ = _run(["solve", str(ipath), "--uavs", "1", "-o", str(res), "-q", *extra],
+                          capsys)
+        assert code == 0
+        out[name] = json.loads(res.read_text())
+    assert out["off"]["status"] == "feasible" and "bp_nodes" not in out["off"]["cg"]["counts"]
+    assert out["on"]["status"] == "optimal"
+    assert out["on"]["objective"] == pytest.approx(J_SPLIT, abs=1e-9)
+    for bad, said in ((["--param", "no_such=1"], "--param no_such: not an option"),
+                      (["--param", "beta=2"], "--param: beta must be in [0, 1)"),
+                      (["--param", "bp_min_nodes=many"], "--param bp_min_nodes: expected an "
+                                                         "integer or none"),
+                      (["--param", "beta"], "--param: expected FIELD=VALUE"),
+                      (["--method", "greedy", "--param", "beta=0.1"],
+                       "--param: only the cg method takes it")):
+        code, _, err = _run(["solve", str(ipath), "--uavs", "1", "-q", *bad], capsys)
+        assert code == 2 and said in err, err
