@@ -283,6 +283,10 @@ class SolveParams:
     log_every_s: float = 1.0
 
     def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, float) and math.isnan(v):
+                raise ValueError(f"{f.name} must be a number, not nan")
         shares = (self.lp_share, self.dive_share, self.integer_share, self.bp_share)
         if min(shares) < 0 or sum(shares) > 1:
             raise ValueError("lp_share, dive_share, integer_share and bp_share must be >= 0 "

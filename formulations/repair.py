@@ -40,9 +40,10 @@ hovering sorties at every location that has a ground link and an incoming UAV li
 ``(b0, k0, b1, k1)`` of the pool whose energy allows it.
 
 The model is built by :func:`formulations.repair_model.build_model`; this module searches it
-and extracts the plan. The plan: the integral fleet flow is decomposed into one schedule per UAV (stays, sorties and
-ferries; a ferry is a sortie with an empty path from ``b`` at ``k`` to ``b'`` at ``k+1`` and no
-equipment); UAVs the flow leaves unused stay grounded at the first depot.
+and extracts the plan. The plan: the integral fleet flow is decomposed into one schedule per
+UAV (stays, sorties and ferries; a ferry is a sortie with an empty path from ``b`` at ``k`` to
+``b'`` at ``k+1`` and no equipment); UAVs the flow leaves unused stay grounded at the first
+depot.
 """
 
 from __future__ import annotations
@@ -261,6 +262,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     ValueError
         A required sortie that breaks the horizon.
     """
+    import pyscipopt  # noqa: F401  (loaded before the clock starts, as the time limit assumes)
+
     t0 = time.perf_counter()
     if policy not in ("flexible", "full", "fixed"):
         raise ValueError(f"unknown policy {policy!r}")

@@ -31,6 +31,7 @@ def test_each_kind_of_field_is_parsed_by_its_type() -> None:
     ("max_dive_steps=2.5", "param max_dive_steps", "expected an integer, got '2.5'"),
     ("branching=maybe", "param branching", "expected true or false, got 'maybe'"),
     ("beta=1", "param", "beta must be in [0, 1), got 1.0"),
+    ("lp_share=nan", "param", "lp_share must be a number, not nan"),
 ])
 def test_bad_items_name_the_field_and_the_reason(item: str, field: str, reason: str) -> None:
     with pytest.raises(InputError) as exc:
