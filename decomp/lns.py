@@ -49,7 +49,7 @@ from __future__ import annotations
 import logging
 import time
 from collections import Counter
-from collections.abc import Callable, Collection
+from collections.abc import Callable, Collection, Sequence
 from typing import Any, Protocol
 
 import numpy as np
@@ -240,7 +240,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             first_step: float = 0.0, launch: Callable[..., Pending] | None = None,
             pairs: bool = True, lift: float | None = None, near: int = 0,
             ahead: Callable[..., Pending] | None = None, zero_level: float | None = None,
-            stall: float | None = None) -> tuple[Plan, float, dict[str, Any]]:
+            stall: float | None = None,
+            restarts: Sequence[tuple[Plan, float]] = ()) -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
 
     Parameters
@@ -298,12 +299,17 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         None, or end each re-pricing once its master's value rose by at most this fraction
         of its rise so far over the last iterations (:meth:`ColumnGeneration.reoptimise`);
         ``max_inner`` still caps it.
+    restarts
+        Other checked plans and their J (e.g. the other phases' plans, best first): when the
+        passes end at a local optimum with time left (or have used their ``rounds`` of
+        pairs), they start again from the next of them (the best J seen is kept).
 
     Returns
     -------
     tuple
         The best plan, its J and counts: ``tried`` (steps: single UAVs or pairs re-optimised),
-        ``improved`` (of them, those that raised the best J) and, with ``lift`` or
+        ``improved`` (of them, those that raised the best J), with ``restarts``
+        ``restarted`` (the start plans taken after local optima) and, with ``lift`` or
         ``zero_level``, ``lifted``
         (those that moved the current plan without raising the best J); ``interrupted``
         (True) when Ctrl-C ended the search: the plan is then the best one found before.
@@ -317,7 +323,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         raise ValueError(f"zero_level must be None or > 0, not {zero_level!r}")
     if ahead is not None and launch is not None:
         raise ValueError("ahead and launch both use the other core: pass one of them")
-    tried = improved = lifted = 0
+    tried = improved = lifted = restarted = 0
     step = first_step              # seconds the last step took
     best_plan, best = plan, objective
     current = objective            # J of ``plan``, the plan the steps start from
@@ -326,6 +332,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
 
     def counts() -> dict[str, Any]:
         out = {"tried": tried, "improved": improved}
+        if restarts:
+            out["restarted"] = restarted
         return out if lift is None and zero_level is None else {**out, "lifted": lifted}
 
     def on_zero() -> bool:
@@ -410,8 +418,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                 pending[0].cancel()
         return gain, best_gain, stopped
 
-    def search() -> None:
-        """The passes (module doc), until the deadline or a local optimum."""
+    def search() -> bool:
+        """The passes (module doc), until the deadline (False) or a local optimum (True)."""
         nonlocal stage, step, tried
         passes = cycles = 0
         while True:
@@ -419,14 +427,14 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             if stage == "single" and ahead is not None and not on_zero():
                 gain, best_gain, stopped = pipelined_pass()
                 if stopped:
-                    return
+                    return False
             else:
                 groups: list[tuple[int, ...]] = list(round_robin(plan.n_uavs)) \
                     if stage == "pairs" else [(d,) for d in range(plan.n_uavs)]
                 gain = best_gain = 0.0
                 for group in groups:
                     if deadline() or (remaining is not None and remaining() < step):
-                        return
+                        return False
                     t_step = time.perf_counter()
                     request = _request(cg, plan, group, max_inner, deadline, near, stall)
                     if request is None or deadline():
@@ -461,7 +469,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             if stage == "pairs":
                 cycles += 1
                 if not moved(gain) or cycles >= rounds:
-                    break
+                    return True
                 stage, passes = "single", 0
             elif lifting and moved(best_gain):
                 stage, passes = "single", 0       # off the plateau: plain steps again
@@ -470,10 +478,18 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             else:
                 stage, passes = ("lift" if stage == "single" and lift is not None else "pairs"), 0
                 if stage == "pairs" and (not pairs or plan.n_uavs < 2):
-                    break                         # no pairs to try: done
+                    return True                   # no pairs to try: done
 
+    others = list(restarts)
     try:
-        search()
+        while search() and others and not deadline() and \
+                (remaining is None or remaining() >= step):
+            # a local optimum with time left: the same passes from the next start plan
+            plan, current = others.pop(0)
+            stage = "single"
+            restarted += 1
+            log.info("fix-and-reprice: a local optimum (best J %.6f); again from a plan with "
+                     "J %.6f", best, current)
     except KeyboardInterrupt:     # Ctrl-C: the best plan so far, and say so
         return best_plan, best, {**counts(), "interrupted": True}
     return best_plan, best, counts()

@@ -205,6 +205,22 @@ class SolveParams:
         steps fit (18 against 16 on sf-large with 15 UAVs in 300 s), but each is priced
         against a plan one step old, and whole solves did not end higher (sf-large 15 0.4292
         against 0.4457; sf-small 3 and 6 the same J; docs/benchmarks.md).
+    lns_restarts
+        When fix-and-reprice ends at a local optimum with time left, start it again from the
+        next best of the other phases' checked plans (the constructive plans, the integer
+        masters', the tree's), up to this many times (:func:`decomp.lns.improve`
+        ``restarts``). When a stopped tree would resume after fix-and-reprice, it resumes
+        first, and the restarts take the rest of the time (at least one step's) once its
+        bound falls too slowly (at the tree's own rate so far, the fall since its first node
+        over all its time, it would close less than ``bp_min_progress`` of the gap in the
+        time left; with ``bp_min_progress=None`` only once the tree ends); what they leave
+        goes to the tree again. Off by default: it trades bound for plans, and the plans'
+        gain is within the noise but on sf-micro. Measured (single runs, 2026-12-22,
+        docs/benchmarks.md): sf-micro with 3 UAVs at 60 s under ``flexible`` the optimum
+        0.566216 against 0.565189 (three runs), but a gap of 4.9% against 3.4% (the tree
+        stopped after 11 nodes); sf-small with 3 UAVs at 300 s J 0.1317 and 0.1650 against
+        0.1317 (the same start plan twice, with the pool grown between); sf-micro with 2 UAVs
+        under ``full`` unchanged (the tree to its end, the optimum).
     concurrent
         On a machine with at least two cores, run a second integer master in a separate
         process (:class:`formulations.background.BackgroundRepair`) from the end of the root
@@ -277,6 +293,7 @@ class SolveParams:
     lns_step_share: float | None = 0.1
     lns_relay_columns: bool = False
     lns_pipeline: bool = False
+    lns_restarts: int = 0
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
     pricing_threads: int | None = None
@@ -309,6 +326,8 @@ class SolveParams:
             raise ValueError("lns_stall must be >= 0 or None")
         if self.lns_near < 0:
             raise ValueError("lns_near must be >= 0")
+        if self.lns_restarts < 0:
+            raise ValueError("lns_restarts must be >= 0")
         if not self.lns_repair_s > 0:
             raise ValueError("lns_repair_s must be > 0")
         if self.lns_step_share is not None and not 0 < self.lns_step_share <= 1:

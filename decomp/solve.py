@@ -204,6 +204,12 @@ class _Solve:
         self.last_bp = -1e9
         self.resumed = False
         self.lns_info: dict[str, Any] = {"tried": 0, "improved": 0}
+        self.plans: dict[float, Plan] = {}   # every checked plan of the phases, by its J
+        self.deferred = False           # fix-and-reprice's restarts wait for the resumed tree
+        self.resume_stalled = False     # the resumed tree stopped for its progress
+        self.lns_starts: set[float] = set()   # J of the plans fix-and-reprice started from
+        self.node_bound = math.inf      # the tree's bound after its last node
+        self.node_count = 0
 
     # ---------------------------------------------------------------- shared
     def elapsed(self) -> float:
@@ -219,9 +225,12 @@ class _Solve:
             relative_gap(self.bound, self.best_rep.objective) <= GAP_CLOSED
 
     def offer(self, plan: Plan | None, rep: CheckReport | None, source: str) -> bool:
-        """A checked plan becomes the incumbent when its J is higher."""
-        if plan is None or rep is None or (
-                self.best_rep is not None and rep.objective <= self.best_rep.objective + 1e-12):
+        """A checked plan becomes the incumbent when its J is higher (every one is kept for
+        fix-and-reprice's restarts)."""
+        if plan is None or rep is None:
+            return False
+        self.plans.setdefault(round(rep.objective, 9), plan)
+        if self.best_rep is not None and rep.objective <= self.best_rep.objective + 1e-12:
             return False
         self.best_plan, self.best_rep, self.source = plan, rep, source
         return True
@@ -572,6 +581,9 @@ class _Solve:
         throttled progress line."""
         p = self.p
         self.take_background(0.0, poll=True)    # a better incumbent prunes sooner
+        self.node_count = tr.nodes
+        if tr.bound is not None:
+            self.node_bound = tr.bound
         now = self.elapsed()
         # the tree stops once its measured pace would solve fewer than bp_min_nodes nodes in
         # its share (a check between nodes, after a tenth of the share and three nodes): like
@@ -643,14 +655,20 @@ class _Solve:
         self.phase_event("branch")
         _log_tree(tree, self.bound, self.timings["branch"])
 
+    def tree_resumes(self) -> bool:
+        """A tree stopped for its pace or progress, or at its share's end, with open nodes,
+        which :meth:`resume_tree` would search on (time permitting)."""
+        tree = self.tree
+        return self.p.bp_resume and self.bp is not None and tree is not None \
+            and (self.slow is not None or tree.stopped_by == "time_limit") \
+            and self.time_limit is not None and tree.open_nodes > 0
+
     def resume_tree(self) -> None:
         """Fix-and-reprice ended with time left (no neighbourhood improved J any more): a tree
         stopped for its pace or progress, or at its share's end, goes on from its open nodes,
         its bound still valid (a node limit is the tree's in all: it stays)."""
-        p, tl, tree = self.p, self.time_limit, self.tree
-        if not (p.bp_resume and self.bp is not None and tree is not None
-                and (self.slow is not None or tree.stopped_by == "time_limit")
-                and tl is not None and not self.interrupted and tree.open_nodes
+        p, tl = self.p, self.time_limit
+        if not (self.tree_resumes() and tl is not None and not self.interrupted
                 and self.bound is not None
                 and tl - p.min_integer_s - self.elapsed() >= RESUME_MIN_S
                 and not self.closed()):
@@ -662,18 +680,77 @@ class _Solve:
         self.bp_end = tl - p.min_integer_s
         log.info("branch-and-price resumed: %.0f s left after fix-and-reprice",
                  self.bp_end - t_re)
-        self.tree = self.search_tree(lambda: self.elapsed() >= self.bp_end)
+        level = p.bp_min_progress
+        branch_s = self.timings.get("branch", 0.0)    # the tree's time before it resumes
+        stalled = False
+
+        def deadline() -> bool:
+            """The end, or (with restarts waiting) a bound that falls too slowly: at the
+            tree's own rate so far (the fall of its bound since its first node over all its
+            time), it would close less than ``bp_min_progress`` of the gap left in the time
+            left. A rate over the whole tree, not the last nodes: a best-first tree's bound
+            falls in steps, and the first seconds of a resume said little (sf-micro with 2
+            UAVs under ``full`` lost its proof that way)."""
+            nonlocal stalled
+            now = self.elapsed()
+            if now >= self.bp_end:
+                return True
+            bj = self.best_j()
+            if not self.deferred or level is None or bj is None or \
+                    not math.isfinite(self.first_bound):
+                return False
+            rate = (self.first_bound - self.node_bound) / max(1e-9, branch_s + now - t_re)
+            stalled = rate * (self.bp_end - now) < level * (self.node_bound - bj)
+            return stalled
+
+        self.tree = self.search_tree(deadline)
+        if stalled and self.tree.stopped_by == "time_limit":
+            self.tree.stopped_by = "progress"
+            self.resume_stalled = True
         self.timings["branch"] = self.timings.get("branch", 0.0) + self.elapsed() - t_re
         _log_tree(self.tree, self.bound, self.elapsed() - t_re)
 
     # ---------------------------------------------------------------- 6. fix-and-reprice
-    def reprice(self) -> None:
-        """Fix-and-reprice (:func:`decomp.lns.improve`) from the incumbent in the time left."""
+    def alternatives(self) -> list[tuple[Plan, float]]:
+        """The other phases' checked plans below the incumbent, best first, at most
+        ``lns_restarts`` (fix-and-reprice's start plans after a local optimum)."""
+        top = math.inf if self.best_rep is None else round(self.best_rep.objective, 9)
+        return [(self.plans[j], j) for j in sorted(self.plans, reverse=True)
+                if j < top and j not in self.lns_starts][:self.p.lns_restarts]
+
+    def reprice(self, again: bool = False) -> bool:
+        """Fix-and-reprice (:func:`decomp.lns.improve`) from the incumbent in the time left,
+        starting again from the other phases' plans at a local optimum (``lns_restarts``);
+        when a stopped tree would resume, its restarts wait until the resumed tree's bound
+        falls too slowly (:meth:`resume_tree`), and ``again`` runs them then. Whether it
+        ran."""
         p, inst, n, fleet = self.p, self.inst, self.n, self.fleet
         if not (p.lns_rounds > 0 and self.usable() and self.best_plan is not None
                 and self.best_rep is not None and not self.closed()):
-            return
+            return False
         end = self.time_limit
+        restarts = self.alternatives()
+        if again:
+            # (at least one step's time: the deferred restarts get what a resume would not)
+            if not (self.deferred and end is not None
+                    and end - p.min_integer_s - self.elapsed() >= self.step_s):
+                return False
+            self.deferred = False
+            if round(self.best_rep.objective, 9) not in self.lns_starts:
+                # the resumed tree found the incumbent: it is searched first
+                start, start_j = self.best_plan, self.best_rep.objective
+            elif restarts:
+                (start, start_j), restarts = restarts[0], restarts[1:]
+            else:
+                return False
+            log.info("fix-and-reprice again, from a plan with J %.6f (the resumed tree's bound "
+                     "fell too slowly, or it ended)", start_j)
+        else:
+            start, start_j = self.best_plan, self.best_rep.objective
+            if restarts and self.tree_resumes():
+                self.deferred, restarts = True, []
+        self.lns_starts.add(round(start_j, 9))
+        self.lns_starts.update(round(j, 9) for _, j in restarts)
         t_lns = self.elapsed()
         step_s, children = self.step_s, self.children
 
@@ -733,8 +810,8 @@ class _Solve:
         bound = self.bound
         assert self.best_plan is not None and self.best_rep is not None
         try:
-            new_plan, new_j, self.lns_info = improve(
-                self.cg, self.best_plan, self.best_rep.objective, solve_paths,
+            new_plan, new_j, info = improve(
+                self.cg, start, start_j, solve_paths,
                 deadline=lns_deadline, rounds=p.lns_rounds,
                 remaining=None if end is None
                 else lambda: end - p.min_integer_s - self.elapsed(),
@@ -742,24 +819,31 @@ class _Solve:
                 launch=Launched if two else None, pairs=p.lns_pairs, lift=p.lns_lift,
                 near=p.lns_near, ahead=Ahead if pipe else None,
                 zero_level=None if p.lns_zero_level is None or bound is None or bound <= 0
-                else p.lns_zero_level * bound, stall=p.lns_stall)
-            self.interrupted = bool(self.lns_info.pop("interrupted", False))
+                else p.lns_zero_level * bound, stall=p.lns_stall, restarts=restarts)
+            self.interrupted = bool(info.pop("interrupted", False))
+            if again:
+                info["restarted"] = info.get("restarted", 0) + 1
+            for key, v in info.items():
+                self.lns_info[key] = self.lns_info.get(key, 0) + v
             for plan_, j_ in stopped_at:
                 if plan_ is not None and j_ is not None and j_ > new_j:
                     new_plan, new_j = plan_, j_
+            self.lns_starts.add(round(new_j, 9))      # a local optimum (or the deadline's)
             if new_j > self.best_rep.objective + 1e-12:
                 self.best_plan, self.best_rep = _checked(inst, new_plan)
                 self.source = "fix-and-reprice"
             self.phase_event("reprice")
             log.info("fix-and-reprice: %d steps tried, %d improvements, %d moves on a plateau, "
-                     "J %.6f, %.1f s", self.lns_info["tried"], self.lns_info["improved"],
-                     self.lns_info.get("lifted", 0), new_j, self.elapsed() - t_lns)
+                     "%d restarts, J %.6f, %.1f s", info["tried"], info["improved"],
+                     info.get("lifted", 0), info.get("restarted", 0), new_j,
+                     self.elapsed() - t_lns)
         except KeyboardInterrupt:
             self.interrupted = True
-        self.timings["lns"] = self.elapsed() - t_lns
+        self.timings["lns"] = self.timings.get("lns", 0.0) + self.elapsed() - t_lns
         ub = self.cg.upper_bound
         if ub is not None:
             self.bound = ub if self.bound is None else min(self.bound, ub)
+        return True
 
     # ---------------------------------------------------------------- the end
     def result(self) -> Result:
@@ -803,11 +887,12 @@ class _Solve:
                        "concurrent": int(bg is not None),
                        "lns_tried": info["tried"], "lns_improved": info["improved"],
                        "lns_lifted": info.get("lifted", 0),
+                       "lns_restarted": info.get("restarted", 0),
                        **({} if tree is None else {
                            "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
                            "bp_unresolved": tree.unresolved, "bp_complete": tree.complete,
                            "bp_paced": int(self.slow == "pace"),
-                           "bp_stalled": int(self.slow == "progress"),
+                           "bp_stalled": int(self.slow == "progress" or self.resume_stalled),
                            "bp_resumed": int(self.resumed)})},
                       self.message)
 
@@ -876,6 +961,8 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     run.end_concurrent()
     run.reprice()
     run.resume_tree()
+    if run.reprice(again=True):
+        run.resume_tree()      # what the restarts leave goes to the tree again
     return run.result()
 
 

@@ -402,3 +402,65 @@ def test_ctrl_c_returns_the_best_plan_found_so_far() -> None:
     assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
     assert info == {"tried": 2, "improved": 1, "interrupted": True}
     assert cg.master.lower_bounds == {}
+
+
+
+def _split_cover(inst: instances.Instance) -> Plan:
+    """tiny-delivery with 2 UAVs: UAV 0 covers z0 from A in epochs 1 and 3, in two sorties
+    (grounded at D in epoch 2), and UAV 1 flies the delivery (A, B, A in epochs 1-3).
+    Windows of 2 epochs: σ = 1/3, 2/3, 1/3, so θ = 1/3 and J = 1/3 + 0.001 · 2/5."""
+    doc = plan_doc("tiny-delivery", 2, inst.content_hash)
+    hop = {"from": "D", "to": "D", "path": ["A"], "equipment": ["radio"], "items": [],
+           "serves": []}
+    delivery = doc["uavs"][0]
+    doc["uavs"] = [{"start": "D", "sorties": [{**hop, "depart": 0, "land": 2},
+                                              {**hop, "depart": 2, "land": 4}]}, delivery]
+    doc["service"] = [{"uav": 0, "epoch": k, "mission": "coverage", "zone": "z0", "value": 1.0}
+                      for k in (1, 3)]
+    return plan_from_dict(doc, inst)
+
+
+SPLIT_J = 1 / 3 + 0.001 * 2 / 5
+
+
+def test_a_local_optimum_starts_again_from_the_next_plan(monkeypatch: pytest.MonkeyPatch) -> None:
+    # tiny-delivery, 2 UAVs. From the split-cover plan (J = SPLIT_J) no step finds anything:
+    # singles and the pair end at a local optimum. The search then starts again from the
+    # alternative (the delivery alone, the other UAV idle: J = 0), where the first single
+    # step answers the hand optimum
+    import types
+
+    import decomp.lns as lns
+
+    inst = instances.parse(instance_doc("tiny-delivery"))
+    opt = plan_from_dict(plan_doc("tiny-delivery", 2, inst.content_hash), inst)
+    idle = dataclasses.replace(opt, uavs=(opt.uavs[0], dataclasses.replace(
+        opt.uavs[1], sorties=())), service=())
+    split = _split_cover(inst)
+    assert check(inst, split).objective == pytest.approx(SPLIT_J, abs=1e-9)
+    j_opt, j_idle = check(inst, opt).objective, check(inst, idle).objective
+    assert j_idle == pytest.approx(0.0, abs=1e-12) and j_opt > SPLIT_J
+    starts: list[Plan] = []
+
+    def request(cg_: Any, plan: Plan, free: tuple[int, ...], *a: Any) -> Any:
+        starts.append(plan)
+        return ([plan], [], [], [], [])
+
+    def solve_paths(cands: list[Any], *a: Any) -> tuple[Plan | None, float | None]:
+        return (opt, j_opt) if cands[0] is idle else (None, None)
+
+    monkeypatch.setattr(lns, "_request", request)
+    cg = types.SimpleNamespace(inst=inst)
+    plan, j, info = improve(cg, split, SPLIT_J, solve_paths,  # type: ignore[arg-type]
+                            deadline=lambda: False, restarts=[(idle, j_idle)])
+    assert plan is opt and j == j_opt
+    # split: 2 singles and the pair; then idle's first single (the optimum), from opt the
+    # second single and (one single pass: rounds=1) the pair, which find nothing
+    assert [p is split for p in starts] == [True] * 3 + [False] * 3
+    assert starts[3] is idle and starts[4] is opt and starts[5] is opt
+    assert info == {"tried": 6, "improved": 1, "restarted": 1}
+    # without the alternative the search ends at the split plan
+    starts.clear()
+    plan, j, info = improve(cg, split, SPLIT_J, solve_paths,  # type: ignore[arg-type]
+                            deadline=lambda: False)
+    assert plan is split and info == {"tried": 3, "improved": 0}

@@ -289,6 +289,7 @@ def test_a_tree_that_used_its_share_resumes_when_fix_and_reprice_is_done(
     # fix-and-reprice over the two UAVs (1 s masters) ends with more than RESUME_MIN_S
     # (1 s here) left of the 7.6 s, and the tree goes on (before, only a paced or stalled
     # tree did: on sf-micro with 2 UAVs at 60 s, 11 s were left idle)
+    # (restarts of fix-and-reprice wait: without bp_min_progress, until the tree ends)
     monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_S", 1.0)
     params = dataclasses.replace(FAST, bp_node_limit=None, bp_min_nodes=None,
                                  bp_min_progress=None, bp_share=0.1, lns_rounds=1,
@@ -303,6 +304,37 @@ def test_a_tree_that_used_its_share_resumes_when_fix_and_reprice_is_done(
     (first, _, first_tree, _), (nodes, _, tree, _) = found
     assert nodes == res.counts["bp_nodes"] > first
     assert SF_MICRO_OPTIMUM[2] - 1e-6 <= tree <= first_tree + 1e-9
+
+
+def test_restarts_wait_for_the_resumed_tree_until_its_bound_falls_too_slowly(
+        sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture,
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # with bp_min_progress so high that no fall of the bound is enough: fix-and-reprice
+    # ends at a local optimum (one pass, no pairs) without its restarts, the tree resumes and
+    # stops for its progress after three nodes and a tenth of its time, and fix-and-reprice
+    # starts again from a plan of the other phases that it did not start from before
+    calls: list[tuple[float, list[Any]]] = []
+    real = SOLVE_MODULE.improve
+
+    def recording(cg: Any, plan: Any, j: float, *a: Any, **kw: Any) -> Any:
+        calls.append((j, list(kw["restarts"])))
+        return real(cg, plan, j, *a, **kw)
+
+    monkeypatch.setattr(SOLVE_MODULE, "improve", recording)
+    monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_S", 1.0)
+    params = dataclasses.replace(FAST, bp_node_limit=None, bp_min_nodes=None,
+                                 bp_min_progress=1e9, bp_share=0.1, lns_rounds=1,
+                                 lns_pairs=False, lns_repair_s=1.0, lns_restarts=3)
+    with caplog.at_level(logging.INFO, logger="uavdecomp"):
+        res = solve(sf_micro, 2, time_limit=24, params=params)
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert res.counts["bp_resumed"] == 1 and res.counts["bp_stalled"] == 1
+    assert res.timings["total"] < 24.5
+    assert _tree_lines(caplog)[1][3] == "progress"         # the resumed tree
+    assert len(calls) == 2 and calls[0][1] == []          # the first search waited
+    (first_j, _), (second_j, rest) = calls
+    assert second_j != first_j and all(j < second_j for _, j in rest)
+    assert res.counts["lns_restarted"] >= 1
 
 
 @pytest.mark.parametrize(("root_lp", "says"), [(None, "(all in the rounding's LP)"),
@@ -685,6 +717,33 @@ def test_fix_and_reprice_gets_the_plateau_level_from_the_bound(
     else:
         assert res.bound is not None
         assert seen[0]["zero_level"] == pytest.approx(0.1 * res.bound, abs=1e-12)
+
+
+def test_fix_and_reprice_gets_the_other_phases_plans_to_start_again_from(
+        sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
+    # lns_restarts: the other phases' checked plans below the start plan, best first, at most
+    # that many, each with its checked J. Fix-and-reprice itself is left out
+    seen: list[tuple[float, dict[str, Any]]] = []
+
+    def recording(cg: Any, plan: Any, j: float, *a: Any, **kw: Any) -> Any:
+        seen.append((j, kw))
+        return plan, j, {"tried": 0, "improved": 0}
+
+    monkeypatch.setattr(SOLVE_MODULE, "improve", recording)
+    params = dataclasses.replace(FAST, concurrent=False, dive=False, branching=False,
+                                 lns_restarts=2)
+    res = solve(sf_micro, 2, time_limit=30, params=params)
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert len(seen) == 1
+    start, kw = seen[0]
+    js = [j for _, j in kw["restarts"]]
+    assert len(js) == 2 and js == sorted(js, reverse=True) and js[0] < start
+    for plan, j in kw["restarts"]:
+        rep = check(sf_micro, plan)
+        assert rep.feasible and rep.objective == pytest.approx(j, abs=1e-9)
+    seen.clear()
+    solve(sf_micro, 2, time_limit=30, params=dataclasses.replace(params, lns_restarts=0))
+    assert seen[0][1]["restarts"] == []
 
 
 @pytest.mark.parametrize("threads", [1, 2])
