@@ -209,7 +209,6 @@ class _Solve:
         self.resume_stalled = False     # the resumed tree stopped for its progress
         self.lns_starts: set[float] = set()   # J of the plans fix-and-reprice started from
         self.node_bound = math.inf      # the tree's bound after its last node
-        self.node_count = 0
 
     # ---------------------------------------------------------------- shared
     def elapsed(self) -> float:
@@ -581,7 +580,6 @@ class _Solve:
         throttled progress line."""
         p = self.p
         self.take_background(0.0, poll=True)    # a better incumbent prunes sooner
-        self.node_count = tr.nodes
         if tr.bound is not None:
             self.node_bound = tr.bound
         now = self.elapsed()
