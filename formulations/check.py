@@ -436,14 +436,57 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
     """
     inst = instance
     _validate(inst, plan)
-    T, Z, P, D = inst.n_epochs, inst.n_zones, inst.n_deliveries, plan.n_uavs
-    ln, zn, pn = inst.location_names, inst.zone_names, inst.delivery_names
-    E, C = inst.battery, inst.capacity
     out: list[Violation] = []
     view = _view(inst, plan, out)
-    loc, dep = view.loc, view.depot
+    mu, relay, tau = _decisions(inst, plan, out)
+    out += _domains(inst, mu, relay)
+    out += _moves(inst, view)
+    out += _ends(inst, view)
+    out += _grounded(inst, view, mu, relay, tau)
+    out += _capacity(inst, view)
+    out += _payload_changes(inst, view)
+    energy, beta, energy_used = _energy(inst, view)
+    out += energy
+    deliveries, served_p = _deliveries(inst, plan, view)
+    out += deliveries
+    out += _equipment(inst, view, mu, relay)
+    out += _time_sharing(mu, relay)
+    needs, work, y = _needs(inst, view, mu)
+    out += needs
+    out += _data_flow(inst, view, work, tau)
+    out += _relay_capacity(inst, view, relay, tau)
+    out += _policy(plan, view, mu, tau)
+    sigma, sigma_bar, phi, theta, objective = _metrics(inst, y)
 
-    # ---------------------------------------------------------------- decisions as arrays
+    out.sort(key=lambda v: (_ORDER.get(v.constraint, len(_ORDER)),
+                            -1 if v.uav is None else v.uav, -1 if v.epoch is None else v.epoch))
+    air = ~view.depot
+    return CheckReport(
+        feasible=not out,
+        violations=out,
+        objective=float(objective),
+        theta=float(theta),
+        sigma_bar=sigma_bar,
+        phi=phi,
+        deliveries_served=int(served_p.sum()),
+        deliveries_total=inst.n_deliveries,
+        uavs_used=int(air.any(axis=1).sum()),
+        sorties=sum(len(u.sorties) for u in plan.uavs),
+        energy_used=energy_used,
+        energy_charges=energy_used / inst.battery,
+        payload=_payload_shares(inst, view),
+        battery=beta,
+        served=y,
+        location=view.loc,
+        satisfaction=sigma,
+    )
+
+
+def _decisions(inst: Instance, plan: Plan,
+               out: list[Violation]) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """μ ``(D, T, 2, Z)``, μ(relay) ``(D, T)`` and τ ``(D, D + 1, T)`` (receiver ``D`` is Ω),
+    duplicates summed; non-finite values and negative transfers are reported into ``out``."""
+    T, Z, D = inst.n_epochs, inst.n_zones, plan.n_uavs
     mu = np.zeros((D, T, 2, Z))
     relay = np.zeros((D, T))
     for e in plan.service:
@@ -456,7 +499,7 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
             relay[e.uav, e.epoch] += v
         else:
             mu[e.uav, e.epoch, MISSIONS.index(e.mission), e.zone] += v
-    tau = np.zeros((D, D + 1, T))  # receiver index D stands for Ω
+    tau = np.zeros((D, D + 1, T))
     for t in plan.transfers:
         a = float(t.amount)
         r = D if t.receiver == OMEGA else t.receiver
@@ -467,8 +510,13 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
             if not math.isfinite(a):
                 continue
         tau[t.sender, r, t.epoch] += a
+    return mu, relay, tau
 
-    # domain of μ (duplicates summed)
+
+def _domains(inst: Instance, mu: FloatArray, relay: FloatArray) -> list[Violation]:
+    """μ outside [0, 1] (duplicates summed)."""
+    out: list[Violation] = []
+    zn = inst.zone_names
     for d, k, m, z in zip(*np.nonzero((mu < -TOL) | (mu > 1 + TOL)), strict=True):
         out.append(Violation("domain", int(d), int(k), f"UAV {d}: μ({MISSIONS[m]}, zone "
                              f"{zn[z]}) = {mu[d, k, m, z]:.6g} in epoch {k} is outside [0, 1]",
@@ -477,33 +525,49 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
         out.append(Violation("domain", int(d), int(k), f"UAV {d}: μ(relay) = "
                              f"{relay[d, k]:.6g} in epoch {k} is outside [0, 1]",
                              float(relay[d, k]), 1.0))
+    return out
 
-    # ---------------------------------------------------------------- 1: moves
-    if T > 1:
-        l1, l2 = loc[:, :-1], loc[:, 1:]
-        bad = ~inst.can_move[l1, l2]
-        for d, k in zip(*np.nonzero(bad), strict=True):
-            a, b = int(l1[d, k]), int(l2[d, k])
-            dist = float(inst.distance[a, b])
-            out.append(Violation(
-                "1", int(d), int(k) + 1,
-                f"UAV {d} moves from {ln[a]} (epoch {k}) to {ln[b]} (epoch {k + 1}): "
-                f"{dist:.3f} km > V = {inst.max_move_km:g} km", dist, inst.max_move_km,
-            ))
 
-    # ---------------------------------------------------------------- 2: start and end
+def _moves(inst: Instance, view: _View) -> list[Violation]:
+    """Constraint 1: each epoch-to-epoch move within V."""
+    out: list[Violation] = []
+    if inst.n_epochs <= 1:
+        return out
+    ln, loc = inst.location_names, view.loc
+    l1, l2 = loc[:, :-1], loc[:, 1:]
+    for d, k in zip(*np.nonzero(~inst.can_move[l1, l2]), strict=True):
+        a, b = int(l1[d, k]), int(l2[d, k])
+        dist = float(inst.distance[a, b])
+        out.append(Violation(
+            "1", int(d), int(k) + 1,
+            f"UAV {d} moves from {ln[a]} (epoch {k}) to {ln[b]} (epoch {k + 1}): "
+            f"{dist:.3f} km > V = {inst.max_move_km:g} km", dist, inst.max_move_km,
+        ))
+    return out
+
+
+def _ends(inst: Instance, view: _View) -> list[Violation]:
+    """Constraint 2: at a depot in the first and the last epoch."""
+    out: list[Violation] = []
+    T, ln = inst.n_epochs, inst.location_names
     for k in sorted({0, T - 1}):
-        for d in np.flatnonzero(~dep[:, k]):
+        for d in np.flatnonzero(~view.depot[:, k]):
             which = "starts" if k == 0 else "ends"
             out.append(Violation("2", int(d), k, f"UAV {d} {which} the horizon at "
-                                 f"{ln[loc[d, k]]} (epoch {k}), not at a depot", 1.0, 0.0))
+                                 f"{ln[view.loc[d, k]]} (epoch {k}), not at a depot", 1.0, 0.0))
+    return out
 
-    # ---------------------------------------------------------------- 3: grounded depot epochs
-    sent = tau.sum(axis=1)  # (D, T) outgoing, Ω included
-    recv = tau[:, :D, :].sum(axis=0)  # (D, T) incoming from UAVs
+
+def _grounded(inst: Instance, view: _View, mu: FloatArray, relay: FloatArray,
+              tau: FloatArray) -> list[Violation]:
+    """Constraint 3: no mission, relay or transfer in an epoch at a depot."""
+    out: list[Violation] = []
+    D = view.loc.shape[0]
+    ln, zn = inst.location_names, inst.zone_names
+    sent, recv = _sent(tau), _received(tau)
     act_mu = (np.abs(mu) > TOL).any(axis=(2, 3)) | (np.abs(relay) > TOL)
     act_tau = (np.abs(tau) > TOL).any(axis=1) | (np.abs(tau[:, :D, :]) > TOL).any(axis=0)
-    for d, k in zip(*np.nonzero(dep & (act_mu | act_tau)), strict=True):
+    for d, k in zip(*np.nonzero(view.depot & (act_mu | act_tau)), strict=True):
         what = []
         for m in range(2):
             for z in np.flatnonzero(np.abs(mu[d, k, m]) > TOL):
@@ -518,38 +582,67 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
                      float(np.abs(tau[d, :, k]).max(initial=0.0)),
                      float(np.abs(tau[:D, d, k]).max(initial=0.0)))
         out.append(Violation("3", int(d), int(k), f"UAV {d} is grounded at depot "
-                             f"{ln[loc[d, k]]} in epoch {k} but has " + ", ".join(what),
+                             f"{ln[view.loc[d, k]]} in epoch {k} but has " + ", ".join(what),
                              amount, 0.0))
+    return out
 
-    # ---------------------------------------------------------------- 4: capacity
+
+def _sent(tau: FloatArray) -> FloatArray:
+    """``(D, T)``: what each UAV sends, to UAVs and Ω."""
+    return tau.sum(axis=1)
+
+
+def _received(tau: FloatArray) -> FloatArray:
+    """``(D, T)``: what each UAV receives from other UAVs."""
+    return tau[:, :tau.shape[0], :].sum(axis=0)
+
+
+def _capacity(inst: Instance, view: _View) -> list[Violation]:
+    """Constraint 4: the payload's weight within C (one violation per run of epochs)."""
+    out: list[Violation] = []
+    C = inst.capacity
     over = _exceeds(view.weight, C)
-    for d in range(D):
+    for d in range(view.loc.shape[0]):
         for a, b in _runs(over[d]):
             w = float(view.weight[d, a:b + 1].max())
             out.append(Violation("4", d, a, f"UAV {d} carries {w:g} kg > C = {C:g} kg in "
                                  f"{_span(a, b)}", w, C))
+    return out
 
-    # ---------------------------------------------------------------- 5: payload changes
+
+def _payload_changes(inst: Instance, view: _View) -> list[Violation]:
+    """Constraint 5: the payload changes only at a depot."""
+    out: list[Violation] = []
+    if inst.n_epochs <= 1:
+        return out
+    ln, pn = inst.location_names, inst.delivery_names
+
     def payload_text(d: int, k: int) -> str:
         parts = [e for e, on in (("radio", view.radio[d, k]), ("camera", view.camera[d, k])) if on]
         parts += [pn[p] for p in np.flatnonzero(view.items[d, k])]
         return "{" + ", ".join(parts) + "}"
 
-    if T > 1:
-        change = (
-            (view.radio[:, 1:] != view.radio[:, :-1])
-            | (view.camera[:, 1:] != view.camera[:, :-1])
-            | (view.items[:, 1:, :] != view.items[:, :-1, :]).any(axis=2)
-        )
-        for d, k in zip(*np.nonzero(change & ~dep[:, 1:]), strict=True):
-            k1 = int(k) + 1
-            out.append(Violation(
-                "5", int(d), k1,
-                f"UAV {d} changes its payload at {ln[loc[d, k1]]} (not a depot) in epoch {k1}: "
-                f"{payload_text(int(d), k1 - 1)} -> {payload_text(int(d), k1)}", 1.0, 0.0,
-            ))
+    change = (
+        (view.radio[:, 1:] != view.radio[:, :-1])
+        | (view.camera[:, 1:] != view.camera[:, :-1])
+        | (view.items[:, 1:, :] != view.items[:, :-1, :]).any(axis=2)
+    )
+    for d, k in zip(*np.nonzero(change & ~view.depot[:, 1:]), strict=True):
+        k1 = int(k) + 1
+        out.append(Violation(
+            "5", int(d), k1,
+            f"UAV {d} changes its payload at {ln[view.loc[d, k1]]} (not a depot) in epoch {k1}: "
+            f"{payload_text(int(d), k1 - 1)} -> {payload_text(int(d), k1)}", 1.0, 0.0,
+        ))
+    return out
 
-    # ---------------------------------------------------------------- 6: energy
+
+def _energy(inst: Instance, view: _View) -> tuple[list[Violation], FloatArray, float]:
+    """Constraint 6: the violations, the battery β ``(D, T)`` and the energy the legs use."""
+    out: list[Violation] = []
+    T, E, ln = inst.n_epochs, inst.battery, inst.location_names
+    loc, dep = view.loc, view.depot
+    D = loc.shape[0]
     beta = np.zeros((D, T))
     beta[:, 0] = E
     if T > 1:
@@ -560,14 +653,13 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
     for k in range(1, T):
         plus = np.where(dep[:, k - 1], E, beta[:, k - 1])
         beta[:, k] = plus - leg[:, k - 1]
-    energy_used = float(leg.sum())
     # β(k) <= β⁺(k-1) - leg with β⁺ = E at a depot: the tolerance is relative to that
     # right-hand side. One violation per battery (the first epoch it is short), since a battery
     # that is short stays short until the next depot.
     short = beta < -TOL * max(1.0, E)
     for d in range(D):
-        for k in np.flatnonzero(short[d]):
-            k = int(k)
+        for kk in np.flatnonzero(short[d]):
+            k = int(kk)
             if short[d, k - 1] and not dep[d, k - 1]:
                 continue
             out.append(Violation(
@@ -576,8 +668,17 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
                 f"{ln[loc[d, k - 1]]}): the leg needs {leg[d, k - 1]:.4f} Wh, "
                 f"{-beta[d, k]:.4f} Wh more than it has", float(-beta[d, k]), 0.0,
             ))
+    return out, beta, float(leg.sum())
 
-    # ---------------------------------------------------------------- 7: deliveries
+
+def _deliveries(inst: Instance, plan: Plan, view: _View) -> tuple[list[Violation], BoolArray]:
+    """Constraint 7: the violations and which deliveries are served ``(P,)``.
+
+    A delivery is served when some UAV is at its target carrying it in its window; a sortie's
+    ``serves`` claims are checked too."""
+    out: list[Violation] = []
+    T, P, D = inst.n_epochs, inst.n_deliveries, plan.n_uavs
+    ln, pn, loc = inst.location_names, inst.delivery_names, view.loc
     served_p = np.zeros(P, dtype=bool)
     if P and D:
         ks = np.arange(T)
@@ -611,8 +712,14 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
                         "7", d, k, f"UAV {d} sortie {j} claims to serve {pn[p]} in epoch {k}, "
                         "but " + " and ".join(why), 0.0, 1.0,
                     ))
+    return out, served_p
 
-    # ---------------------------------------------------------------- 8: equipment
+
+def _equipment(inst: Instance, view: _View, mu: FloatArray,
+               relay: FloatArray) -> list[Violation]:
+    """Constraint 8: coverage and relay need a radio, monitoring a camera."""
+    out: list[Violation] = []
+    zn = inst.zone_names
     need = (
         (0, "coverage", "radio", view.radio),
         (1, "monitoring", "camera", view.camera),
@@ -626,8 +733,12 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
     for d, k in zip(*np.nonzero((relay > TOL) & ~view.radio), strict=True):
         out.append(Violation("8", int(d), int(k), f"UAV {d} relays in epoch {k} without a radio",
                              float(relay[d, k]), 0.0))
+    return out
 
-    # ---------------------------------------------------------------- 9: time sharing
+
+def _time_sharing(mu: FloatArray, relay: FloatArray) -> list[Violation]:
+    """Constraint 9: radio time (coverage + relay) and camera time within the epoch."""
+    out: list[Violation] = []
     radio_time = mu[:, :, 0, :].sum(axis=2) + relay
     camera_time = mu[:, :, 1, :].sum(axis=2)
     for label, share in (("radio (coverage + relay)", radio_time),
@@ -635,29 +746,50 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
         for d, k in zip(*np.nonzero(_exceeds(share, 1.0)), strict=True):
             out.append(Violation("9", int(d), int(k), f"UAV {d} uses its {label} "
                                  f"{share[d, k]:.6g} > 1 of epoch {k}", float(share[d, k]), 1.0))
+    return out
 
-    # ---------------------------------------------------------------- 10: needs
-    qd = inst.quality[loc]  # (D, T, 2, Z)
-    work = mu * qd
-    y = work.sum(axis=0) if D else np.zeros((T, 2, Z))  # (T, 2, Z)
+
+def _needs(inst: Instance, view: _View,
+           mu: FloatArray) -> tuple[list[Violation], FloatArray, FloatArray]:
+    """Constraint 10: the violations, each UAV's work μ·q ``(D, T, 2, Z)`` and the served work
+    y ``(T, 2, Z)``."""
+    out: list[Violation] = []
+    T, Z, zn = inst.n_epochs, inst.n_zones, inst.zone_names
+    work = mu * inst.quality[view.loc]
+    y = work.sum(axis=0) if view.loc.shape[0] else np.zeros((T, 2, Z))
     for k, m, z in zip(*np.nonzero(_exceeds(y, inst.demand)), strict=True):
         out.append(Violation("10", None, int(k), f"{MISSIONS[m]} of zone {zn[z]} in epoch {k}: "
                              f"served {y[k, m, z]:.6g} > need {inst.demand[k, m, z]:.6g}",
                              float(y[k, m, z]), float(inst.demand[k, m, z])))
+    return out, work, y
 
-    # ---------------------------------------------------------------- 11: data flow
+
+def _data_flow(inst: Instance, view: _View, work: FloatArray,
+               tau: FloatArray) -> list[Violation]:
+    """Constraint 11: what a UAV generates and receives in an epoch it sends in that epoch."""
+    out: list[Violation] = []
+    ln = inst.location_names
+    sent, recv = _sent(tau), _received(tau)
     gen = (work * inst.data_per_work[None, None, :, None]).sum(axis=(2, 3))  # (D, T)
     inflow = recv + gen
     diff = inflow - sent
     for d, k in zip(*np.nonzero(np.abs(diff) > _slack(inflow)), strict=True):
         out.append(Violation(
             "11", int(d), int(k),
-            f"UAV {d} in epoch {k} at {ln[loc[d, k]]}: generates {gen[d, k]:.6g} and receives "
-            f"{recv[d, k]:.6g} but sends {sent[d, k]:.6g} (no store-and-forward)",
+            f"UAV {d} in epoch {k} at {ln[view.loc[d, k]]}: generates {gen[d, k]:.6g} and "
+            f"receives {recv[d, k]:.6g} but sends {sent[d, k]:.6g} (no store-and-forward)",
             float(inflow[d, k]), float(sent[d, k]),
         ))
+    return out
 
-    # ---------------------------------------------------------------- 12: relay capacity
+
+def _relay_capacity(inst: Instance, view: _View, relay: FloatArray,
+                    tau: FloatArray) -> list[Violation]:
+    """Constraint 12: transfers only over links of positive rate, their airtime within the
+    sender's relay fraction."""
+    out: list[Violation] = []
+    ln, loc = inst.location_names, view.loc
+    D = loc.shape[0]
     rate = np.concatenate(
         [inst.link_rate[loc[:, None, :], loc[None, :, :]], inst.ground_rate[loc][:, None, :]],
         axis=1,
@@ -674,11 +806,14 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
                              f"{usage[d, k]:.6g} of epoch {k} to transmit but its relay "
                              f"fraction is {relay[d, k]:.6g}", float(usage[d, k]),
                              float(relay[d, k])))
+    return out
 
-    # ---------------------------------------------------------------- policy
-    out.extend(_policy(plan, view, mu, tau))
 
-    # ---------------------------------------------------------------- metrics
+def _metrics(inst: Instance, y: FloatArray) -> tuple[
+        FloatArray, dict[str, float | None], dict[str, float | None], float, float]:
+    """MODEL.md 4-5 from the served work: σ per (window, mission, zone), σ̄ and φ per mission,
+    θ and J."""
+    Z, T = inst.n_zones, inst.n_epochs
     N = inst.window_demand  # (K, 2, Z)
     cy = np.concatenate([np.zeros((1, 2, Z)), np.cumsum(y, axis=0)])
     ke = np.arange(inst.horizon, T)
@@ -696,40 +831,23 @@ def check(instance: Instance, plan: Plan) -> CheckReport:
     theta = min(present) if present else 1.0
     phis = [v for v in phi.values() if v is not None]
     objective = theta + (inst.tie_break * float(np.mean(phis)) if phis else 0.0)
+    return sigma, sigma_bar, phi, theta, objective
 
-    air = ~dep
+
+def _payload_shares(inst: Instance, view: _View) -> dict[str, float]:
+    """The mean share of C that radios, cameras and deliveries take over airborne epochs."""
+    air = ~view.depot
     n_air = int(air.sum())
-    if n_air:
-        dw = view.items.astype(np.float64) @ inst.delivery_weight if P else np.zeros((D, T))
-        payload = {
-            "radio": float((view.radio & air).sum()) * inst.radio_weight / C / n_air,
-            "camera": float((view.camera & air).sum()) * inst.camera_weight / C / n_air,
-            "deliveries": float(dw[air].sum()) / C / n_air,
-        }
-    else:
-        payload = {"radio": 0.0, "camera": 0.0, "deliveries": 0.0}
-
-    out.sort(key=lambda v: (_ORDER.get(v.constraint, len(_ORDER)),
-                            -1 if v.uav is None else v.uav, -1 if v.epoch is None else v.epoch))
-    return CheckReport(
-        feasible=not out,
-        violations=out,
-        objective=float(objective),
-        theta=float(theta),
-        sigma_bar=sigma_bar,
-        phi=phi,
-        deliveries_served=int(served_p.sum()),
-        deliveries_total=P,
-        uavs_used=int(air.any(axis=1).sum()),
-        sorties=sum(len(u.sorties) for u in plan.uavs),
-        energy_used=energy_used,
-        energy_charges=energy_used / E,
-        payload=payload,
-        battery=beta,
-        served=y,
-        location=loc,
-        satisfaction=sigma,
-    )
+    if not n_air:
+        return {"radio": 0.0, "camera": 0.0, "deliveries": 0.0}
+    C, P = inst.capacity, inst.n_deliveries
+    dw = (view.items.astype(np.float64) @ inst.delivery_weight if P
+          else np.zeros(view.loc.shape))
+    return {
+        "radio": float((view.radio & air).sum()) * inst.radio_weight / C / n_air,
+        "camera": float((view.camera & air).sum()) * inst.camera_weight / C / n_air,
+        "deliveries": float(dw[air].sum()) / C / n_air,
+    }
 
 
 def _policy(plan: Plan, view: _View, mu: FloatArray, tau: FloatArray) -> list[Violation]:
