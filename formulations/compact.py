@@ -283,36 +283,27 @@ class CompactModel:
 
         self.inst, self.N, self.rules = inst, n_uavs, rules
         self.symmetry = symmetry
-        self.model = m = Model(f"compact-{inst.name}-{n_uavs}")
+        self.energy = energy
+        self.model = Model(f"compact-{inst.name}-{n_uavs}")
         self.n_rows = self.n_nonzeros = 0
+        self.n_cols = self.n_bin = 0
         self.infeasible_reason = ""
         self._qs = quicksum
-        T, Z, P = inst.n_epochs, inst.n_zones, inst.n_deliveries
-        E, C = inst.battery, inst.capacity
-        dep = inst.is_depot
-        q, n, s = inst.quality, inst.demand, inst.data_per_work
-        w_item = [inst.radio_weight, inst.camera_weight] + list(inst.delivery_weight)
-        self.items = list(EQUIP) + [f"pack{p}" for p in range(P)]
-        n_items = len(self.items)
-        qs = quicksum
-
-        # ---- graphs per distinct least load
-        graphs: dict[float, _Graph] = {}
-
-        def graph_at(load: float) -> _Graph:
-            if load not in graphs:
-                graphs[load] = _graph(inst, load)
-            return graphs[load]
+        self._w_item = ([inst.radio_weight, inst.camera_weight]
+                        + list(inst.delivery_weight))
+        self.items = list(EQUIP) + [f"pack{p}" for p in range(inst.n_deliveries)]
+        # the largest load a move can carry (the gate of ld)
+        self._cmax = min(inst.capacity, float(sum(self._w_item)))
+        self._graphs: dict[float, _Graph] = {}
 
         self.graph: list[_Graph] = []
-        min_load: list[float] = []
+        self._min_load: list[float] = []
         for r in rules:
-            min_load.append(sum(w_item[EQUIP.index(e)] for e in r.forced))
-            self.graph.append(graph_at(min_load[-1]))
-        if n_uavs == 0 and P:
+            self._min_load.append(sum(self._w_item[EQUIP.index(e)] for e in r.forced))
+            self.graph.append(self._graph_at(self._min_load[-1]))
+        if n_uavs == 0 and inst.n_deliveries:
             self.infeasible_reason = "no UAV, but there are deliveries"
 
-        # ---- variables
         self.lam: dict[tuple[int, int, int], Any] = {}
         self.x: dict[tuple[int, int, int, int], Any] = {}
         self.ld: dict[tuple[int, int, int, int], Any] = {}
@@ -325,235 +316,301 @@ class CompactModel:
         self.tauO: dict[tuple[int, int, int], Any] = {}
         self.srv: dict[tuple[int, int, int], Any] = {}
         self.y: dict[tuple[int, int, int], Any] = {}
-        self.n_cols = self.n_bin = 0
-
-        def var(name: str, vtype: str = "C", lb: float = 0.0, ub: float | None = 1.0) -> Any:
-            self.n_cols += 1
-            if vtype == "B":
-                self.n_bin += 1
-            return m.addVar(name=name, vtype=vtype, lb=lb, ub=ub)
-
-        cmax = min(C, float(sum(w_item)))
         for d in range(n_uavs):
-            G, rule = self.graph[d], rules[d]
-            for k in range(T):
-                for l in G.nodes[k]:
-                    self.lam[d, k, l] = var(f"lam[{d},{k},{l}]", "B")
-                self.beta[d, k] = var(f"beta[{d},{k}]", ub=E)
-                for i in range(n_items):
-                    lb, ub = 0.0, 1.0
-                    if i < 2 and EQUIP[i] in rule.forbidden:
-                        ub = 0.0
-                    if i < 2 and EQUIP[i] in rule.forced and rule.uav_class is not None:
-                        lb = 1.0  # fixed equipment: carried in every epoch, grounded or not
-                    self.om[d, k, i] = var(f"om[{d},{k},{self.items[i]}]", "B", lb=lb, ub=ub)
-                if k >= 1:
-                    for l1, l2 in G.arcs[k]:
-                        self.x[d, k, l1, l2] = var(f"x[{d},{k},{l1},{l2}]")
-                        self.ld[d, k, l1, l2] = var(f"ld[{d},{k},{l1},{l2}]", ub=cmax)
-                        if energy == "flow":
-                            self.bb[d, k, l1, l2] = var(f"bb[{d},{k},{l1},{l2}]", ub=E)
-                for l in G.nodes[k]:
-                    if dep[l]:
-                        continue
-                    self.rho[d, k, l] = var(f"rho[{d},{k},{l}]")
-                    if inst.ground_rate[l] > 0:
-                        self.tauO[d, k, l] = var(f"tauO[{d},{k},{l}]", ub=None)
-                    for mi, mname in enumerate(MISSIONS):
-                        if mname not in rule.missions:
-                            continue
-                        for z in range(Z):
-                            if q[l, mi, z] > 0 and n[k, mi, z] > 0:
-                                self.mu[d, k, l, mi, z] = var(
-                                    f"mu[{d},{k},{l},{mname},{z}]",
-                                    ub=min(1.0, n[k, mi, z] / q[l, mi, z]))
-            for p in range(P):
-                t = int(inst.delivery_target[p])
-                # A sortie that serves p carries it from take-off to landing: it must fit in the
-                # battery with the pack on board (exact; it also names the culprit below).
-                Gp = graph_at(min_load[d] + float(inst.delivery_weight[p]))
-                for k in range(int(inst.delivery_start[p]), int(inst.delivery_end[p]) + 1):
-                    if t in G.nodes[k] and t in Gp.nodes[k]:
-                        self.srv[d, k, p] = var(f"srv[{d},{k},{p}]")
-        for d in range(n_uavs):
-            for d2 in range(n_uavs):
-                if d2 == d or RELAY not in rules[d2].missions:
-                    continue
-                for k in range(T):
-                    for l1 in self.graph[d].nodes[k]:
-                        if dep[l1]:
-                            continue
-                        for l2 in self.graph[d2].nodes[k]:
-                            if dep[l2] or inst.link_rate[l1, l2] <= 0:
-                                continue
-                            self.tau[d, d2, k, l1, l2] = var(f"tau[{d},{d2},{k},{l1},{l2}]",
-                                                             ub=None)
-        for k in range(T):
-            for mi in range(2):
-                for z in range(Z):
-                    if n[k, mi, z] > 0:
-                        self.y[k, mi, z] = var(f"y[{k},{MISSIONS[mi]},{z}]", ub=n[k, mi, z])
-        self.theta = var("theta", ub=1.0)
-
-        for p in range(P):
+            self._uav_variables(d)
+        self._transfer_variables()
+        self._served_variables()
+        for p in range(inst.n_deliveries):
             if not any(key[2] == p for key in self.srv):
                 self.infeasible_reason = (
                     f"delivery {inst.delivery_names[p]} cannot be served: "
                     + _hop_reason(inst, p))
                 break
 
-        # ---- constraints
-        add = self._add
         for d in range(n_uavs):
-            G, rule = self.graph[d], rules[d]
-            lam = lambda k, l, d=d: self.lam[d, k, l]  # noqa: E731
-            delta = {k: qs(self.lam[d, k, l] for l in G.nodes[k] if dep[l]) for k in range(T)}
-            for k in range(T):
-                # 1: one location per epoch
-                add(qs(lam(k, l) for l in G.nodes[k]) == 1, f"c01_one_location[{d},{k}]")
-                if k >= 1:
-                    # 1: moves within V, as flow between consecutive epochs
-                    for l1 in G.nodes[k - 1]:
-                        add(qs(self.x[d, k, a, b] for a, b in G.arcs[k] if a == l1)
-                            == lam(k - 1, l1), f"c01_move_out[{d},{k},{l1}]")
-                    for l2 in G.nodes[k]:
-                        add(qs(self.x[d, k, a, b] for a, b in G.arcs[k] if b == l2)
-                            == lam(k, l2), f"c01_move_in[{d},{k},{l2}]")
-            # 2: start and end at a depot (also implied by the pruning)
-            add(qs(lam(0, l) for l in G.nodes[0] if dep[l]) == 1, f"c02_start[{d}]")
-            add(qs(lam(T - 1, l) for l in G.nodes[T - 1] if dep[l]) == 1, f"c02_end[{d}]")
-            for k in range(T):
-                load = qs(w_item[i] * self.om[d, k, i] for i in range(n_items))
-                # 4: capacity
-                add(load <= C, f"c04_capacity[{d},{k}]")
-                # 5: payload changes only at depots
-                if k >= 1:
-                    for i in range(n_items):
-                        add(self.om[d, k, i] - self.om[d, k - 1, i] <= delta[k],
-                            f"c05_payload_up[{d},{k},{self.items[i]}]")
-                        add(self.om[d, k - 1, i] - self.om[d, k, i] <= delta[k],
-                            f"c05_payload_down[{d},{k},{self.items[i]}]")
-                # policy: forced items whenever airborne
-                for e_ in rule.forced:
-                    add(self.om[d, k, EQUIP.index(e_)] + delta[k] >= 1,
-                        f"pol_forced[{d},{k},{e_}]")
-                # 6: energy
-                if k >= 1:
-                    arcs = G.arcs[k]
-                    prev_load = qs(w_item[i] * self.om[d, k - 1, i] for i in range(n_items))
-                    add(qs(self.ld[d, k, a, b] for a, b in arcs) == prev_load,
-                        f"c06_load[{d},{k}]")
-                    for a, b in arcs:
-                        add(self.ld[d, k, a, b] <= cmax * self.x[d, k, a, b],
-                            f"c06_load_gate[{d},{k},{a},{b}]")
-                    if energy == "bigm":
-                        leg = qs(inst.e0[a, b] * self.x[d, k, a, b] + inst.e1[a, b]
-                                 * self.ld[d, k, a, b] for a, b in arcs
-                                 if inst.e0[a, b] > 0 or inst.e1[a, b] > 0)
-                        add(self.beta[d, k] + leg <= E, f"c06_energy_full[{d},{k}]")
-                        add(self.beta[d, k] - self.beta[d, k - 1] + leg - E * delta[k - 1]
-                            <= 0, f"c06_energy[{d},{k}]")
-                        # valid: energy already used since the depot
-                        fl = [(l, G.f[k, l]) for l in G.nodes[k]
-                              if not dep[l] and G.f[k, l] > 0]
-                        if fl:
-                            add(self.beta[d, k] + qs(v * lam(k, l) for l, v in fl) <= E,
-                                f"v06_used[{d},{k}]")
-                    else:
-                        # battery flow: bb[arc] = battery on arrival along the move; the
-                        # battery at a node is split among the moves out of it, each paying
-                        # its leg; a depot node gives E per unit of UAV (β⁺ = E)
-                        add(self.beta[d, k] - qs(self.bb[d, k, a, b] for a, b in arcs) == 0,
-                            f"c06_beta[{d},{k}]")
-                        for a, b in arcs:
-                            xv = self.x[d, k, a, b]
-                            lo = 0.0 if dep[b] else G.g[k, b]
-                            hi = E - (0.0 if dep[b] else G.f[k, b])
-                            add(self.bb[d, k, a, b] - hi * xv <= 0, f"c06_gate[{d},{k},{a},{b}]")
-                            if lo > 0:
-                                add(self.bb[d, k, a, b] - lo * xv >= 0,
-                                    f"v06_return[{d},{k},{a},{b}]")
-                        for l1 in G.nodes[k - 1]:
-                            outs = [(a, b) for a, b in arcs if a == l1]
-                            spend = qs(self.bb[d, k, a, b] + inst.e0[a, b] * self.x[d, k, a, b]
-                                       + inst.e1[a, b] * self.ld[d, k, a, b] for a, b in outs)
-                            if dep[l1]:
-                                have = E * lam(k - 1, l1)
-                            else:
-                                have = qs(self.bb[d, k - 1, a, b] for a, b in G.arcs[k - 1]
-                                          if b == l1)
-                            add(spend - have <= 0, f"c06_energy[{d},{k},{l1}]")
-                if energy == "bigm":
-                    gl = [(l, G.g[k, l]) for l in G.nodes[k] if not dep[l] and G.g[k, l] > 0]
-                    if gl:
-                        add(self.beta[d, k] - qs(v * lam(k, l) for l, v in gl) >= 0,
-                            f"v06_return[{d},{k}]")
-                # 8 + 9: equipment and time sharing, per item
-                air = [l for l in G.nodes[k] if not dep[l]]
-                mu_r = [self.mu[key] for key in self._mu_at(d, k, 0)]
-                rho_k = [self.rho[d, k, l] for l in air]
-                if mu_r or rho_k:
-                    add(qs(mu_r) + qs(rho_k) <= self.om[d, k, RADIO], f"c08_09_radio[{d},{k}]")
-                mu_c = [self.mu[key] for key in self._mu_at(d, k, 1)]
-                if mu_c:
-                    add(qs(mu_c) <= self.om[d, k, CAMERA], f"c08_09_camera[{d},{k}]")
-                for l in air:
-                    # gating by the location (the linearisation of μ · q(L(d,k)))
-                    ml = [self.mu[key] for key in self._mu_at(d, k, 0, l)]
-                    add(qs(ml) + self.rho[d, k, l] <= lam(k, l), f"c09_radio_at[{d},{k},{l}]")
-                    ml = [self.mu[key] for key in self._mu_at(d, k, 1, l)]
-                    if ml:
-                        add(qs(ml) <= lam(k, l), f"c09_camera_at[{d},{k},{l}]")
-                    for key in self._mu_at(d, k, None, l):
-                        cap = n[k, key[3], key[4]] / q[l, key[3], key[4]]
-                        if cap < 1.0 - 1e-12:
-                            dd, kk, ll, mi, z = key
-                            add(self.mu[key] <= cap * lam(k, l),
-                                f"v10_mu_cap[{dd},{kk},{ll},{MISSIONS[mi]},{z}]")
-                    # 11: data flow at l
-                    gen = qs(s[key[3]] * q[l, key[3], key[4]] * self.mu[key]
-                             for key in self._mu_at(d, k, None, l) if s[key[3]] > 0)
-                    inflow = qs(v for (a, b, kk, l1, l2), v in self._tau_to(d, k, l))
-                    out = qs(v for (a, b, kk, l1, l2), v in self._tau_from(d, k, l))
-                    o = self.tauO.get((d, k, l))
-                    add(inflow + gen - out - (o if o is not None else 0.0) == 0,
-                        f"c11_flow[{d},{k},{l}]")
-                    # 12: relay capacity at l
-                    use = qs(v / inst.link_rate[l1, l2]
-                             for (a, b, kk, l1, l2), v in self._tau_from(d, k, l))
-                    if o is not None:
-                        use = use + o / inst.ground_rate[l]
-                    add(use - self.rho[d, k, l] <= 0, f"c12_relay[{d},{k},{l}]")
-                    # 12: a receiver must be where the link assumes
-                    for d1 in range(n_uavs):
-                        terms = [(key, v) for key, v in self._tau_to(d, k, l) if key[0] == d1]
-                        if terms:
-                            add(qs(v / inst.link_rate[key[3], key[4]] for key, v in terms)
-                                <= lam(k, l), f"c12_receiver[{d1},{d},{k},{l}]")
-            # valid: a pack loaded at a depot at or after the end of its window serves nothing
-            for p in range(P):
-                for k in range(int(inst.delivery_end[p]), T):
-                    if any(dep[l] for l in G.nodes[k]):
-                        add(self.om[d, k, 2 + p] + delta[k] <= 1, f"v07_pack_late[{d},{k},{p}]")
-            # 7: serving a delivery needs the pack and the location
-            for (dd, k, p), v in self.srv.items():
-                if dd != d:
+            self._uav_rows(d)
+        self._delivery_rows()
+        self._needs_rows()
+        self._objective()
+        if symmetry is True or symmetry == "takeoff":
+            self._takeoff_order()
+        if symmetry is False or symmetry in (True, "takeoff"):
+            self.model.setParam("misc/usesymmetry", 0)
+        # symmetry == "scip": SCIP's own symmetry detection (its default)
+
+    # ------------------------------------------------------------------ variables
+    def _graph_at(self, load: float) -> _Graph:
+        """The useful graph for a least load (shared by the rules and packs with that load)."""
+        if load not in self._graphs:
+            self._graphs[load] = _graph(self.inst, load)
+        return self._graphs[load]
+
+    def _var(self, name: str, vtype: str = "C", lb: float = 0.0,
+             ub: float | None = 1.0) -> Any:
+        self.n_cols += 1
+        if vtype == "B":
+            self.n_bin += 1
+        return self.model.addVar(name=name, vtype=vtype, lb=lb, ub=ub)
+
+    def _uav_variables(self, d: int) -> None:
+        """UAV ``d``'s location, battery, payload, moves, service and relay variables."""
+        inst, var = self.inst, self._var
+        G, rule = self.graph[d], self.rules[d]
+        E, dep = inst.battery, inst.is_depot
+        q, n = inst.quality, inst.demand
+        for k in range(inst.n_epochs):
+            for l in G.nodes[k]:
+                self.lam[d, k, l] = var(f"lam[{d},{k},{l}]", "B")
+            self.beta[d, k] = var(f"beta[{d},{k}]", ub=E)
+            for i in range(len(self.items)):
+                lb, ub = 0.0, 1.0
+                if i < 2 and EQUIP[i] in rule.forbidden:
+                    ub = 0.0
+                if i < 2 and EQUIP[i] in rule.forced and rule.uav_class is not None:
+                    lb = 1.0  # fixed equipment: carried in every epoch, grounded or not
+                self.om[d, k, i] = var(f"om[{d},{k},{self.items[i]}]", "B", lb=lb, ub=ub)
+            if k >= 1:
+                for l1, l2 in G.arcs[k]:
+                    self.x[d, k, l1, l2] = var(f"x[{d},{k},{l1},{l2}]")
+                    self.ld[d, k, l1, l2] = var(f"ld[{d},{k},{l1},{l2}]", ub=self._cmax)
+                    if self.energy == "flow":
+                        self.bb[d, k, l1, l2] = var(f"bb[{d},{k},{l1},{l2}]", ub=E)
+            for l in G.nodes[k]:
+                if dep[l]:
                     continue
-                add(v <= self.om[d, k, 2 + p], f"c07_item[{d},{k},{p}]")
-                add(v <= self.lam[d, k, int(inst.delivery_target[p])], f"c07_at[{d},{k},{p}]")
-        for p in range(P):
+                self.rho[d, k, l] = var(f"rho[{d},{k},{l}]")
+                if inst.ground_rate[l] > 0:
+                    self.tauO[d, k, l] = var(f"tauO[{d},{k},{l}]", ub=None)
+                for mi, mname in enumerate(MISSIONS):
+                    if mname not in rule.missions:
+                        continue
+                    for z in range(inst.n_zones):
+                        if q[l, mi, z] > 0 and n[k, mi, z] > 0:
+                            self.mu[d, k, l, mi, z] = var(
+                                f"mu[{d},{k},{l},{mname},{z}]",
+                                ub=min(1.0, n[k, mi, z] / q[l, mi, z]))
+        for p in range(inst.n_deliveries):
+            t = int(inst.delivery_target[p])
+            # A sortie that serves p carries it from take-off to landing: it must fit in the
+            # battery with the pack on board (exact; it also names the culprit below).
+            Gp = self._graph_at(self._min_load[d] + float(inst.delivery_weight[p]))
+            for k in range(int(inst.delivery_start[p]), int(inst.delivery_end[p]) + 1):
+                if t in G.nodes[k] and t in Gp.nodes[k]:
+                    self.srv[d, k, p] = self._var(f"srv[{d},{k},{p}]")
+
+    def _transfer_variables(self) -> None:
+        """τ between UAVs at airborne locations with a link, to receivers that relay."""
+        inst, dep = self.inst, self.inst.is_depot
+        for d in range(self.N):
+            for d2 in range(self.N):
+                if d2 == d or RELAY not in self.rules[d2].missions:
+                    continue
+                for k in range(inst.n_epochs):
+                    for l1 in self.graph[d].nodes[k]:
+                        if dep[l1]:
+                            continue
+                        for l2 in self.graph[d2].nodes[k]:
+                            if dep[l2] or inst.link_rate[l1, l2] <= 0:
+                                continue
+                            self.tau[d, d2, k, l1, l2] = self._var(
+                                f"tau[{d},{d2},{k},{l1},{l2}]", ub=None)
+
+    def _served_variables(self) -> None:
+        """The served work y where there is a need, and θ."""
+        n = self.inst.demand
+        for k in range(self.inst.n_epochs):
+            for mi in range(2):
+                for z in range(self.inst.n_zones):
+                    if n[k, mi, z] > 0:
+                        self.y[k, mi, z] = self._var(f"y[{k},{MISSIONS[mi]},{z}]",
+                                                     ub=n[k, mi, z])
+        self.theta = self._var("theta", ub=1.0)
+
+    # ------------------------------------------------------------------ rows
+    def _uav_rows(self, d: int) -> None:
+        """Constraints 1-12 and the policy's rows of UAV ``d``."""
+        inst, add, qs = self.inst, self._add, self._qs
+        T, dep = inst.n_epochs, inst.is_depot
+        G = self.graph[d]
+        delta = {k: qs(self.lam[d, k, l] for l in G.nodes[k] if dep[l]) for k in range(T)}
+        for k in range(T):
+            # 1: one location per epoch
+            add(qs(self.lam[d, k, l] for l in G.nodes[k]) == 1, f"c01_one_location[{d},{k}]")
+            if k >= 1:
+                # 1: moves within V, as flow between consecutive epochs
+                for l1 in G.nodes[k - 1]:
+                    add(qs(self.x[d, k, a, b] for a, b in G.arcs[k] if a == l1)
+                        == self.lam[d, k - 1, l1], f"c01_move_out[{d},{k},{l1}]")
+                for l2 in G.nodes[k]:
+                    add(qs(self.x[d, k, a, b] for a, b in G.arcs[k] if b == l2)
+                        == self.lam[d, k, l2], f"c01_move_in[{d},{k},{l2}]")
+        # 2: start and end at a depot (also implied by the pruning)
+        add(qs(self.lam[d, 0, l] for l in G.nodes[0] if dep[l]) == 1, f"c02_start[{d}]")
+        add(qs(self.lam[d, T - 1, l] for l in G.nodes[T - 1] if dep[l]) == 1, f"c02_end[{d}]")
+        for k in range(T):
+            self._payload_rows(d, k, delta)
+            if k >= 1:
+                if self.energy == "bigm":
+                    self._energy_rows(d, k, delta)
+                else:
+                    self._energy_flow_rows(d, k)
+            if self.energy == "bigm":
+                gl = [(l, G.g[k, l]) for l in G.nodes[k] if not dep[l] and G.g[k, l] > 0]
+                if gl:
+                    add(self.beta[d, k] - qs(v * self.lam[d, k, l] for l, v in gl) >= 0,
+                        f"v06_return[{d},{k}]")
+            self._service_rows(d, k)
+        # valid: a pack loaded at a depot at or after the end of its window serves nothing
+        for p in range(inst.n_deliveries):
+            for k in range(int(inst.delivery_end[p]), T):
+                if any(dep[l] for l in G.nodes[k]):
+                    add(self.om[d, k, 2 + p] + delta[k] <= 1, f"v07_pack_late[{d},{k},{p}]")
+        # 7: serving a delivery needs the pack and the location
+        for (dd, k, p), v in self.srv.items():
+            if dd != d:
+                continue
+            add(v <= self.om[d, k, 2 + p], f"c07_item[{d},{k},{p}]")
+            add(v <= self.lam[d, k, int(inst.delivery_target[p])], f"c07_at[{d},{k},{p}]")
+
+    def _load(self, d: int, k: int) -> Any:
+        return self._qs(w * self.om[d, k, i] for i, w in enumerate(self._w_item))
+
+    def _payload_rows(self, d: int, k: int, delta: dict[int, Any]) -> None:
+        """4 (capacity), 5 (payload changes at depots) and the forced items of UAV ``d``."""
+        add = self._add
+        add(self._load(d, k) <= self.inst.capacity, f"c04_capacity[{d},{k}]")
+        if k >= 1:
+            for i in range(len(self.items)):
+                add(self.om[d, k, i] - self.om[d, k - 1, i] <= delta[k],
+                    f"c05_payload_up[{d},{k},{self.items[i]}]")
+                add(self.om[d, k - 1, i] - self.om[d, k, i] <= delta[k],
+                    f"c05_payload_down[{d},{k},{self.items[i]}]")
+        # policy: forced items whenever airborne
+        for e_ in self.rules[d].forced:
+            add(self.om[d, k, EQUIP.index(e_)] + delta[k] >= 1, f"pol_forced[{d},{k},{e_}]")
+
+    def _leg_load_rows(self, d: int, k: int) -> None:
+        """The load on the moves into epoch ``k``: Σ ld = load(k-1), ld ≤ C·x."""
+        add, qs = self._add, self._qs
+        arcs = self.graph[d].arcs[k]
+        add(qs(self.ld[d, k, a, b] for a, b in arcs) == self._load(d, k - 1),
+            f"c06_load[{d},{k}]")
+        for a, b in arcs:
+            add(self.ld[d, k, a, b] <= self._cmax * self.x[d, k, a, b],
+                f"c06_load_gate[{d},{k},{a},{b}]")
+
+    def _energy_rows(self, d: int, k: int, delta: dict[int, Any]) -> None:
+        """6 with a big-M on the depot: β(k) ≤ E - leg and β(k) ≤ β(k-1) - leg + E·δ(k-1)."""
+        inst, add, qs = self.inst, self._add, self._qs
+        G, E, dep = self.graph[d], inst.battery, inst.is_depot
+        self._leg_load_rows(d, k)
+        arcs = G.arcs[k]
+        leg = qs(inst.e0[a, b] * self.x[d, k, a, b] + inst.e1[a, b] * self.ld[d, k, a, b]
+                 for a, b in arcs if inst.e0[a, b] > 0 or inst.e1[a, b] > 0)
+        add(self.beta[d, k] + leg <= E, f"c06_energy_full[{d},{k}]")
+        add(self.beta[d, k] - self.beta[d, k - 1] + leg - E * delta[k - 1] <= 0,
+            f"c06_energy[{d},{k}]")
+        # valid: energy already used since the depot
+        fl = [(l, G.f[k, l]) for l in G.nodes[k] if not dep[l] and G.f[k, l] > 0]
+        if fl:
+            add(self.beta[d, k] + qs(v * self.lam[d, k, l] for l, v in fl) <= E,
+                f"v06_used[{d},{k}]")
+
+    def _energy_flow_rows(self, d: int, k: int) -> None:
+        """6 as a battery flow: bb[arc] is the battery on arrival along the move; a node's
+        battery is split among the moves out of it, each paying its leg; a depot gives E per
+        unit of UAV (β⁺ = E)."""
+        inst, add, qs = self.inst, self._add, self._qs
+        G, E, dep = self.graph[d], inst.battery, inst.is_depot
+        self._leg_load_rows(d, k)
+        arcs = G.arcs[k]
+        add(self.beta[d, k] - qs(self.bb[d, k, a, b] for a, b in arcs) == 0,
+            f"c06_beta[{d},{k}]")
+        for a, b in arcs:
+            xv = self.x[d, k, a, b]
+            lo = 0.0 if dep[b] else G.g[k, b]
+            hi = E - (0.0 if dep[b] else G.f[k, b])
+            add(self.bb[d, k, a, b] - hi * xv <= 0, f"c06_gate[{d},{k},{a},{b}]")
+            if lo > 0:
+                add(self.bb[d, k, a, b] - lo * xv >= 0, f"v06_return[{d},{k},{a},{b}]")
+        for l1 in G.nodes[k - 1]:
+            outs = [(a, b) for a, b in arcs if a == l1]
+            spend = qs(self.bb[d, k, a, b] + inst.e0[a, b] * self.x[d, k, a, b]
+                       + inst.e1[a, b] * self.ld[d, k, a, b] for a, b in outs)
+            if dep[l1]:
+                have = E * self.lam[d, k - 1, l1]
+            else:
+                have = qs(self.bb[d, k - 1, a, b] for a, b in G.arcs[k - 1] if b == l1)
+            add(spend - have <= 0, f"c06_energy[{d},{k},{l1}]")
+
+    def _service_rows(self, d: int, k: int) -> None:
+        """8 + 9 (equipment and time sharing, per item) and, per airborne location, the gating
+        of μ and ρ by the location, 11 (data flow) and 12 (relay capacity)."""
+        inst, add, qs = self.inst, self._add, self._qs
+        q, n, s = inst.quality, inst.demand, inst.data_per_work
+        air = [l for l in self.graph[d].nodes[k] if not inst.is_depot[l]]
+        mu_r = [self.mu[key] for key in self._mu_at(d, k, 0)]
+        rho_k = [self.rho[d, k, l] for l in air]
+        if mu_r or rho_k:
+            add(qs(mu_r) + qs(rho_k) <= self.om[d, k, RADIO], f"c08_09_radio[{d},{k}]")
+        mu_c = [self.mu[key] for key in self._mu_at(d, k, 1)]
+        if mu_c:
+            add(qs(mu_c) <= self.om[d, k, CAMERA], f"c08_09_camera[{d},{k}]")
+        for l in air:
+            lam = self.lam[d, k, l]
+            # gating by the location (the linearisation of μ · q(L(d,k)))
+            ml = [self.mu[key] for key in self._mu_at(d, k, 0, l)]
+            add(qs(ml) + self.rho[d, k, l] <= lam, f"c09_radio_at[{d},{k},{l}]")
+            ml = [self.mu[key] for key in self._mu_at(d, k, 1, l)]
+            if ml:
+                add(qs(ml) <= lam, f"c09_camera_at[{d},{k},{l}]")
+            for key in self._mu_at(d, k, None, l):
+                cap = n[k, key[3], key[4]] / q[l, key[3], key[4]]
+                if cap < 1.0 - 1e-12:
+                    dd, kk, ll, mi, z = key
+                    add(self.mu[key] <= cap * lam,
+                        f"v10_mu_cap[{dd},{kk},{ll},{MISSIONS[mi]},{z}]")
+            # 11: data flow at l
+            gen = qs(s[key[3]] * q[l, key[3], key[4]] * self.mu[key]
+                     for key in self._mu_at(d, k, None, l) if s[key[3]] > 0)
+            inflow = qs(v for _, v in self._tau_to(d, k, l))
+            out = qs(v for _, v in self._tau_from(d, k, l))
+            o = self.tauO.get((d, k, l))
+            add(inflow + gen - out - (o if o is not None else 0.0) == 0,
+                f"c11_flow[{d},{k},{l}]")
+            # 12: relay capacity at l
+            use = qs(v / inst.link_rate[key[3], key[4]] for key, v in self._tau_from(d, k, l))
+            if o is not None:
+                use = use + o / inst.ground_rate[l]
+            add(use - self.rho[d, k, l] <= 0, f"c12_relay[{d},{k},{l}]")
+            # 12: a receiver must be where the link assumes
+            for d1 in range(self.N):
+                terms = [(key, v) for key, v in self._tau_to(d, k, l) if key[0] == d1]
+                if terms:
+                    add(qs(v / inst.link_rate[key[3], key[4]] for key, v in terms) <= lam,
+                        f"c12_receiver[{d1},{d},{k},{l}]")
+
+    def _delivery_rows(self) -> None:
+        """7: every delivery served once by some UAV in its window."""
+        for p in range(self.inst.n_deliveries):
             terms = [v for (d, k, pp), v in self.srv.items() if pp == p]
-            add(qs(terms) >= 1, f"c07_delivery[{p}]")
-        # 10: needs (y <= n is y's upper bound)
+            self._add(self._qs(terms) >= 1, f"c07_delivery[{p}]")
+
+    def _needs_rows(self) -> None:
+        """10: y = Σ μ·q (y ≤ n is y's upper bound)."""
+        q = self.inst.quality
         by_kmz: dict[tuple[int, int, int], list[Any]] = {}
         for key, v in self.mu.items():
             by_kmz.setdefault((key[1], key[3], key[4]), []).append((q[key[2], key[3], key[4]], v))
         for (k, mi, z), yv in self.y.items():
             terms = by_kmz.get((k, mi, z), [])
-            add(yv - qs(c * v for c, v in terms) == 0, f"c10_needs[{k},{MISSIONS[mi]},{z}]")
-        # objective (MODEL 4)
-        H = inst.horizon
-        Nw = inst.window_demand
+            self._add(yv - self._qs(c * v for c, v in terms) == 0,
+                      f"c10_needs[{k},{MISSIONS[mi]},{z}]")
+
+    def _objective(self) -> None:
+        """MODEL 4: J = θ + ε_tb · mean φ, θ below every (window, zone) satisfaction."""
+        inst, add, qs = self.inst, self._add, self._qs
+        n, H, Nw = inst.demand, inst.horizon, inst.window_demand
         obj = self.theta
         phis = []
         any_pair = False
@@ -562,49 +619,48 @@ class CompactModel:
             if tot > 0:
                 phis.append(qs(v for (k, mm, z), v in self.y.items() if mm == mi) / tot)
             for j, k in enumerate(inst.eval_epochs):
-                for z in range(Z):
+                for z in range(inst.n_zones):
                     if Nw[j, mi, z] > 0:
                         any_pair = True
                         ys = [self.y[h, mi, z] for h in range(k - H, k + 1) if (h, mi, z) in self.y]
                         add(Nw[j, mi, z] * self.theta - qs(ys) <= 0,
                             f"obj_theta[{k},{MISSIONS[mi]},{z}]")
         if not any_pair:
-            m.chgVarLb(self.theta, 1.0)
+            self.model.chgVarLb(self.theta, 1.0)
         if phis:
             obj = obj + inst.tie_break / len(phis) * qs(phis)
         # SCIP's dual tolerances are absolute: with the tie-break's tiny coefficients
         # (ε_tb / (|M| Σ n)) they let it prune the optimum by ~1e-5 in J. The objective is
         # therefore J · scale (scale = 1/ε_tb, at most 1e4); J is reported unscaled.
         self.scale = min(1e4, 1.0 / inst.tie_break) if inst.tie_break > 0 else 1.0
-        m.setObjective(self.scale * obj, "maximize")
+        self.model.setObjective(self.scale * obj, "maximize")
 
-        # ---- symmetry breaking: order interchangeable UAVs by the epoch of first take-off
-        if symmetry is True or symmetry == "takeoff":
-            groups: dict[str, list[int]] = {}
-            for d, r in enumerate(rules):
-                groups.setdefault(r.group, []).append(d)
-            started: dict[tuple[int, int], Any] = {}
-            for ds in groups.values():
-                if len(ds) < 2:
-                    continue
-                for d in ds:
-                    G = self.graph[d]
-                    for k in range(T):
-                        started[d, k] = var(f"started[{d},{k}]")
-                        airborne = qs(self.lam[d, k, l] for l in G.nodes[k] if not dep[l])
-                        add(started[d, k] - airborne >= 0, f"sym_started_lb[{d},{k}]")
-                        if k >= 1:
-                            add(started[d, k] - started[d, k - 1] >= 0,
-                                f"sym_started_mono[{d},{k}]")
-                        sofar = qs(self.lam[d, kk, l] for kk in range(k + 1)
-                                   for l in G.nodes[kk] if not dep[l])
-                        add(started[d, k] - sofar <= 0, f"sym_started_ub[{d},{k}]")
-                for a, b in zip(ds[:-1], ds[1:]):
-                    for k in range(T):
-                        add(started[a, k] - started[b, k] >= 0, f"sym_order[{a},{b},{k}]")
-        if symmetry is False or symmetry in (True, "takeoff"):
-            m.setParam("misc/usesymmetry", 0)
-        # symmetry == "scip": SCIP's own symmetry detection (its default)
+    def _takeoff_order(self) -> None:
+        """Symmetry breaking: interchangeable UAVs (one equipment group) take off in order."""
+        add, qs, dep = self._add, self._qs, self.inst.is_depot
+        T = self.inst.n_epochs
+        groups: dict[str, list[int]] = {}
+        for d, r in enumerate(self.rules):
+            groups.setdefault(r.group, []).append(d)
+        started: dict[tuple[int, int], Any] = {}
+        for ds in groups.values():
+            if len(ds) < 2:
+                continue
+            for d in ds:
+                G = self.graph[d]
+                for k in range(T):
+                    started[d, k] = self._var(f"started[{d},{k}]")
+                    airborne = qs(self.lam[d, k, l] for l in G.nodes[k] if not dep[l])
+                    add(started[d, k] - airborne >= 0, f"sym_started_lb[{d},{k}]")
+                    if k >= 1:
+                        add(started[d, k] - started[d, k - 1] >= 0,
+                            f"sym_started_mono[{d},{k}]")
+                    sofar = qs(self.lam[d, kk, l] for kk in range(k + 1)
+                               for l in G.nodes[kk] if not dep[l])
+                    add(started[d, k] - sofar <= 0, f"sym_started_ub[{d},{k}]")
+            for a, b in zip(ds[:-1], ds[1:]):
+                for k in range(T):
+                    add(started[a, k] - started[b, k] >= 0, f"sym_order[{a},{b},{k}]")
 
     # ------------------------------------------------------------------ helpers
     def _add(self, cons: Any, name: str) -> None:
