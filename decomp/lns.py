@@ -50,6 +50,7 @@ import logging
 import time
 from collections import Counter
 from collections.abc import Callable, Collection, Sequence
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
@@ -323,176 +324,226 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         raise ValueError(f"zero_level must be None or > 0, not {zero_level!r}")
     if ahead is not None and launch is not None:
         raise ValueError("ahead and launch both use the other core: pass one of them")
-    tried = improved = lifted = restarted = 0
-    step = first_step              # seconds the last step took
-    best_plan, best = plan, objective
-    current = objective            # J of ``plan``, the plan the steps start from
+    run = _Passes(cg, inst, plan, objective, solve_paths, deadline=deadline, rounds=rounds,
+                  max_inner=max_inner, remaining=remaining, step=first_step, launch=launch,
+                  pairs=pairs, lift=lift, near=near, ahead=ahead, zero_level=zero_level,
+                  stall=stall, with_restarts=bool(restarts))
+    others = list(restarts)
+    try:
+        while run.search() and others and not deadline() and not run.short_of_time():
+            # a local optimum with time left: the same passes from the next start plan
+            run.plan, run.current = others.pop(0)
+            run.stage = "single"
+            run.restarted += 1
+            log.info("fix-and-reprice: a local optimum (best J %.6f); again from a plan with "
+                     "J %.6f", run.best, run.current)
+    except KeyboardInterrupt:     # Ctrl-C: the best plan so far, and say so
+        return run.best_plan, run.best, {**run.counts(), "interrupted": True}
+    return run.best_plan, run.best, run.counts()
+
+
+@dataclass
+class _Passes:
+    """The state of one :func:`improve`: the current plan the steps start from, the best seen,
+    the stage of the passes and the counts (the arguments are :func:`improve`'s)."""
+
+    cg: ColumnGeneration
+    inst: Instance
+    plan: Plan                     # the plan the steps start from
+    current: float                 # its J
+    solve_paths: Callable[..., Outcome]
+    deadline: Callable[[], bool]
+    rounds: int
+    max_inner: int
+    remaining: Callable[[], float] | None
+    step: float                    # seconds the last step took
+    launch: Callable[..., Pending] | None
+    pairs: bool
+    lift: float | None
+    near: int
+    ahead: Callable[..., Pending] | None
+    zero_level: float | None
+    stall: float | None
+    with_restarts: bool
     # "single": one free UAV per step; "lift": the same, with moves on a plateau; "pairs"
-    stage = "single"
+    stage: str = "single"
+    tried: int = 0
+    improved: int = 0
+    lifted: int = 0
+    restarted: int = 0
+    best_plan: Plan = field(init=False)
+    best: float = field(init=False)
 
-    def counts() -> dict[str, Any]:
-        out = {"tried": tried, "improved": improved}
-        if restarts:
-            out["restarted"] = restarted
-        return out if lift is None and zero_level is None else {**out, "lifted": lifted}
+    def __post_init__(self) -> None:
+        self.best_plan, self.best = self.plan, self.current
 
-    def on_zero() -> bool:
-        return zero_level is not None and _levels(inst, plan)[1] <= ZERO_THETA
+    def counts(self) -> dict[str, Any]:
+        out = {"tried": self.tried, "improved": self.improved}
+        if self.with_restarts:
+            out["restarted"] = self.restarted
+        if self.lift is None and self.zero_level is None:
+            return out
+        return {**out, "lifted": self.lifted}
 
-    def moved(gain: float) -> bool:
-        return gain > 1e-9 and gain >= MIN_GAIN * best
+    def short_of_time(self) -> bool:
+        """Less time left in the share than the last step took."""
+        return self.remaining is not None and self.remaining() < self.step
 
-    def settle(outcomes: list[Outcome], lifting: bool, theta: float, score: float,
+    def on_zero(self) -> bool:
+        return self.zero_level is not None and _levels(self.inst, self.plan)[1] <= ZERO_THETA
+
+    def moved(self, gain: float) -> bool:
+        return gain > 1e-9 and gain >= MIN_GAIN * self.best
+
+    def request(self, plan: Plan, free: tuple[int, ...]) -> Request | None:
+        return _request(self.cg, plan, free, self.max_inner, self.deadline, self.near,
+                        self.stall)
+
+    def settle(self, outcomes: list[Outcome], lifting: bool, theta: float, score: float,
                level: float) -> tuple[float, float]:
         """Take a step's plans: the best J seen, and the move of the current plan; the gains
         (of the current plan's J or score, of the best J)."""
-        nonlocal best_plan, best, plan, current, improved, lifted
         moves = []
-        before = best
+        before = self.best
         for p, j in outcomes:
             if p is None or j is None:
                 continue
-            if j > best + 1e-9:   # kept even when it does not become the current plan
-                best_plan, best = p, j
+            if j > self.best + 1e-9:   # kept even when it does not become the current plan
+                self.best_plan, self.best = p, j
             if not lifting:
-                if j > current + 1e-9:
+                if j > self.current + 1e-9:
                     moves.append((j, j, p))
                 continue
-            j_p, th, sigma = _levels(inst, p)
+            j_p, th, sigma = _levels(self.inst, p)
             sc = _score(j_p, sigma, level)
             if th >= theta - 1e-9 and sc > score + 1e-9:
                 moves.append((sc, j, p))
                 log.debug("fix-and-reprice: a move on a plateau, θ %.6f, score %.6f -> %.6f, "
                           "%d of %d pairs below the level %.4f", th, score, sc,
                           int((sigma < level - 1e-9).sum()), sigma.size, level)
-        if best > before:
-            improved += 1
+        if self.best > before:
+            self.improved += 1
         gain = 0.0
         if moves:
             sc, j, p = max(moves, key=lambda m_: m_[0])
-            gain = sc - score if lifting else j - current
-            if lifting and p is not best_plan:
-                lifted += 1
-            plan, current = p, j
-        return gain, best - before
+            gain = sc - score if lifting else j - self.current
+            if lifting and p is not self.best_plan:
+                self.lifted += 1
+            self.plan, self.current = p, j
+        return gain, self.best - before
 
-    def pipelined_pass() -> tuple[float, float, bool]:
+    def pipelined_pass(self) -> tuple[float, float, bool]:
         """A single pass with ``ahead``: UAV d + 1 is re-priced while d's integer master
         searches elsewhere; its request is then rebased on the plan d's step left. The
         gains, and whether the deadline ended the pass."""
-        nonlocal step, tried
-        assert ahead is not None
+        assert self.ahead is not None
         gain = best_gain = 0.0
         pending: tuple[Pending, float] | None = None
         stopped = False
 
         def collect() -> None:
             """Wait for the step elsewhere and take its plan."""
-            nonlocal pending, gain, best_gain, step
+            nonlocal pending, gain, best_gain
             if pending is not None:
-                g, bg = settle([pending[0].result()], False, 0.0, 0.0, 0.0)
+                g, bg = self.settle([pending[0].result()], False, 0.0, 0.0, 0.0)
                 gain, best_gain = gain + g, best_gain + bg
-                step = time.perf_counter() - pending[1]
+                self.step = time.perf_counter() - pending[1]
                 pending = None
 
         try:
-            for d in range(plan.n_uavs):
-                if deadline() or (remaining is not None and remaining() < step):
+            for d in range(self.plan.n_uavs):
+                if self.deadline() or self.short_of_time():
                     stopped = True
                     break
-                base = plan
-                request = _request(cg, base, (d,), max_inner, deadline, near, stall)
+                base = self.plan
+                request = self.request(base, (d,))
                 collect()
-                if request is None or deadline():
+                if request is None or self.deadline():
                     continue
-                rebased = rebase(request, base, plan, (d,))
+                rebased = rebase(request, base, self.plan, (d,))
                 if rebased is None:        # the step before changed this UAV's sorties: again
-                    rebased = _request(cg, plan, (d,), max_inner, deadline, near, stall)
-                    if rebased is None or deadline():
+                    rebased = self.request(self.plan, (d,))
+                    if rebased is None or self.deadline():
                         continue
-                tried += 1
-                pending = (ahead(*rebased), time.perf_counter())
+                self.tried += 1
+                pending = (self.ahead(*rebased), time.perf_counter())
             collect()
         finally:
             if pending is not None:     # (Ctrl-C: stop the search elsewhere too)
                 pending[0].cancel()
         return gain, best_gain, stopped
 
-    def search() -> bool:
+    def one_step(self, group: tuple[int, ...], lifting: bool) -> tuple[float, float] | None:
+        """Free the UAVs ``group`` of the current plan and take the integer master's plan
+        (with a second search through ``launch``); the gains, or None when the re-pricing did
+        not end or the deadline came."""
+        t_step = time.perf_counter()
+        request = self.request(self.plan, group)
+        if request is None or self.deadline():
+            return None
+        self.tried += 1
+        level = theta = score = 0.0
+        extra: dict[str, Any] = {}
+        moving = lifting
+        if lifting or self.zero_level is not None:
+            j_cur, theta, sigma = _levels(self.inst, self.plan)
+            if self.zero_level is not None and theta <= ZERO_THETA:
+                moving, level = True, self.zero_level
+            else:
+                level = theta * (1.0 + float(self.lift or 0.0))
+            if moving:
+                score = _score(j_cur, sigma, level)
+                extra = {"floor": (level, LIFT_WEIGHT)}
+        pending = None if self.launch is None else self.launch(*request, **extra)
+        try:
+            outcomes = [self.solve_paths(*request, **extra)]
+            if pending is not None:
+                outcomes.append(pending.result())
+        finally:
+            if pending is not None:
+                pending.cancel()       # (a no-op once its result is in)
+        gains = self.settle(outcomes, moving, theta, score, level)
+        self.step = time.perf_counter() - t_step
+        return gains
+
+    def search(self) -> bool:
         """The passes (module doc), until the deadline (False) or a local optimum (True)."""
-        nonlocal stage, step, tried
         passes = cycles = 0
         while True:
-            lifting = lift is not None and stage == "lift"
-            if stage == "single" and ahead is not None and not on_zero():
-                gain, best_gain, stopped = pipelined_pass()
+            lifting = self.lift is not None and self.stage == "lift"
+            if self.stage == "single" and self.ahead is not None and not self.on_zero():
+                gain, best_gain, stopped = self.pipelined_pass()
                 if stopped:
                     return False
             else:
-                groups: list[tuple[int, ...]] = list(round_robin(plan.n_uavs)) \
-                    if stage == "pairs" else [(d,) for d in range(plan.n_uavs)]
+                groups: list[tuple[int, ...]] = list(round_robin(self.plan.n_uavs)) \
+                    if self.stage == "pairs" else [(d,) for d in range(self.plan.n_uavs)]
                 gain = best_gain = 0.0
                 for group in groups:
-                    if deadline() or (remaining is not None and remaining() < step):
+                    if self.deadline() or self.short_of_time():
                         return False
-                    t_step = time.perf_counter()
-                    request = _request(cg, plan, group, max_inner, deadline, near, stall)
-                    if request is None or deadline():
+                    gains = self.one_step(group, lifting)
+                    if gains is None:
                         continue          # (past the deadline the loop ends at the next step)
-                    tried += 1
-                    level = theta = score = 0.0
-                    extra: dict[str, Any] = {}
-                    moving = lifting
-                    if lifting or zero_level is not None:
-                        j_cur, theta, sigma = _levels(inst, plan)
-                        if zero_level is not None and theta <= ZERO_THETA:
-                            moving, level = True, zero_level
-                        else:
-                            level = theta * (1.0 + float(lift or 0.0))
-                        if moving:
-                            score = _score(j_cur, sigma, level)
-                            extra = {"floor": (level, LIFT_WEIGHT)}
-                    pending = None if launch is None else launch(*request, **extra)
-                    try:
-                        outcomes = [solve_paths(*request, **extra)]
-                        if pending is not None:
-                            outcomes.append(pending.result())
-                    finally:
-                        if pending is not None:
-                            pending.cancel()       # (a no-op once its result is in)
-                    g, bg = settle(outcomes, moving, theta, score, level)
-                    gain, best_gain = gain + g, best_gain + bg
-                    step = time.perf_counter() - t_step
-                    if stage == "pairs" and moved(gain):
+                    gain, best_gain = gain + gains[0], best_gain + gains[1]
+                    if self.stage == "pairs" and self.moved(gain):
                         break             # a pair moved the plan: single UAVs again
             passes += 1
-            if stage == "pairs":
+            if self.stage == "pairs":
                 cycles += 1
-                if not moved(gain) or cycles >= rounds:
+                if not self.moved(gain) or cycles >= self.rounds:
                     return True
-                stage, passes = "single", 0
-            elif lifting and moved(best_gain):
-                stage, passes = "single", 0       # off the plateau: plain steps again
-            elif moved(gain) and passes < rounds:
+                self.stage, passes = "single", 0
+            elif lifting and self.moved(best_gain):
+                self.stage, passes = "single", 0       # off the plateau: plain steps again
+            elif self.moved(gain) and passes < self.rounds:
                 continue
             else:
-                stage, passes = ("lift" if stage == "single" and lift is not None else "pairs"), 0
-                if stage == "pairs" and (not pairs or plan.n_uavs < 2):
+                self.stage = "lift" if self.stage == "single" and self.lift is not None \
+                    else "pairs"
+                passes = 0
+                if self.stage == "pairs" and (not self.pairs or self.plan.n_uavs < 2):
                     return True                   # no pairs to try: done
-
-    others = list(restarts)
-    try:
-        while search() and others and not deadline() and \
-                (remaining is None or remaining() >= step):
-            # a local optimum with time left: the same passes from the next start plan
-            plan, current = others.pop(0)
-            stage = "single"
-            restarted += 1
-            log.info("fix-and-reprice: a local optimum (best J %.6f); again from a plan with "
-                     "J %.6f", best, current)
-    except KeyboardInterrupt:     # Ctrl-C: the best plan so far, and say so
-        return best_plan, best, {**counts(), "interrupted": True}
-    return best_plan, best, counts()
 
 
 __all__ = ["LIFT_WEIGHT", "MIN_GAIN", "ZERO_THETA", "Outcome", "Pending", "Request", "improve",
