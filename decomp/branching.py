@@ -13,12 +13,19 @@ Lagrangian bound:
   that many UAVs there (the node LP's polytope is convex, so a fractional mix of ``c`` UAVs'
   service is ``c`` UAVs' service); what the LP still relaxes is the split of the visits into
   battery-feasible sorties and the relay, which the integer master settles.
+- **Turns, once the visits are integral**: ``t(c, k, l1, l2, l3)``, the sorties of class ``c``
+  at ``l1``, ``l2``, ``l3`` in epochs ``k − 1``, ``k``, ``k + 1`` (a depot at either end). Where
+  two paths meet the LP can pair their halves both ways at once, with every visit count
+  integral; the turn counts split that (:meth:`BranchAndPrice._turn_candidate`). Their dual
+  depends on where a label came from, so dominance compares only labels from the same
+  location at the nodes they touch, and pricing runs the reference labeling below them
+  (:mod:`decomp.pricing.labeling`).
 - **Bounds**: a node's Lagrangian bound (any exact pricing round of its column generation, with
   its branching rows dualised) bounds J over the node's plans. The branching rows and the
   delivery rows carry penalised slacks (:meth:`MasterLP.enable_penalties`), so a node's master is
   never infeasible and stays a relaxation. The tree's bound is the largest bound of the open nodes,
-  of the *unresolved* leaves (integral ``v`` but no plan reaching their bound: no object is left
-  to branch on) and of the incumbent; it only falls.
+  of the *unresolved* leaves (integral ``v`` and turns but no plan reaching their bound: no
+  object is left to branch on) and of the incumbent; it only falls.
 - **Search**: best bound first (ties: deeper first), pruning a node once its bound is within
   :data:`~decomp.result.GAP_CLOSED` of the incumbent, during its column generation as well.
 - **Plans**: at every node whose positive paths were not tried yet, ``try_plan`` (the integer
@@ -38,8 +45,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .columns import turns
 from .generation import ColumnGeneration
-from .master import END, START, VISIT, SavedBasis
+from .master import END, START, TURN, VISIT, SavedBasis
 from .result import GAP_CLOSED
 
 log = logging.getLogger("uavdecomp")
@@ -168,6 +176,10 @@ class BranchAndPrice:
         search jumps across the tree: on sf-micro with 2 UAVs 115 of 119 nodes were not a child
         of the node before, and their first dual re-solve took about 720 iterations and 110 ms,
         more than the rest of their column generation (docs/benchmarks.md).
+    branch_turns
+        Once every visit count is integral, branch on the turn counts (:meth:`_turn_candidate`)
+        before a leaf is left unresolved. Turn rows make pricing run the reference labeling
+        (:func:`decomp.pricing.fast.price_fast`) in the nodes below them.
     """
 
     def __init__(self, cg: ColumnGeneration, root_bound: float,
@@ -176,7 +188,7 @@ class BranchAndPrice:
                  penalty: float = 10.0, max_node_iterations: int = 200,
                  plan_every: int | None = 10, plan_backoff: float = 2.0,
                  node_beta: float = 0.0, node_lp_tol: float = 1e-3,
-                 warm_children: bool = True) -> None:
+                 warm_children: bool = True, branch_turns: bool = True) -> None:
         if cg.master.phase != 2:
             raise ValueError("branch-and-price starts from a phase-two master")
         self.cg, self.master = cg, cg.master
@@ -192,6 +204,7 @@ class BranchAndPrice:
         self.master.enable_penalties(penalty)
         self._node_beta, self._node_tol = node_beta, node_lp_tol
         self._warm = warm_children
+        self.turns = branch_turns
         self._last_solved = -1          # ident of the node whose solve the master holds
         self._root_beta, self._root_tol = cg.beta, cg.lp_tol
         self._heap: list[tuple[tuple[float, int, int], Node]] = []
@@ -257,10 +270,10 @@ class BranchAndPrice:
         return "stopped", bound
 
     def _branch_candidate(self, x: np.ndarray) -> tuple[str, int, int, int, float] | None:
-        """The row to branch on, or None when every departure, landing and visit count is
+        """The row to branch on, or None when every departure, landing, visit and turn count is
         integral: the most fractional departure or landing count first (the coarsest decision:
         when a UAV takes off or lands), then the most fractional visit count (ties: earliest
-        epoch)."""
+        epoch), then the most fractional turn count (:meth:`_turn_candidate`)."""
         m = self.master
         dep, land = m.pool.departures(x, m.n_classes)
         for kind, arr in (("flow", np.stack([dep, land])), (VISIT, None)):
@@ -279,7 +292,39 @@ class BranchAndPrice:
             k, side, c, b = np.unravel_index(int(np.argmax(order)), order.shape)
             return (START if side == 0 else END), int(c), int(b), int(k), \
                 float(arr[side, c, b, k])
-        return None
+        return self._turn_candidate(x) if self.turns else None
+
+    def _turn_candidate(self, x: np.ndarray) -> tuple[str, int, int, int, float] | None:
+        """The most fractional turn count (ties: earliest epoch, then the smallest key), as
+        ``("turn", class, k·L + l2, l1·L + l3, value)``; None when all are integral.
+
+        With every visit integral the LP can still pair the UAVs' paths wrongly where they
+        meet: two UAVs at ``(k, l2)``, one from ``a`` and one from ``b``, each going on to
+        ``c`` or ``d``, mixed as half a→c, b→d and half a→d, b→c. Every visit and move count is
+        then integral, while the sorties, with their batteries and packs, are not (seen at the
+        unresolved leaves of sf-micro with 3 UAVs). The turn counts split them."""
+        m = self.master
+        L = self.cg.inst.n_locations
+        acc: dict[tuple[int, int, int, int, int], float] = {}
+        cls = m.pool.uav_class
+        for j in np.flatnonzero(x > _FRAC):
+            c = int(cls[j])
+            for k, l1, l2, l3 in turns(m.pool.sorties[int(j)]):
+                key = (k, c, l2, l1, l3)
+                acc[key] = acc.get(key, 0.0) + float(x[j])
+        best: tuple[float, tuple[int, int, int, int, int]] | None = None
+        for key in sorted(acc):
+            v = acc[key]
+            frac = abs(v - round(v))
+            if frac <= _FRAC:
+                continue
+            score = 0.5 - abs(v - math.floor(v) - 0.5)
+            if best is None or score > best[0] + 1e-12:
+                best = (score, key)
+        if best is None:
+            return None
+        k, c, l2, l1, l3 = best[1]
+        return TURN, c, k * L + l2, l1 * L + l3, acc[best[1]]
 
     def _plan(self, x: np.ndarray, periodic: bool = False) -> float | None:
         pos = [j for j in range(len(x)) if x[j] > _FRAC]

@@ -36,6 +36,15 @@ def omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
     return out
 
 
+def turns(s: Sortie) -> list[tuple[int, int, int, int]]:
+    """``(k, l1, l2, l3)`` per airborne epoch ``k`` of ``s``: where it is in ``k − 1``, ``k`` and
+    ``k + 1`` (its start depot before the first airborne epoch, its end depot after the last).
+    The objects of the branching rows on turns (:meth:`decomp.master.MasterLP.branch_row`)."""
+    locs = [s.start_depot, *s.path, s.end_depot]
+    k0 = s.start_epoch
+    return [(k0 + i, locs[i - 1], locs[i], locs[i + 1]) for i in range(1, len(locs) - 1)]
+
+
 @dataclass(frozen=True)
 class Column:
     """One sortie as a master column.
@@ -69,8 +78,9 @@ class Column:
 
     def reduced_cost(self, inst: Instance, duals: Duals) -> float:
         """c̄_s = Σ γ·a_s + Σ_p α_p·δ_s(p) + Σ ω·(c_s − g_s) + Σ_k v(k, l_s(k)) + ψ(b0, k0)
-        − ψ(b1, k1) + σ(b0, k0) + η(b1, k1) (improving when > 0; v, σ and η are the branching
-        rows' rewards of visits, departures and landings)."""
+        − ψ(b1, k1) + σ(b0, k0) + η(b1, k1) + Σ_k t(k, l_s(k−1), l_s(k), l_s(k+1)) (improving
+        when > 0; v, σ, η and t are the branching rows' rewards of visits, departures, landings
+        and turns)."""
         s = self.sortie
         dep = {int(b): i for i, b in enumerate(inst.depots)}
         value = sum(duals.service[k, m, z] * a for k, m, z, a in self.capacity)
@@ -80,6 +90,9 @@ class Column:
         if duals.visit is not None:
             vis = duals.visit[self.uav_class]
             value += sum(float(vis[k, s.location(k)]) for k in s.airborne_epochs)
+        if duals.turn:
+            c = self.uav_class
+            value += sum(duals.turn.get((c, k, l1, l2, l3), 0.0) for k, l1, l2, l3 in turns(s))
         flow = duals.flow[self.uav_class]
         b0, b1 = dep[s.start_depot], dep[s.end_depot]
         if duals.start is not None:

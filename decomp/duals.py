@@ -41,6 +41,12 @@ class Duals:
         The reward of a sortie of class ``c`` departing from (landing at) depot ``b`` in epoch
         ``k``, shape ``(n_classes, n_depots, T)``: minus the duals of the branching rows on the
         departures (landings) there; None means all 0.
+    turn
+        The reward of a sortie of class ``c`` that is at ``l1`` in epoch ``k − 1``, airborne at
+        ``l2`` in ``k`` and at ``l3`` in ``k + 1`` (``l1``/``l3`` may be its depots), keyed
+        ``(c, k, l1, l2, l3)``: minus the duals of the branching rows on those turns
+        (:meth:`decomp.master.MasterLP.branch_row`); None or a missing key means 0. Sparse,
+        since only the turns branched on have rows.
     """
 
     service: FloatArray
@@ -52,6 +58,7 @@ class Duals:
     visit: FloatArray | None = None
     start: FloatArray | None = None
     end: FloatArray | None = None
+    turn: dict[tuple[int, int, int, int, int], float] | None = None
 
     @classmethod
     def zeros(cls, inst: Instance, n_classes: int = 1) -> Duals:
@@ -63,6 +70,15 @@ class Duals:
     def omega_at(self, k: int) -> float:
         """ω(k), 0 without Ω-capacity rows."""
         return 0.0 if self.omega is None else float(self.omega[k])
+
+    def turns_of(self, uav_class: int) -> dict[tuple[int, int], dict[tuple[int, int], float]]:
+        """The nonzero turn rewards of class ``uav_class`` by their middle node:
+        ``(k, l2) -> {(l1, l3): reward}`` (empty without turn rows)."""
+        out: dict[tuple[int, int], dict[tuple[int, int], float]] = {}
+        for (c, k, l1, l2, l3), v in (self.turn or {}).items():
+            if c == uav_class and v != 0.0:
+                out.setdefault((k, l2), {})[l1, l3] = float(v)
+        return out
 
     def smoothed(self, center: Duals, beta: float) -> Duals:
         """Wentges smoothing ``β·center + (1 − β)·self``."""
@@ -79,4 +95,16 @@ class Duals:
                      mix(self.delivery, center.delivery), mix(self.flow, center.flow),
                      mix(self.fleet, center.fleet), mix_optional(self.omega, center.omega),
                      mix_optional(self.visit, center.visit),
-                     mix_optional(self.start, center.start), mix_optional(self.end, center.end))
+                     mix_optional(self.start, center.start), mix_optional(self.end, center.end),
+                     _mix_sparse(self.turn, center.turn, beta))
+
+
+def _mix_sparse(a: dict[tuple[int, int, int, int, int], float] | None,
+                b: dict[tuple[int, int, int, int, int], float] | None,
+                beta: float) -> dict[tuple[int, int, int, int, int], float] | None:
+    """``β·b + (1 − β)·a`` of two sparse duals (a missing key is 0)."""
+    if a is None and b is None:
+        return None
+    a, b = a or {}, b or {}
+    return {key: beta * b.get(key, 0.0) + (1.0 - beta) * a.get(key, 0.0)
+            for key in dict.fromkeys([*a, *b])}

@@ -46,7 +46,7 @@ import numpy.typing as npt
 from formulations.plan import Sortie
 from instances import Instance
 
-from .columns import Column, omega_entries
+from .columns import Column, omega_entries, turns
 from .duals import Duals
 from .pool import ColumnPool
 
@@ -54,8 +54,8 @@ FloatArray = npt.NDArray[np.float64]
 INF = highspy.kHighsInf
 TOL = 1e-9
 #: Kinds of branching rows (:meth:`MasterLP.branch_row`).
-VISIT, START, END = "visit", "start", "end"
-BRANCH_KINDS = (VISIT, START, END)
+VISIT, START, END, TURN = "visit", "start", "end", "turn"
+BRANCH_KINDS = (VISIT, START, END, TURN)
 
 
 @dataclass(frozen=True)
@@ -511,11 +511,12 @@ class MasterLP:
 
     def _branch_keys(self, uav_class: int, s: Sortie) -> list[tuple[str, int, int, int]]:
         """The keys of every branching row a sortie of class ``uav_class`` enters (whether the
-        row exists or not): its visits, its departure and its landing."""
+        row exists or not): its visits, its departure, its landing and its turns."""
         L = self.inst.n_locations
         keys = [(VISIT, uav_class, k * L + loc, 0) for k, loc in zip(s.airborne_epochs, s.path)]
         keys += [(START, uav_class, self._dep[s.start_depot], s.start_epoch),
                  (END, uav_class, self._dep[s.end_depot], s.end_epoch)]
+        keys += [(TURN, uav_class, k * L + l2, l1 * L + l3) for k, l1, l2, l3 in turns(s)]
         return keys
 
     def branch_row(self, kind: str, uav_class: int, i: int, k: int) -> int:
@@ -525,11 +526,15 @@ class MasterLP:
         - ``"visit"``, ``(i, k) = (epoch, location)``: sorties of class ``c`` airborne at
           location ``k`` in epoch ``i``;
         - ``"start"`` / ``"end"``, ``(i, k) = (depot index, epoch)``: sorties of class ``c``
-          departing from (landing at) the ``i``-th depot in epoch ``k``.
+          departing from (landing at) the ``i``-th depot in epoch ``k``;
+        - ``"turn"``, ``(i, k) = (epoch·L + l2, l1·L + l3)``: sorties of class ``c`` at ``l1``
+          in the epoch before ``epoch``, airborne at ``l2`` in it and at ``l3`` in the next
+          (``l1``/``l3`` a depot at a departure or landing; :func:`turns`).
 
         Its bounds are set by :meth:`set_branch_bounds`; its dual enters pricing as a reward
-        (:attr:`Duals.visit`, :attr:`Duals.start`, :attr:`Duals.end`). Two slacks, penalised by
-        :meth:`enable_penalties`, keep the master feasible when the bounds cannot be met.
+        (:attr:`Duals.visit`, :attr:`Duals.start`, :attr:`Duals.end`, :attr:`Duals.turn`). Two
+        slacks, penalised by :meth:`enable_penalties`, keep the master feasible when the bounds
+        cannot be met.
         """
         if kind not in BRANCH_KINDS:
             raise ValueError(f"unknown branching row kind {kind!r}")
@@ -538,6 +543,8 @@ class MasterLP:
         L = self.inst.n_locations
         sub = (int(i) * L + int(k), 0) if kind == VISIT else (int(i), int(k))
         key = (kind, int(uav_class), *sub)
+        if kind == TURN and not (0 <= sub[0] < self.inst.n_epochs * L and 0 <= sub[1] < L * L):
+            raise ValueError(f"turn row (epoch·L + l2, l1·L + l3) = {sub} out of range")
         r = self._branch_rows.get(key)
         if r is not None:
             return r
@@ -641,11 +648,14 @@ class MasterLP:
             rd[self._omega[mask1]] = duals.omega[mask1]
         flat = {VISIT: None if duals.visit is None else
                 duals.visit.reshape(duals.visit.shape[0], -1),
-                START: duals.start, END: duals.end}
+                START: duals.start, END: duals.end, TURN: None}
         for (kind, c, a, b), r in self._branch_rows.items():
             arr = flat[kind]
             if arr is not None:
                 rd[r] = -(arr[c, a] if kind == VISIT else arr[c, a, b])
+            elif kind == TURN and duals.turn is not None:
+                L = self.inst.n_locations
+                rd[r] = -duals.turn.get((c, a // L, b // L, a % L, b % L), 0.0)
         return rd
 
     def lagrangian_part(self, duals: Duals) -> float:
@@ -752,15 +762,18 @@ class MasterLP:
             vis = np.zeros((self.n_classes, T * L))
             start = np.zeros((self.n_classes, nb, T))
             end = np.zeros((self.n_classes, nb, T))
+            turn: dict[tuple[int, int, int, int, int], float] = {}
             for (kind, c, a, b), r in self._branch_rows.items():
                 if kind == VISIT:
                     vis[c, a] = -rd[r]
                 elif kind == START:
                     start[c, a, b] = -rd[r]
-                else:
+                elif kind == END:
                     end[c, a, b] = -rd[r]
+                elif rd[r] != 0.0:
+                    turn[c, a // L, b // L, a % L, b % L] = -float(rd[r])
             d = dataclasses.replace(d, visit=vis.reshape(self.n_classes, T, L), start=start,
-                                    end=end)
+                                    end=end, turn=turn or None)
         return d
 
     # ------------------------------------------------------------------ after a solve

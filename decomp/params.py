@@ -143,6 +143,10 @@ class SolveParams:
         Each branch-and-price node starts from its parent's last basis
         (:class:`~decomp.branching.BranchAndPrice`, ``warm_children``), not from the basis of
         the node solved before it.
+    bp_turns
+        Branch on the turns of the sorties (:class:`~decomp.branching.BranchAndPrice`,
+        ``branch_turns``) once every visit count of a node is integral, instead of leaving it
+        unresolved.
     bp_plan_backoff
         The tree's periodic integer masters (every 10th node at first) come at an interval
         multiplied by this after each that does not raise the incumbent, and back at every
@@ -282,6 +286,7 @@ class SolveParams:
     node_repair_s: float = 2.0
     bp_plan_backoff: float = 2.0
     bp_warm_children: bool = True
+    bp_turns: bool = True
     lns_rounds: int = 10
     lns_pairs: bool = True
     lns_lift: float | None = None

@@ -177,12 +177,37 @@ class ColumnPool:
             rows = np.repeat(np.arange(n), np.diff(self._vis_ptr.view))
             vis = np.asarray(duals.visit).reshape(duals.visit.shape[0], -1)
             out += np.bincount(rows, weights=vis[h[rows, 0], self._vis.view], minlength=n)
+        if duals.turn and self._vis.n:
+            out += self._turn_values(duals.turn, n)
         flow = np.asarray(duals.flow)
         out += flow[h[:, 0], h[:, 1], h[:, 2]] - flow[h[:, 0], h[:, 3], h[:, 4]]
         if duals.start is not None:
             out += np.asarray(duals.start)[h[:, 0], h[:, 1], h[:, 2]]
         if duals.end is not None:
             out += np.asarray(duals.end)[h[:, 0], h[:, 3], h[:, 4]]
+        return out
+
+    def _turn_values(self, turn: dict[tuple[int, int, int, int, int], float],
+                     n: int) -> FloatArray:
+        """Σ over each column's turns of their reward (:func:`decomp.columns.turns`)."""
+        L = self.inst.n_locations
+        ptr = np.asarray(self._vis_ptr.view, dtype=np.int64)
+        rows = np.repeat(np.arange(n), np.diff(ptr))
+        vis = np.asarray(self._vis.view, dtype=np.int64)
+        h = np.asarray(self._head.view, dtype=np.int64)
+        depots = np.asarray(self.inst.depots, dtype=np.int64)
+        loc = vis % L
+        first = np.zeros(len(vis), dtype=bool)
+        first[ptr[:-1][np.diff(ptr) > 0]] = True
+        last = np.zeros(len(vis), dtype=bool)
+        last[ptr[1:][np.diff(ptr) > 0] - 1] = True
+        prev = np.where(first, depots[h[rows, 1]], np.roll(loc, 1))
+        nxt = np.where(last, depots[h[rows, 3]], np.roll(loc, -1))
+        out = np.zeros(n)
+        for (c, k, l1, l2, l3), v in turn.items():
+            hit = (vis == k * L + l2) & (prev == l1) & (nxt == l3) & (h[rows, 0] == c)
+            if v != 0.0 and hit.any():
+                out += np.bincount(rows[hit], minlength=n) * v
         return out
 
     def departures(self, x: FloatArray, n_classes: int = 1) -> tuple[FloatArray, FloatArray]:

@@ -635,7 +635,8 @@ class _Solve:
             self.share_end(p.lp_share, p.dive_share, p.integer_share, p.bp_share)
         self.bp = BranchAndPrice(self.cg, self.bound, self.best_j, self.try_plan,
                                  plan_backoff=p.bp_plan_backoff,
-                                 warm_children=p.bp_warm_children)
+                                 warm_children=p.bp_warm_children,
+                                 branch_turns=p.bp_turns)
         tree = self.tree = self.search_tree(
             lambda: self.slow is not None or self.elapsed() >= self.bp_end)
         self.timings["branch"] = self.elapsed() - self.t_bp

@@ -17,7 +17,9 @@ The node values come from :func:`.node_kernel.node_values`, one compiled call pe
 Python: the set-up (the reference's ``_Pricer`` precomputes successors, packs and hops) and
 building the columns from the paths and pack masks the kernel copies out of its pool by parent
 pointers. With more than :data:`MAX_PACKS` packs worth carrying
-the bitmask ``C`` does not fit an int64, and the reference implementation runs instead.
+the bitmask ``C`` does not fit an int64, and the reference implementation runs instead; so it
+does when the duals carry turn rewards (:attr:`Duals.turn`, whose dominance the kernel does not
+implement).
 
 The first call compiles the kernel (about 15 s); ``cache=True`` keeps the machine code in
 ``__pycache__`` for later processes. :func:`warm_up` does it on purpose (:func:`decomp.solve`
@@ -611,7 +613,8 @@ def price_fast(inst: Instance, duals: Duals, *,
         The same result as :func:`.labeling.price` with the same arguments.
     """
     pr = _Pricer(inst, duals, uav_class)
-    if len(pr.packs) > MAX_PACKS or (max_labels is not None and max_labels < 0):
+    # turn rewards (branching on turns, deep in a tree) change dominance: the reference runs
+    if len(pr.packs) > MAX_PACKS or (max_labels is not None and max_labels < 0) or pr.turn:
         return price(inst, duals, equipment_sets=equipment_sets, uav_class=uav_class,
                      max_labels=max_labels, min_reduced_cost=min_reduced_cost)
     L, T = inst.n_locations, inst.n_epochs

@@ -8,6 +8,12 @@ energy is paid retroactively, since a label's energy is always ``E0 + E1·w``. L
 ``E0 + E1·w + back(l, w) > E`` or when no depot can be reached by ``T − 1``, and by dominance
 (R ≥, E0 ≤, E1 ≤, C ⊆) at the same ``(k, l)``. Closing into depot ``b1`` at ``k1`` subtracts
 ψ(b1, k1). This is the plain-Python reference implementation: readable first, fast second.
+
+Turn rewards (the duals of branching rows on turns, :attr:`Duals.turn`) depend on where a label
+came from: a label at ``(k, l2)`` whose parent was at ``l1`` gets ``t(k, l1, l2, l3)`` when it moves
+on to ``l3`` (or lands there). So at a node with turn rewards, dominance compares only labels
+with the same previous location; elsewhere the previous location no longer matters and
+dominance is as above.
 """
 
 from __future__ import annotations
@@ -148,6 +154,8 @@ class _Pricer:
             for k in range(int(inst.delivery_start[p]), int(inst.delivery_end[p]) + 1):
                 self.packs_at.setdefault((k, int(inst.delivery_target[p])), []).append(p)
         self.hops = g.hops
+        # turn rewards by their middle node (k, l2): {(l1, l3): reward}
+        self.turn = duals.turns_of(uav_class)
         self._back: dict[float, np.ndarray] = {}
         self._nv: dict[tuple[int, int, tuple[str, ...]], NodeValue] = {}
 
@@ -210,11 +218,16 @@ class _Pricer:
         return out
 
     @staticmethod
-    def _insert(bucket: list[Label], lab: Label) -> None:
+    def _insert(bucket: list[Label], lab: Label, by_prev: bool = False) -> None:
+        """Insert ``lab`` unless a label dominates it, dropping those it dominates; with
+        ``by_prev`` (a node with turn rewards) only among labels from the same location."""
+        def comparable(o: Label) -> bool:
+            return not by_prev or _prev_loc(o) == _prev_loc(lab)
+
         for o in bucket:
-            if o.dominates(lab):
+            if comparable(o) and o.dominates(lab):
                 return
-        bucket[:] = [o for o in bucket if not lab.dominates(o)]
+        bucket[:] = [o for o in bucket if not (comparable(o) and lab.dominates(o))]
         bucket.append(lab)
 
     def run(self, b0: int, k0: int, Q: tuple[str, ...], max_labels: int | None, min_rc: float,
@@ -247,11 +260,15 @@ class _Pricer:
             k1 = k + 1
             for loc, bl in buckets.items():
                 for lab in bl:
+                    turn = self.turn.get((k, loc))
+                    prev = b0 if lab.parent is None else lab.parent.loc
                     for b1 in self.close[loc]:
                         energy = lab.E0 + e0[loc, b1] + (lab.E1 + e1[loc, b1]) * lab.w
                         if energy > inst.battery + 1e-9:
                             continue
                         val = lab.R - float(self.psi_end[self.dep_idx[b1], k1])
+                        if turn:
+                            val += turn.get((prev, b1), 0.0)
                         if val > by_interval.get((k0, k1), -np.inf):
                             by_interval[(k0, k1)] = val
                         if val > by_arc.get((b0, k0, b1, k1), -np.inf):
@@ -267,10 +284,12 @@ class _Pricer:
                         if k1 + self.hops[l2] > T - 1:
                             continue
                         v = self.nv(k1, l2, Q)
-                        new = Label(lab.R + v.value, lab.S + v.work, lab.E0 + e0[loc, l2],
+                        R = lab.R + v.value + (turn.get((prev, l2), 0.0) if turn else 0.0)
+                        new = Label(R, lab.S + v.work, lab.E0 + e0[loc, l2],
                                     lab.E1 + e1[loc, l2], lab.w, lab.C, l2, k1, lab, ())
+                        by_prev = (k1, l2) in self.turn
                         for d in self._decide(new):
-                            self._insert(nxt.setdefault(l2, []), d)
+                            self._insert(nxt.setdefault(l2, []), d, by_prev)
             buckets = {loc: bl for loc, bl in nxt.items() if bl}
             k = k1
         return n_labels
@@ -291,6 +310,12 @@ class _Pricer:
                         path=path, equipment=Q, items=items, serves=serves)
         return Column(sortie=sortie, covers=items, capacity=cap, energy=energy,
                       uav_class=self.uav_class)
+
+
+def _prev_loc(lab: Label) -> int:
+    """The location before ``lab``'s node (-1 at the first airborne node: the start depot,
+    the same for every label of a run)."""
+    return -1 if lab.parent is None else lab.parent.loc
 
 
 def price(inst: Instance, duals: Duals, *,

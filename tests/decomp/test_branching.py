@@ -20,6 +20,7 @@ The root LP flies a third of the UAV on each of [0,3], [0,2]+[2,4] and [1,4]: ev
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -28,11 +29,14 @@ import pytest
 import instances
 from decomp import solve
 from decomp.branching import BranchAndPrice
+from decomp.columns import Column, turns
 from decomp.duals import Duals
 from decomp.generation import ColumnGeneration
-from decomp.master import END, START, VISIT
+from decomp.master import END, START, TURN, VISIT
+from decomp.pool import ColumnPool
 from decomp.solve import SolveParams
 from formulations.check import check
+from formulations.plan import Sortie
 from tests.decomp.roots import converged_root
 from tests.decomp.test_pricing_fast import _assert_same, _random_duals
 from tests.formulations.optima import SF_MICRO_OPTIMUM
@@ -58,7 +62,8 @@ def split() -> instances.Instance:
 # ----------------------------------------------------------------------------- the rows
 @pytest.fixture(scope="module")
 def micro_branched(sf_micro: instances.Instance) -> ColumnGeneration:
-    """sf-micro with 2 UAVs at convergence, then one bound on each kind of branching row."""
+    """sf-micro with 2 UAVs at convergence, then one bound on each kind of branching row (the
+    turn row on the largest turn count of the root LP, bounded below it)."""
     cg = converged_root(sf_micro, 2)
     m = cg.master
     m.enable_penalties()
@@ -71,6 +76,14 @@ def micro_branched(sf_micro: instances.Instance) -> ColumnGeneration:
     m.set_branch_bounds(START, 0, int(b), int(k0), math.ceil(dep[0, b, k0] - 1e-9), math.inf)
     b1, k1 = np.unravel_index(int(np.argmax(land[0])), land[0].shape)
     m.set_branch_bounds(END, 0, int(b1), int(k1), -math.inf, math.floor(land[0, b1, k1]))
+    count: dict[tuple[int, int, int, int], float] = {}
+    for j in np.flatnonzero(x > 1e-6):
+        for t in turns(m.pool.sorties[int(j)]):
+            count[t] = count.get(t, 0.0) + float(x[j])
+    tk, l1, l2, l3 = max(count, key=lambda t: count[t])
+    L = sf_micro.n_locations
+    m.set_branch_bounds(TURN, 0, tk * L + l2, l1 * L + l3, -math.inf,
+                        math.ceil(count[tk, l1, l2, l3] - 1e-9) - 1.0)
     cg.begin_node()
     for _ in range(300):
         if cg.iterate("node").converged:
@@ -84,7 +97,8 @@ def test_branch_rows_enter_the_reduced_costs(micro_branched: ColumnGeneration,
     sol = m.solve()
     d = sol.duals()
     assert d.visit is not None and d.start is not None and d.end is not None
-    assert len(m.branch_bounds) == 3
+    assert d.turn is not None and any(v != 0.0 for v in d.turn.values())
+    assert len(m.branch_bounds) == 4
     rc = m.pool.reduced_costs(d)
     # highspy's own column duals, and the rows' duals rebuilt by Column.reduced_cost
     assert rc == pytest.approx(m.solver_reduced_costs(), abs=1e-7)
@@ -118,6 +132,35 @@ def test_compiled_pricing_with_branching_duals(sf_micro: instances.Instance) -> 
                   rng.normal(0.0, 0.3, (1, nb, T)), rng.normal(0.0, 0.3, (1, nb, T)))
         _assert_same(sf_micro, d)
         _assert_same(sf_micro, d, max_labels=4)
+
+
+def _crossing_pool(inst: instances.Instance) -> ColumnPool:
+    """Four sorties of sf-micro from the depot in epoch 0 to it in epoch 4 through X = L31 in
+    epoch 2: from A = L30 or B = L21 on to C = L22 or E = L32."""
+    pool = ColumnPool(inst)
+    d = int(inst.depots[0])
+    for path in ((1, 3, 4), (2, 3, 5), (1, 3, 5), (2, 3, 4)):
+        s = Sortie(start_depot=d, start_epoch=0, end_depot=d, end_epoch=4, path=path,
+                   equipment=("radio",), items=(), serves=())
+        pool.add(Column(s, (), (), 0.0))
+    return pool
+
+
+def test_turns_split_paths_mixed_where_they_cross(sf_micro: instances.Instance) -> None:
+    # Half A X C + B X E and half A X E + B X C: every departure, landing and visit count is
+    # integral (one UAV at A and at B, two at X, one at C and at E), so the visits give
+    # nothing to branch on; each turn at X is used by half a UAV. The first of them in key
+    # order, A -> X -> C in epoch 2, is the candidate.
+    pool = _crossing_pool(sf_micro)
+    L = sf_micro.n_locations
+    tree = SimpleNamespace(master=SimpleNamespace(pool=pool, n_classes=1),
+                           cg=SimpleNamespace(inst=sf_micro), turns=True)
+    tree._turn_candidate = lambda x: BranchAndPrice._turn_candidate(tree, x)
+    mixed = np.full(4, 0.5)
+    assert BranchAndPrice._branch_candidate(tree, mixed) == (TURN, 0, 2 * L + 3, 1 * L + 4, 0.5)
+    assert BranchAndPrice._branch_candidate(tree, np.array([1.0, 1.0, 0.0, 0.0])) is None
+    tree.turns = False                   # the tree without turns leaves the mix unresolved
+    assert BranchAndPrice._branch_candidate(tree, mixed) is None
 
 
 # ----------------------------------------------------------------------------- the tree

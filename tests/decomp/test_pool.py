@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 import instances
+from decomp.columns import turns
 from decomp.duals import Duals
 from decomp.master import MasterLP
 from decomp.pool import ColumnPool
@@ -53,6 +56,16 @@ def test_reduced_costs_match_the_column_formula(grown: MasterLP, seed: int) -> N
     vec = grown.pool.reduced_costs(d)
     ref = [c.reduced_cost(grown.inst, d) for c in grown.pool]
     np.testing.assert_allclose(vec, ref, rtol=0, atol=1e-9)
+    # with rewards on turns some columns make (and on one none makes)
+    seen = sorted({(0, *t) for s in grown.pool.sorties for t in turns(s)})
+    picked = [seen[i] for i in rng.choice(len(seen), size=12, replace=False)]
+    turn = {key: float(rng.normal()) for key in picked}
+    turn[0, 1, 0, 0, 0] = 5.0            # a depot in the middle: no sortie turns there
+    dt = dataclasses.replace(d, turn=turn)
+    vec_t = grown.pool.reduced_costs(dt)
+    ref_t = [c.reduced_cost(grown.inst, dt) for c in grown.pool]
+    np.testing.assert_allclose(vec_t, ref_t, rtol=0, atol=1e-9)
+    assert np.abs(vec_t - vec).max() > 0.1
     # and at the master's own duals, as the master reports them
     np.testing.assert_allclose(grown.reduced_costs(),
                                [c.reduced_cost(grown.inst, grown.duals()) for c in grown.pool],

@@ -138,7 +138,10 @@ def _brute_force(inst: instances.Instance, duals: Duals) -> dict[tuple[int, int]
                                 if w > inst.capacity + 1e-12 or e > inst.battery + 1e-9:
                                     continue
                                 v = (nodes + sum(duals.delivery[p] for p in sub)
-                                     + psi[dep[b0], k0] - psi[dep[b1], k1])
+                                     + psi[dep[b0], k0] - psi[dep[b1], k1]
+                                     + sum((duals.turn or {}).get((0, k0 + i, *locs[i - 1:i + 2]),
+                                                                  0.0)
+                                           for i in range(1, len(locs) - 1)))
                                 best[(k0, k1)] = max(best.get((k0, k1), -np.inf), v)
     return best
 
@@ -313,3 +316,58 @@ def test_dominance_needs_e1(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(labeling, "DOMINANCE_USES_E1", False)
     weak = price(inst, duals, equipment_sets=[()])
     assert weak.best_by_interval[(0, 4)] == pytest.approx(0.0)
+
+
+# ------------------------------------------------------------------------------------ turns
+def _random_turns(inst: instances.Instance, duals: Duals, rng: np.random.Generator,
+                  share: float = 0.3) -> Duals:
+    """``duals`` with rewards of both signs on a random share of the turns (k, l1, l2, l3)."""
+    air = [loc for loc in range(inst.n_locations) if not inst.is_depot[loc]]
+    turn = {}
+    for k in range(1, inst.n_epochs - 1):
+        for l2 in air:
+            for l1 in range(inst.n_locations):
+                for l3 in range(inst.n_locations):
+                    if rng.random() < share:
+                        turn[0, k, l1, l2, l3] = float(rng.normal(0.0, 0.5))
+    return Duals(duals.service, duals.window, duals.delivery, duals.flow, duals.fleet,
+                 duals.omega, turn=turn)
+
+
+@pytest.mark.parametrize("name", ["tiny-delivery", "brute"])
+def test_labeling_with_turn_rewards_matches_brute_force(name: str) -> None:
+    doc = _brute_doc() if name == "brute" else instance_doc(name)
+    inst = instances.parse(doc)
+    rng = np.random.default_rng(11)
+    for _ in range(6):
+        duals = _random_turns(inst, _random_duals(inst, rng), rng)
+        res = price(inst, duals)
+        bf = _brute_force(inst, duals)
+        assert res.best_by_interval.keys() == bf.keys()
+        for key, v in bf.items():
+            assert res.best_by_interval[key] == pytest.approx(v, abs=1e-9), key
+        _check_columns(inst, duals, res)
+
+
+def test_turn_rewards_need_dominance_by_the_previous_location(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # Labels at a node with turn rewards that came from different locations have different
+    # futures; comparing them anyway (the plain rule) loses optima the brute force finds.
+    inst = instances.parse(_brute_doc())
+    rng = np.random.default_rng(11)
+    cases = []
+    for _ in range(6):
+        duals = _random_turns(inst, _random_duals(inst, rng), rng)
+        cases.append((duals, _brute_force(inst, duals)))
+    plain = labeling._Pricer._insert
+
+    def unsafe(bucket: list[labeling.Label], lab: labeling.Label,
+               by_prev: bool = False) -> None:
+        plain(bucket, lab, False)
+
+    monkeypatch.setattr(labeling._Pricer, "_insert", staticmethod(unsafe))
+    lost = 0
+    for duals, bf in cases:
+        res = price(inst, duals)
+        lost += sum(res.best_by_interval.get(key, -np.inf) < v - 1e-9 for key, v in bf.items())
+    assert lost > 0
