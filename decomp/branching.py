@@ -19,13 +19,15 @@ Lagrangian bound:
   integral; the turn counts split that (:meth:`BranchAndPrice._turn_candidate`). Their dual
   depends on where a label came from, so dominance compares only labels from the same
   location at the nodes they touch, and pricing runs the reference labeling below them
-  (:mod:`decomp.pricing.labeling`).
+  (:mod:`decomp.pricing.labeling`). An option (``branch_turns``), off by default: on sf-micro
+  the unresolved leaves were the master's relaxed offload, which the offload rows of
+  :class:`~decomp.master.MasterLP` remove, not the pairing.
 - **Bounds**: a node's Lagrangian bound (any exact pricing round of its column generation, with
   its branching rows dualised) bounds J over the node's plans. The branching rows and the
   delivery rows carry penalised slacks (:meth:`MasterLP.enable_penalties`), so a node's master is
   never infeasible and stays a relaxation. The tree's bound is the largest bound of the open nodes,
-  of the *unresolved* leaves (integral ``v`` and turns but no plan reaching their bound: no
-  object is left to branch on) and of the incumbent; it only falls.
+  of the *unresolved* leaves (integral ``v`` (and turns, with ``branch_turns``) but no plan
+  reaching their bound: no object is left to branch on) and of the incumbent; it only falls.
 - **Search**: best bound first (ties: deeper first), pruning a node once its bound is within
   :data:`~decomp.result.GAP_CLOSED` of the incumbent, during its column generation as well.
 - **Plans**: at every node whose positive paths were not tried yet, ``try_plan`` (the integer
@@ -188,7 +190,7 @@ class BranchAndPrice:
                  penalty: float = 10.0, max_node_iterations: int = 200,
                  plan_every: int | None = 10, plan_backoff: float = 2.0,
                  node_beta: float = 0.0, node_lp_tol: float = 1e-3,
-                 warm_children: bool = True, branch_turns: bool = True) -> None:
+                 warm_children: bool = True, branch_turns: bool = False) -> None:
         if cg.master.phase != 2:
             raise ValueError("branch-and-price starts from a phase-two master")
         self.cg, self.master = cg, cg.master

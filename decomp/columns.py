@@ -36,6 +36,44 @@ def omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
     return out
 
 
+def rate_out(inst: Instance, loc: int) -> float:
+    """``t̃(l) = max_{l' ≠ l} t(l, l')``: the fastest link from ``l`` to another location."""
+    rates = [float(inst.link_rate[loc, m]) for m in range(inst.n_locations) if m != loc]
+    return max(rates, default=0.0)
+
+
+def offload_entries(inst: Instance, col: Column) -> list[tuple[int, int, float]]:
+    """``(k, l, g_s(k) − t̃(l)·(1 − Σ_z μ_s(k, cov, z))·[radio])`` per airborne epoch at a
+    location ``l`` without a ground link: the sortie's entry in the master's offload row of
+    ``(k, l)`` (:class:`decomp.master.MasterLP`), the data it makes there less the most it
+    could send to another location with the radio time its coverage leaves."""
+    s = col.sortie
+    path, k0 = s.path, s.start_epoch + 1
+    ground = inst.ground_rate
+    if not any(ground[loc] <= 0 for loc in path):
+        return []
+    spw = inst.data_per_work.tolist()
+    n = len(path)
+    gen = [0.0] * n
+    cov = [0.0] * n
+    quality = inst.quality
+    for k, m, z, a in col.capacity:
+        i = k - k0
+        gen[i] += spw[m] * a
+        if m == 0:
+            q = float(quality[path[i], 0, z])
+            cov[i] += a / q if q > 0 else 0.0
+    radio = "radio" in s.equipment
+    out = []
+    for i, loc in enumerate(path):
+        if ground[loc] > 0:
+            continue
+        r = gen[i] - (rate_out(inst, loc) * max(0.0, 1.0 - cov[i]) if radio else 0.0)
+        if r != 0.0:
+            out.append((k0 + i, loc, r))
+    return out
+
+
 def turns(s: Sortie) -> list[tuple[int, int, int, int]]:
     """``(k, l1, l2, l3)`` per airborne epoch ``k`` of ``s``: where it is in ``k − 1``, ``k`` and
     ``k + 1`` (its start depot before the first airborne epoch, its end depot after the last).
@@ -78,7 +116,8 @@ class Column:
 
     def reduced_cost(self, inst: Instance, duals: Duals) -> float:
         """c̄_s = Σ γ·a_s + Σ_p α_p·δ_s(p) + Σ ω·(c_s − g_s) + Σ_k v(k, l_s(k)) + ψ(b0, k0)
-        − ψ(b1, k1) + σ(b0, k0) + η(b1, k1) + Σ_k t(k, l_s(k−1), l_s(k), l_s(k+1)) (improving
+        − ψ(b1, k1) + σ(b0, k0) + η(b1, k1) + Σ_k t(k, l_s(k−1), l_s(k), l_s(k+1))
+        − Σ λ(k, l)·(g_s(k) − t̃(l)·(1 − cov_s(k))) (the offload rows; improving
         when > 0; v, σ, η and t are the branching rows' rewards of visits, departures, landings
         and turns)."""
         s = self.sortie
@@ -87,6 +126,9 @@ class Column:
         value += sum(duals.delivery[p] for p in self.covers)
         if duals.omega is not None:
             value += sum(float(duals.omega[k]) * r for k, r in omega_entries(inst, self))
+        if duals.offload is not None:
+            value -= sum(float(duals.offload[k, loc]) * a
+                         for k, loc, a in offload_entries(inst, self))
         if duals.visit is not None:
             vis = duals.visit[self.uav_class]
             value += sum(float(vis[k, s.location(k)]) for k in s.airborne_epochs)

@@ -47,6 +47,10 @@ class Duals:
         ``(c, k, l1, l2, l3)``: minus the duals of the branching rows on those turns
         (:meth:`decomp.master.MasterLP.branch_row`); None or a missing key means 0. Sparse,
         since only the turns branched on have rows.
+    offload
+        λ(k, l) >= 0 of the offload rows ``Σ_s (g_s(k) − t̃(l)·(1 − cov_s(k))) x_s <= 0`` at
+        the locations ``l`` without a ground link (data made there leaves for another
+        location within the radio time of the UAVs there), shape ``(T, L)``; None means all 0.
     """
 
     service: FloatArray
@@ -59,6 +63,7 @@ class Duals:
     start: FloatArray | None = None
     end: FloatArray | None = None
     turn: dict[tuple[int, int, int, int, int], float] | None = None
+    offload: FloatArray | None = None
 
     @classmethod
     def zeros(cls, inst: Instance, n_classes: int = 1) -> Duals:
@@ -70,6 +75,20 @@ class Duals:
     def omega_at(self, k: int) -> float:
         """ω(k), 0 without Ω-capacity rows."""
         return 0.0 if self.omega is None else float(self.omega[k])
+
+    def node_omega(self, k: int, loc: int, inst: Instance) -> tuple[float, float]:
+        """``(ω', t')`` for the node LP at ``(k, l)``: the Ω-capacity dual and ``t(l, Ω)``, or,
+        with an offload dual λ there, ``ω' = ω + λ`` and ``t' = λ·t̃(l)/ω'``, which give the
+        node LP the offload row's terms (a unit of data pays ω + λ, the radio λ·t̃(l) less
+        λ·t̃(l) per unit of coverage time; ``t(l, Ω) = 0`` there)."""
+        omega = self.omega_at(k)
+        lam = 0.0 if self.offload is None else float(self.offload[k, loc])
+        if lam == 0.0:
+            return omega, float(inst.ground_rate[loc])
+        from .columns import rate_out
+
+        total = omega + lam
+        return total, lam * rate_out(inst, loc) / total
 
     def turns_of(self, uav_class: int) -> dict[tuple[int, int], dict[tuple[int, int], float]]:
         """The nonzero turn rewards of class ``uav_class`` by their middle node:
@@ -96,7 +115,8 @@ class Duals:
                      mix(self.fleet, center.fleet), mix_optional(self.omega, center.omega),
                      mix_optional(self.visit, center.visit),
                      mix_optional(self.start, center.start), mix_optional(self.end, center.end),
-                     _mix_sparse(self.turn, center.turn, beta))
+                     _mix_sparse(self.turn, center.turn, beta),
+                     mix_optional(self.offload, center.offload))
 
 
 def _mix_sparse(a: dict[tuple[int, int, int, int, int], float] | None,

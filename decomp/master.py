@@ -19,6 +19,15 @@ Rows (a maximisation; a ``≤`` row has a dual >= 0):
   made in an epoch reaches Ω in that epoch, MODEL 3.11-3.12, and only a UAV's spare radio time
   sends it), so the master stays a relaxation; it tightens the optimistic offload rate ``t̂`` of
   pricing, which counts UAV partners that may not be there.
+- offload ``(k, l)`` at each airborne location ``l`` without a ground link (where data can be
+  made): ``Σ_s (g_s(k) − t̃(l)·(1 − cov_s(k))·[radio ∈ s]) x_s ≤ 0`` over the sorties at ``l``
+  in ``k`` (λ >= 0), with ``t̃(l) = max_{l' ≠ l} t(l, l')`` and ``cov_s(k) = Σ_z μ_s(k,cov,z)``.
+  Valid for every plan: nobody at ``l`` can send to Ω, so the data made there (by MODEL 3.11,
+  summed over the UAVs at ``l``) leaves for UAVs at other locations, at a rate of at most
+  ``t̃(l)``, within the relay time (3.12) the UAVs at ``l`` have left after coverage (3.9). The
+  Ω row lets a UAV there offload at ``t̂(l)`` (a partner at the same location) and any spare
+  ground capacity take the data; this row does not. Measured: the root LP of sf-micro with
+  3 UAVs 0.5955 → 0.5913 (the compact optimum 0.5662), sf-small 0.2-0.5% lower.
 
 Objective ``θ + ε_tb · mean_m Σ y(·,m,·) / Σ n(·,m,·)`` over the missions with demand.
 
@@ -46,7 +55,7 @@ import numpy.typing as npt
 from formulations.plan import Sortie
 from instances import Instance
 
-from .columns import Column, omega_entries, turns
+from .columns import Column, offload_entries, omega_entries, turns
 from .duals import Duals
 from .pool import ColumnPool
 
@@ -138,11 +147,14 @@ class MasterLP:
         for every class is always valid (more arcs only relax the master).
     omega_rows
         Add the Ω-capacity rows (module doc); False gives the master of DECOMPOSITION.md alone.
+    offload_rows
+        Add the offload rows at the locations without a ground link (module doc).
     """
 
     def __init__(self, inst: Instance, n_uavs: int, *, n_classes: int = 1,
                  class_sizes: Sequence[int] | None = None,
-                 ferry_loads: Sequence[float] | None = None, omega_rows: bool = True) -> None:
+                 ferry_loads: Sequence[float] | None = None, omega_rows: bool = True,
+                 offload_rows: bool = True) -> None:
         if n_classes < 1:
             raise ValueError("n_classes must be >= 1")
         if class_sizes is None:
@@ -157,6 +169,7 @@ class MasterLP:
             raise ValueError("ferry_loads needs one entry per class")
         self.inst = inst
         self.omega_rows = bool(omega_rows)
+        self.offload_rows = bool(offload_rows)
         self.n_uavs = int(n_uavs)
         self.n_classes = int(n_classes)
         self.class_sizes = tuple(int(c) for c in class_sizes)
@@ -215,10 +228,75 @@ class MasterLP:
         if float(np.max(inst.data_per_work)) > 0 and self.omega_rows:
             for k in range(1, T - 1):
                 self._omega[k] = row(-INF, 0.0)
+        # offload at every airborne (k, l) without a ground link where data can be made
+        self._offl = -np.ones((T, inst.n_locations), dtype=np.int64)
+        if self.offload_rows:
+            for k, loc in self._offload_cells():
+                self._offl[k, loc] = row(-INF, 0.0)
         m_rows = len(lo)
         self._row_lo, self._row_up = np.array(lo), np.array(up)
         self._h.addRows(m_rows, np.array(lo), np.array(up), 0, np.zeros(m_rows, np.int32),
                         np.zeros(0, np.int32), np.zeros(0))
+
+    def _offload_cells(self) -> list[tuple[int, int]]:
+        """The ``(k, l)`` of the offload rows: airborne epochs at locations without a ground
+        link where some data-making mission has demand and quality."""
+        inst = self.inst
+        n = np.asarray(inst.demand)
+        makes = (np.asarray(inst.quality) > 0) & (np.asarray(inst.data_per_work) > 0)[
+            None, :, None]                                       # (L, 2, Z)
+        return [(k, loc) for loc in range(inst.n_locations)
+                if not inst.is_depot[loc] and inst.ground_rate[loc] <= 0
+                for k in range(1, inst.n_epochs - 1) if (makes[loc] & (n[k] > 0)).any()]
+
+    @property
+    def n_offload_rows(self) -> int:
+        """The offload rows the master has."""
+        return int(np.count_nonzero(self._offl >= 0))
+
+    def add_offload_rows(self) -> int:
+        """Add the offload rows (module doc) to a master built without them, with the entries
+        of every column in the LP (purged ones get theirs when they come back); the number of
+        rows added (0 when the master has them). The master stays a relaxation; its next
+        solve starts from the current basis, the new rows basic (the dual simplex)."""
+        if self.offload_rows:
+            return 0
+        self.offload_rows = True
+        cells = self._offload_cells()
+        if not cells:
+            return 0
+        first = self._h.getNumRow()
+        for i, (k, loc) in enumerate(cells):
+            self._offl[k, loc] = first + i
+        entries: list[list[tuple[int, float]]] = [[] for _ in cells]
+        for j, col in enumerate(self.pool):
+            cj = self._col_index[j]
+            if cj < 0:
+                continue
+            for k, loc, a in offload_entries(self.inst, col):
+                r = int(self._offl[k, loc])
+                if r >= 0:
+                    entries[r - first].append((cj, a))
+        for es in entries:
+            idx = np.array([c for c, _ in es], np.int32)
+            val = np.array([a for _, a in es], np.float64)
+            self._h.addRow(-INF, 0.0, len(idx), idx, val)
+        self._row_lo = np.append(self._row_lo, np.full(len(cells), -INF))
+        self._row_up = np.append(self._row_up, np.zeros(len(cells)))
+        self._dual_next = True          # rows that cut the optimum off: dual simplex
+        return len(cells)
+
+    def set_offload_active(self, active: bool) -> None:
+        """Bound the offload rows (``≤ 0``) or free them: a free row has dual 0, so the master
+        and pricing are then those without the rows (e.g. the restricted masters of
+        fix-and-reprice, which bound nothing)."""
+        rows = self._offl[self._offl >= 0]
+        up = 0.0 if active else INF
+        for r in rows:
+            if self._row_up[r] != up:
+                self._h.changeRowBounds(int(r), -INF, up)
+                self._row_up[r] = up
+                self._dual_next = True
 
     def _add(self, cost: float, lb: float, ub: float, entries: dict[int, float],
              implied_ub: float | None = None) -> int:
@@ -343,6 +421,9 @@ class MasterLP:
         for k, spare in omega_entries(inst, col):
             if self._omega[k] >= 0:
                 e[int(self._omega[k])] = -spare
+        for k, loc, a in offload_entries(inst, col):
+            if self._offl[k, loc] >= 0:
+                e[int(self._offl[k, loc])] = a
         c = col.uav_class
         if self._branch_rows:
             for hit in self._branch_keys(c, s):
@@ -646,6 +727,9 @@ class MasterLP:
         mask1 = self._omega >= 0
         if duals.omega is not None:
             rd[self._omega[mask1]] = duals.omega[mask1]
+        mask2 = self._offl >= 0
+        if duals.offload is not None:
+            rd[self._offl[mask2]] = duals.offload[mask2]
         flat = {VISIT: None if duals.visit is None else
                 duals.visit.reshape(duals.visit.shape[0], -1),
                 START: duals.start, END: duals.end, TURN: None}
@@ -735,7 +819,8 @@ class MasterLP:
         # here, and pricing and the bound both use the projected vector.
         rd = np.array(rd, dtype=np.float64)
         le = np.concatenate([self._svc[self._svc >= 0], self._win[self._win >= 0],
-                             self._fleet.ravel(), self._omega[self._omega >= 0]]).astype(np.int64)
+                             self._fleet.ravel(), self._omega[self._omega >= 0],
+                             self._offl[self._offl >= 0]]).astype(np.int64)
         rd[le] = np.maximum(rd[le], 0.0)
         if len(self._del):
             rd[self._del] = np.minimum(rd[self._del], 0.0)     # α = −row_dual ≥ 0
@@ -757,6 +842,11 @@ class MasterLP:
         assert d.omega is not None
         mask1 = self._omega >= 0
         d.omega[mask1] = rd[self._omega[mask1]]
+        mask2 = self._offl >= 0
+        if mask2.any():
+            off = np.zeros((self.inst.n_epochs, self.inst.n_locations))
+            off[mask2] = rd[self._offl[mask2]]
+            d = dataclasses.replace(d, offload=off)
         if self._branch_rows:
             T, L, nb = self.inst.n_epochs, self.inst.n_locations, len(self.inst.depots)
             vis = np.zeros((self.n_classes, T * L))

@@ -28,6 +28,19 @@ class SolveParams:
     lp_tol
         The root column generation stops once the least bound is within this (relative) of the
         master's value: the LP is solved to that precision (the integrality gap is far larger).
+    offload_rows
+        When the master has its offload rows at the locations without a ground link
+        (:class:`~decomp.master.MasterLP`, a valid tightening): ``"tree"`` in the
+        branch-and-price tree only (added when it starts; free, so without effect, while
+        fix-and-reprice runs between its searches), ``"converged"`` once the root LP has
+        converged without them (the root then goes on until it converges again, in its
+        share, and every later phase has them), ``"start"`` from the first iteration, ``"off"``
+        never (the default). They lower the LP bound (sf-micro with 3 UAVs: 0.5955 → 0.5913
+        at the root, and its tree searched to the end proves the compact optimum 0.566216
+        with them, 0.569835 without), but they change the path of the whole solve: from the
+        start they cost 40-55% more root iterations on sf-small and, at 30 s, a worse bound
+        and plan, and with any of the three the solve of sf-micro with 3 UAVs in ten nodes
+        ended at a local optimum 0.562693 instead of the compact optimum (docs/benchmarks.md).
     beta
         Wentges smoothing weight (0: no stabilisation). It slows the root LP (docs/benchmarks.md),
         but changes the dive's path: the end-to-end runs measured used 0.5.
@@ -146,7 +159,9 @@ class SolveParams:
     bp_turns
         Branch on the turns of the sorties (:class:`~decomp.branching.BranchAndPrice`,
         ``branch_turns``) once every visit count of a node is integral, instead of leaving it
-        unresolved.
+        unresolved. Off by default: on sf-micro with 3 UAVs the tree searched to its end
+        reached the same bound with and without them (0.569835 before the offload rows,
+        0.566216 with them) and left more leaves unresolved (docs/benchmarks.md).
     bp_plan_backoff
         The tree's periodic integer masters (every 10th node at first) come at an interval
         multiplied by this after each that does not raise the incumbent, and back at every
@@ -259,6 +274,7 @@ class SolveParams:
     integer_share: float = 0.15
     bp_share: float = 0.25
     lp_tol: float = 1e-4
+    offload_rows: str = "off"
     beta: float = 0.5
     heuristic_labels: int | None = 8
     max_active: int | None = 3000
@@ -286,7 +302,7 @@ class SolveParams:
     node_repair_s: float = 2.0
     bp_plan_backoff: float = 2.0
     bp_warm_children: bool = True
-    bp_turns: bool = True
+    bp_turns: bool = False
     lns_rounds: int = 10
     lns_pairs: bool = True
     lns_lift: float | None = None
@@ -349,6 +365,9 @@ class SolveParams:
             raise ValueError("pricing_threads must be >= 1 or None")
         if self.concurrent_max_paths is not None and self.concurrent_max_paths < 0:
             raise ValueError("concurrent_max_paths must be >= 0 or None")
+        if self.offload_rows not in ("tree", "converged", "start", "off"):
+            raise ValueError(f"offload_rows must be tree, converged, start or off, not "
+                             f"{self.offload_rows!r}")
         if self.integer_relay not in ("exact", "optimistic"):
             raise ValueError(f"integer_relay must be exact or optimistic, not "
                              f"{self.integer_relay!r}")

@@ -20,7 +20,7 @@ from formulations.plan import Sortie
 from formulations.repair import path_key
 from instances import Instance
 
-from .columns import Column, omega_entries
+from .columns import Column, offload_entries, omega_entries
 from .duals import Duals
 
 FloatArray = npt.NDArray[np.float64]
@@ -81,6 +81,11 @@ class ColumnPool:
         self._vis_ptr = _Growing(np.int64)
         self._vis_ptr.extend([0])
         self._vis = _Growing(np.int64)
+        # the entries of every column in the offload rows: (k·L + l, coefficient)
+        self._of_ptr = _Growing(np.int64)
+        self._of_ptr.extend([0])
+        self._of_kl = _Growing(np.int64)
+        self._of_a = _Growing(np.float64)
 
     def __len__(self) -> int:
         return len(self.sorties)
@@ -121,6 +126,10 @@ class ColumnPool:
         L = self.inst.n_locations
         self._vis.extend([k * L + loc for k, loc in zip(s.airborne_epochs, s.path)])
         self._vis_ptr.extend([self._vis.n])
+        of = offload_entries(self.inst, col)
+        self._of_kl.extend([k * L + loc for k, loc, _ in of])
+        self._of_a.extend([a for *_, a in of])
+        self._of_ptr.extend([self._of_kl.n])
         return i, True
 
     # ------------------------------------------------------------------ arrays
@@ -171,6 +180,10 @@ class ColumnPool:
         if duals.omega is not None and self._om_k.n:
             w = np.asarray(duals.omega)[self._om_k.view] * self._om_r.view
             out += np.bincount(np.repeat(np.arange(n), np.diff(self._om_ptr.view)), weights=w,
+                               minlength=n)
+        if duals.offload is not None and self._of_kl.n:
+            w = np.asarray(duals.offload).ravel()[self._of_kl.view] * self._of_a.view
+            out -= np.bincount(np.repeat(np.arange(n), np.diff(self._of_ptr.view)), weights=w,
                                minlength=n)
         h = self._head.view
         if duals.visit is not None and self._vis.n:

@@ -308,7 +308,8 @@ class _Solve:
         """The root column generation; the result when the instance is infeasible."""
         p, inst, fleet = self.p, self.inst, self.fleet
         self.master = MasterLP(inst, self.n, n_classes=len(fleet.sizes),
-                               class_sizes=fleet.sizes, ferry_loads=fleet.ferry_loads)
+                               class_sizes=fleet.sizes, ferry_loads=fleet.ferry_loads,
+                               offload_rows=p.offload_rows == "start")
         if self.time_limit is not None:    # no LP solve of any phase runs past the end
             self.master.deadline = self.t0 + self.time_limit
         cg = self.cg = ColumnGeneration(
@@ -339,6 +340,11 @@ class _Solve:
                     self.root_x = {j: float(v) for j, v in enumerate(oc.solution.x) if v > 1e-9}
                     self.lp_value = oc.solution.objective
                 if oc.converged:
+                    if p.offload_rows == "converged" and self.master.add_offload_rows():
+                        # the LP without them is solved: tighten it and go on (module doc)
+                        log.info("root LP %.6f: %d offload rows added", oc.solution.objective,
+                                 self.master.n_offload_rows)
+                        continue
                     self.converged = True
                     break
                 if self.stop is not None and self.stop(Progress(
@@ -614,12 +620,18 @@ class _Solve:
     def search_tree(self, deadline: Callable[[], bool]) -> TreeResult:
         """Search the tree (on from its open nodes), its bound into ``bound``."""
         assert self.bp is not None and self.bound is not None
+        tree_rows = self.p.offload_rows == "tree"
+        if tree_rows:
+            self.master.set_offload_active(True)
         try:
             tr = self.bp.run(deadline, max_nodes=self.p.bp_node_limit, on_node=self.on_node)
         except KeyboardInterrupt:
             self.interrupted = True
             tr = self.bp.result
             tr.bound = self.bp.bound()
+        finally:
+            if tree_rows:          # fix-and-reprice's masters bound nothing: without them
+                self.master.set_offload_active(False)
         if tr.bound is not None and math.isfinite(tr.bound):
             self.bound = min(self.bound, tr.bound)
         return tr
@@ -633,6 +645,9 @@ class _Solve:
         self.t_bp = self.elapsed()
         self.bp_end = self.t_bp + p.bp_time_limit if self.time_limit is None else \
             self.share_end(p.lp_share, p.dive_share, p.integer_share, p.bp_share)
+        if p.offload_rows == "tree" and self.master.add_offload_rows():
+            # a tighter master for the tree's bounds; the tree's root node re-solves it
+            log.info("branch-and-price: %d offload rows added", self.master.n_offload_rows)
         self.bp = BranchAndPrice(self.cg, self.bound, self.best_j, self.try_plan,
                                  plan_backoff=p.bp_plan_backoff,
                                  warm_children=p.bp_warm_children,

@@ -48,7 +48,7 @@ from ..duals import Duals
 from . import labeling
 from .labeling import _EPS, ALL_EQUIPMENT_SETS, POSITIVE, PricingResult, _Pricer, price
 from .node_kernel import node_values
-from .node_value import t_hat
+from .node_value import node_value, t_hat
 
 __all__ = ["INITIAL_CAPACITY", "MAX_PACKS", "RANGES_PER_THREAD", "THREADS_MIN_WORK_S", "price_fast",
            "warm_up"]
@@ -651,6 +651,8 @@ def price_fast(inst: Instance, duals: Duals, *,
     row_of[node_k, node_loc] = np.arange(len(nodes))
     that = np.array([t_hat(inst, loc) for loc in range(L)])
     bonus = None if duals.visit is None else duals.visit[uav_class]
+    offload_rows = [] if duals.offload is None else \
+        [i for i in range(len(nodes)) if duals.offload[node_k[i], node_loc[i]] != 0.0]
     mu_of: dict[tuple[str, ...], np.ndarray] = {}
 
     # One kernel run per equipment set and range of starts, each with its own accumulators
@@ -680,6 +682,16 @@ def price_fast(inst: Instance, duals: Duals, *,
         nwork = np.full((T, L), np.nan)
         val, work, mu_of[Q] = node_values(inst, node_k, node_loc, Q, duals.service, duals.omega,
                                           bonus, that)
+        for ri in offload_rows:
+            # the offload rows' terms, which the kernel does not take: the reference's LP
+            k, loc = int(node_k[ri]), int(node_loc[ri])
+            omega, t_omega = duals.node_omega(k, loc, inst)
+            v = node_value(inst, k, loc, Q, duals.service[k], omega_k=omega, t_omega=t_omega)
+            val[ri] = v.value + (0.0 if bonus is None else float(bonus[k, loc]))
+            work[ri] = v.work
+            mu_of[Q][ri] = 0.0
+            for (m, z), x in v.mu.items():
+                mu_of[Q][ri, m, z] = x
         nval[node_k, node_loc] = val
         nwork[node_k, node_loc] = work
         jobs += [(Q, nval, nwork, float(wQ), (lo, hi))

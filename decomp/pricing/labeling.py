@@ -183,8 +183,9 @@ class _Pricer:
         key = (k, loc, Q)
         v = self._nv.get(key)
         if v is None:
-            v = node_value(self.inst, k, loc, Q, self.duals.service[k],
-                           omega_k=self.duals.omega_at(k))
+            omega, t_omega = self.duals.node_omega(k, loc, self.inst)
+            v = node_value(self.inst, k, loc, Q, self.duals.service[k], omega_k=omega,
+                           t_omega=t_omega)
             if self.duals.visit is not None:
                 # a branching row's reward per visit is a constant of the node: μ is unchanged
                 bonus = float(self.duals.visit[self.uav_class, k, loc])

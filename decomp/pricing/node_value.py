@@ -207,11 +207,13 @@ def solve_node(gamma: np.ndarray, n: np.ndarray, q: np.ndarray,
 
 
 def node_value(inst: Any, k: int, loc: int, equipment: Sequence[str], gamma_k: np.ndarray,
-               tie_break: float = TIE_BREAK, omega_k: float = 0.0) -> NodeValue:
+               tie_break: float = TIE_BREAK, omega_k: float = 0.0,
+               t_omega: float | None = None) -> NodeValue:
     """Best use of epoch ``k`` at location ``l`` with ``equipment`` under ``gamma_k = γ(k,·,·)``
-    and the Ω-capacity dual ``omega_k = ω(k)``."""
+    and the Ω-capacity dual ``omega_k = ω(k)``; ``t_omega`` replaces ``t(l, Ω)`` in the
+    objective (:meth:`decomp.duals.Duals.node_omega`: the offload rows' terms)."""
     if bool(inst.is_depot[loc]):
         return EMPTY
     return solve_node(np.asarray(gamma_k), inst.demand[k], inst.quality[loc], inst.data_per_work,
                       t_hat(inst, loc), "radio" in equipment, "camera" in equipment, tie_break,
-                      omega_k, float(inst.ground_rate[loc]))
+                      omega_k, float(inst.ground_rate[loc]) if t_omega is None else t_omega)

@@ -153,8 +153,8 @@ def test_turns_split_paths_mixed_where_they_cross(sf_micro: instances.Instance) 
     # order, A -> X -> C in epoch 2, is the candidate.
     pool = _crossing_pool(sf_micro)
     L = sf_micro.n_locations
-    tree = SimpleNamespace(master=SimpleNamespace(pool=pool, n_classes=1),
-                           cg=SimpleNamespace(inst=sf_micro), turns=True)
+    tree: Any = SimpleNamespace(master=SimpleNamespace(pool=pool, n_classes=1),
+                                cg=SimpleNamespace(inst=sf_micro), turns=True)
     tree._turn_candidate = lambda x: BranchAndPrice._turn_candidate(tree, x)
     mixed = np.full(4, 0.5)
     assert BranchAndPrice._branch_candidate(tree, mixed) == (TURN, 0, 2 * L + 3, 1 * L + 4, 0.5)

@@ -342,3 +342,87 @@ def test_fixings_are_solved_again_by_the_dual_simplex_when_asked(hover: Instance
     m.set_lower(0, 1.0)                     # a dive's fixing: the primal simplex
     m.solve()
     assert _strategy(m) == 4
+
+
+# ------------------------------------------------------------------------------ offload rows
+@pytest.mark.parametrize("name,n", [("sf-micro", 3), ("sf-small", 6), ("sf-small", 9),
+                                    ("sf-large", 10)])
+def test_offload_rows_hold_for_feasible_plans(name: str, n: int) -> None:
+    # The rows are valid inequalities of MODEL 3.11-3.12: the data made where there is no
+    # ground link must leave for another location, at no more than t̃(l) per unit of the radio
+    # time the UAVs there have left. Every checked plan's sorties, with the plan's own service,
+    # must satisfy them; and the heuristic's plans do make data there.
+    from decomp.columns import offload_entries
+    from decomp.lns import plan_columns
+    from formulations.check import check
+    from formulations.heuristic import heuristic
+
+    inst = instances.load(name)
+    plan = heuristic(inst, n).plan
+    assert plan is not None and check(inst, plan).feasible
+    rows: dict[tuple[int, int], float] = {}
+    made = 0.0
+    for c in plan_columns(inst, plan):
+        for k, loc, a in offload_entries(inst, c):
+            rows[k, loc] = rows.get((k, loc), 0.0) + a
+        spw = inst.data_per_work
+        made += sum(spw[m] * a for k, m, z, a in c.capacity
+                    if inst.ground_rate[c.sortie.location(k)] <= 0)
+    assert made > 0
+    assert max(rows.values()) <= 1e-9
+
+
+def test_offload_rows_cut_the_lp_on_sf_micro() -> None:
+    # sf-micro with 3 UAVs: the root LP with the rows is lower (0.591278) than without
+    # (0.595523) and stays above the compact optimum 0.566216.
+    from decomp.generation import ColumnGeneration
+    from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
+
+    inst = instances.load("sf-micro")
+    vals = {}
+    for off in (False, True):
+        cg = ColumnGeneration(inst, MasterLP(inst, 3, offload_rows=off),
+                              [list(ALL_EQUIPMENT_SETS)], beta=0.0, lp_tol=1e-6)
+        for _ in range(500):
+            if cg.iterate().converged:
+                break
+        vals[off] = cg.master.solve().objective
+        assert cg.upper_bound is not None and cg.upper_bound >= 0.566216 - 1e-6
+    assert vals[True] < vals[False] - 1e-3
+    assert vals[False] == pytest.approx(0.595523, abs=1e-5)
+    assert vals[True] == pytest.approx(0.591278, abs=1e-5)
+
+
+def test_offload_rows_added_after_convergence_reach_the_same_lp() -> None:
+    # The root converged without the rows, then the rows added over the LP's columns: HiGHS'
+    # reduced costs agree with the pool's at the new duals, the LP over the pool falls, and
+    # column generation goes on to the LP of a master built with them (0.591278).
+    from decomp.generation import ColumnGeneration
+    from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
+
+    inst = instances.load("sf-micro")
+    master = MasterLP(inst, 3, offload_rows=False)
+    cg = ColumnGeneration(inst, master, [list(ALL_EQUIPMENT_SETS)], beta=0.0, lp_tol=1e-6)
+    for _ in range(500):
+        if cg.iterate().converged:
+            break
+    before = master.solve().objective
+    assert master.n_offload_rows == 0
+    assert master.add_offload_rows() == master.n_offload_rows > 0
+    assert master.add_offload_rows() == 0                 # once only
+    master.set_offload_active(False)                      # free rows: the master without them
+    free = master.solve()
+    assert free.objective == pytest.approx(before, abs=1e-9)
+    assert free.duals().offload is not None and not free.duals().offload.any()
+    master.set_offload_active(True)
+    sol = master.solve()
+    assert sol.objective < before - 1e-3
+    solver = master.solver_reduced_costs()
+    in_lp = ~np.isnan(solver)
+    assert in_lp.sum() > 100
+    np.testing.assert_allclose(master.pool.reduced_costs(sol.duals())[in_lp], solver[in_lp],
+                               atol=1e-7)
+    for _ in range(500):
+        if cg.iterate().converged:
+            break
+    assert master.solve().objective == pytest.approx(0.591278, abs=1e-5)

@@ -66,6 +66,13 @@ def test_reduced_costs_match_the_column_formula(grown: MasterLP, seed: int) -> N
     ref_t = [c.reduced_cost(grown.inst, dt) for c in grown.pool]
     np.testing.assert_allclose(vec_t, ref_t, rtol=0, atol=1e-9)
     assert np.abs(vec_t - vec).max() > 0.1
+    # and with offload duals at every (k, l) (only those without a ground link enter)
+    do = dataclasses.replace(d, offload=rng.random((grown.inst.n_epochs,
+                                                    grown.inst.n_locations)))
+    vec_o = grown.pool.reduced_costs(do)
+    np.testing.assert_allclose(vec_o, [c.reduced_cost(grown.inst, do) for c in grown.pool],
+                               rtol=0, atol=1e-9)
+    assert np.abs(vec_o - vec).max() > 0.01
     # and at the master's own duals, as the master reports them
     np.testing.assert_allclose(grown.reduced_costs(),
                                [c.reduced_cost(grown.inst, grown.duals()) for c in grown.pool],

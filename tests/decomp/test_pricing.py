@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -12,6 +14,7 @@ from scipy.optimize import linprog
 import instances
 from decomp.duals import Duals
 from decomp.pricing import ALL_EQUIPMENT_SETS, labeling, node_value, price, solve_node, t_hat
+from decomp.pricing.node_value import TIE_BREAK
 from tests.tiny import instance_doc
 
 
@@ -108,6 +111,25 @@ def _check_columns(inst: instances.Instance, duals: Duals, res: labeling.Pricing
             assert 0 < a <= inst.demand[k, m, z] + 1e-12
 
 
+def _omega(duals: Duals, k: int, loc: int, inst: instances.Instance) -> tuple[float, float,
+                                                                          float | None]:
+    """``(tie_break, ω, t(l, Ω))`` of the node LP at ``(k, l)``: the offload dual λ there
+    enters as ``ω + λ`` on the data and ``λ·t̃(l)`` on the radio (:meth:`Duals.node_omega`,
+    written out again here)."""
+    lam = 0.0 if duals.offload is None else float(duals.offload[k, loc])
+    omega = duals.omega_at(k)
+    if lam == 0.0:
+        return TIE_BREAK, omega, None
+    out = max(float(inst.link_rate[loc, m]) for m in range(inst.n_locations) if m != loc)
+    return TIE_BREAK, omega + lam, lam * out / (omega + lam)
+
+
+def _turn_reward(duals: Duals, k: int, three: Sequence[int]) -> float:
+    """The reward of class 0 for being at ``three`` in epochs ``k − 1``, ``k``, ``k + 1``."""
+    l1, l2, l3 = three
+    return (duals.turn or {}).get((0, k, l1, l2, l3), 0.0)
+
+
 def _brute_force(inst: instances.Instance, duals: Duals) -> dict[tuple[int, int], float]:
     """Best reduced cost per (k0, k1) over all paths × equipment sets × pack subsets."""
     T = inst.n_epochs
@@ -124,8 +146,9 @@ def _brute_force(inst: instances.Instance, duals: Duals) -> dict[tuple[int, int]
                         locs = (b0, *path, b1)
                         if not all(inst.can_move[a, b] for a, b in zip(locs[:-1], locs[1:])):
                             continue
-                        nodes = sum(node_value(inst, k0 + 1 + i, loc, Q, duals.service[k0 + 1 + i])
-                                    .value for i, loc in enumerate(path))
+                        nodes = sum(node_value(inst, k0 + 1 + i, loc, Q, duals.service[k0 + 1 + i],
+                                               *_omega(duals, k0 + 1 + i, loc, inst)).value
+                                    for i, loc in enumerate(path))
                         reach = [p for p in range(inst.n_deliveries)
                                  if any(loc == inst.delivery_target[p] and inst.delivery_start[p]
                                         <= k0 + 1 + i <= inst.delivery_end[p]
@@ -139,8 +162,7 @@ def _brute_force(inst: instances.Instance, duals: Duals) -> dict[tuple[int, int]
                                     continue
                                 v = (nodes + sum(duals.delivery[p] for p in sub)
                                      + psi[dep[b0], k0] - psi[dep[b1], k1]
-                                     + sum((duals.turn or {}).get((0, k0 + i, *locs[i - 1:i + 2]),
-                                                                  0.0)
+                                     + sum(_turn_reward(duals, k0 + i, locs[i - 1:i + 2])
                                            for i in range(1, len(locs) - 1)))
                                 best[(k0, k1)] = max(best.get((k0, k1), -np.inf), v)
     return best
@@ -371,3 +393,25 @@ def test_turn_rewards_need_dominance_by_the_previous_location(
         res = price(inst, duals)
         lost += sum(res.best_by_interval.get(key, -np.inf) < v - 1e-9 for key, v in bf.items())
     assert lost > 0
+
+
+# ---------------------------------------------------------------------------------- offload
+def test_labeling_with_offload_duals_matches_brute_force() -> None:
+    # B (no ground link, linked to A at 0.4) is where the offload row's dual λ(k, B) acts:
+    # data made there pays ω + λ, a radio there earns λ·t̃(B) less λ·t̃(B) per unit of
+    # coverage time.
+    inst = instances.parse(_brute_doc())
+    b = inst.location_names.index("B")
+    assert inst.ground_rate[b] == 0 and not inst.is_depot[b]
+    rng = np.random.default_rng(3)
+    for _ in range(6):
+        d = _random_duals(inst, rng)
+        off = np.zeros((inst.n_epochs, inst.n_locations))
+        off[:, b] = rng.random(inst.n_epochs) * (rng.random(inst.n_epochs) < 0.7)
+        duals = dataclasses.replace(d, omega=rng.random(inst.n_epochs) * 0.5, offload=off)
+        res = price(inst, duals)
+        bf = _brute_force(inst, duals)
+        assert res.best_by_interval.keys() == bf.keys()
+        for key, v in bf.items():
+            assert res.best_by_interval[key] == pytest.approx(v, abs=1e-9), key
+        _check_columns(inst, duals, res)

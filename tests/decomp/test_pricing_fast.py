@@ -90,6 +90,26 @@ def test_sf_micro_matches_reference(sf_micro: instances.Instance,
         _check_heuristic(sf_micro, duals, 1)
 
 
+def test_offload_duals_match_reference(sf_micro: instances.Instance) -> None:
+    # λ(k, l) at sf-micro's two locations without a ground link (L31, L32): the kernel's node
+    # values there are replaced by the reference's LP with the offload terms.
+    rng = np.random.default_rng(8)
+    nog = [loc for loc in range(sf_micro.n_locations)
+           if sf_micro.ground_rate[loc] <= 0 and not sf_micro.is_depot[loc]]
+    assert len(nog) == 2
+    seen = 0
+    for _ in range(4):
+        d = _random_duals(sf_micro, rng)
+        off = np.zeros((sf_micro.n_epochs, sf_micro.n_locations))
+        off[:, nog] = rng.random((sf_micro.n_epochs, len(nog))) * 0.5
+        d = Duals(d.service, d.window, d.delivery, d.flow, d.fleet,
+                  rng.random(sf_micro.n_epochs) * 0.3, offload=off)
+        res = _assert_same(sf_micro, d)
+        _check_columns(sf_micro, d, res)
+        seen += sum(1 for c in res.columns if any(loc in nog for loc in c.sortie.path))
+    assert seen > 0
+
+
 def test_sf_micro_zero_duals_ties(sf_micro: instances.Instance) -> None:
     # Every sortie has reduced cost 0: which one is returned is decided by the tie-break on
     # served work alone, over every start and equipment set.

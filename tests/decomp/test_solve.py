@@ -463,6 +463,22 @@ def test_sf_micro_two_uavs_branch_and_price_reaches_the_optimum_and_nearly_prove
     assert res.bound - SF_MICRO_OPTIMUM[2] <= 1e-4
 
 
+@pytest.mark.slow
+def test_sf_micro_three_uavs_proven_optimal_with_the_offload_rows_in_the_tree() -> None:
+    # Measured 2026-12-22 (docs/benchmarks.md, "Offload rows"): with the offload rows in the
+    # tree, and without the concurrent master, the tree is searched to the end (1185 nodes,
+    # 322 s with other work beside it) and the solve ends optimal at the compact optimum;
+    # without the rows the tree's bound stops at 0.569835 (six leaves with integral paths
+    # whose LP value no plan reaches).
+    inst = instances.load("sf-micro")
+    res = solve(inst, 3, params=SolveParams(bp_time_limit=900, concurrent=False,
+                                            offload_rows="tree"))
+    _valid(res, inst, SF_MICRO_OPTIMUM[3])
+    assert res.status == "optimal"
+    assert res.objective == pytest.approx(SF_MICRO_OPTIMUM[3], abs=1e-6)
+    assert res.bound is not None and res.bound - SF_MICRO_OPTIMUM[3] <= 1e-6
+
+
 def test_full_policy_plan_carries_both_and_is_bounded_by_flexible() -> None:
     inst = instances.parse(instance_doc("tiny-delivery"))
     # full: the pack carrier must carry radio and camera too, so 2 UAVs cannot both deliver the
