@@ -78,11 +78,14 @@ class Duals:
 
     def node_omega(self, k: int, loc: int, inst: Instance) -> tuple[float, float]:
         """``(ω', t')`` for the node LP at ``(k, l)``: the Ω-capacity dual and ``t(l, Ω)``, or,
-        with an offload dual λ there, ``ω' = ω + λ`` and ``t' = λ·t̃(l)/ω'``, which give the
+        with an offload dual λ there (only locations without a ground link have offload rows;
+        λ elsewhere is ignored, as by the master and :meth:`Column.reduced_cost`),
+        ``ω' = ω + λ`` and ``t' = λ·t̃(l)/ω'``, which give the
         node LP the offload row's terms (a unit of data pays ω + λ, the radio λ·t̃(l) less
         λ·t̃(l) per unit of coverage time; ``t(l, Ω) = 0`` there)."""
         omega = self.omega_at(k)
-        lam = 0.0 if self.offload is None else float(self.offload[k, loc])
+        lam = 0.0 if self.offload is None or inst.ground_rate[loc] > 0 or inst.is_depot[loc] \
+            else float(self.offload[k, loc])
         if lam == 0.0:
             return omega, float(inst.ground_rate[loc])
         from .columns import rate_out

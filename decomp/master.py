@@ -148,13 +148,15 @@ class MasterLP:
     omega_rows
         Add the Ω-capacity rows (module doc); False gives the master of DECOMPOSITION.md alone.
     offload_rows
-        Add the offload rows at the locations without a ground link (module doc).
+        Add the offload rows at the locations without a ground link (module doc) from the
+        start (off by default, as in :class:`decomp.params.SolveParams`; see also
+        :meth:`add_offload_rows`).
     """
 
     def __init__(self, inst: Instance, n_uavs: int, *, n_classes: int = 1,
                  class_sizes: Sequence[int] | None = None,
                  ferry_loads: Sequence[float] | None = None, omega_rows: bool = True,
-                 offload_rows: bool = True) -> None:
+                 offload_rows: bool = False) -> None:
         if n_classes < 1:
             raise ValueError("n_classes must be >= 1")
         if class_sizes is None:
@@ -296,7 +298,8 @@ class MasterLP:
             if self._row_up[r] != up:
                 self._h.changeRowBounds(int(r), -INF, up)
                 self._row_up[r] = up
-                self._dual_next = True
+                # bound rows may cut the optimum off (dual simplex); freed ones only relax
+                self._dual_next = self._dual_next or active
 
     def _add(self, cost: float, lb: float, ub: float, entries: dict[int, float],
              implied_ub: float | None = None) -> int:
@@ -822,6 +825,8 @@ class MasterLP:
                              self._fleet.ravel(), self._omega[self._omega >= 0],
                              self._offl[self._offl >= 0]]).astype(np.int64)
         rd[le] = np.maximum(rd[le], 0.0)
+        offl = self._offl[self._offl >= 0]
+        rd[offl[self._row_up[offl] == INF]] = 0.0    # freed offload rows (set_offload_active)
         if len(self._del):
             rd[self._del] = np.minimum(rd[self._del], 0.0)     # α = −row_dual ≥ 0
         for r in self._branch_rows.values():

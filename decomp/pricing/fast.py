@@ -652,7 +652,8 @@ def price_fast(inst: Instance, duals: Duals, *,
     that = np.array([t_hat(inst, loc) for loc in range(L)])
     bonus = None if duals.visit is None else duals.visit[uav_class]
     offload_rows = [] if duals.offload is None else \
-        [i for i in range(len(nodes)) if duals.offload[node_k[i], node_loc[i]] != 0.0]
+        [i for i in range(len(nodes)) if duals.offload[node_k[i], node_loc[i]] != 0.0
+         and inst.ground_rate[node_loc[i]] <= 0]
     mu_of: dict[tuple[str, ...], np.ndarray] = {}
 
     # One kernel run per equipment set and range of starts, each with its own accumulators

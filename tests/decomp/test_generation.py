@@ -48,9 +48,8 @@ def test_sf_micro_stabilised_bounds_are_valid(uavs: int) -> None:
     bounds = [it.lagrangian for it in cg.stats if it.lagrangian is not None]
     assert bounds and min(bounds) >= SF_MICRO_OPTIMUM[uavs] - 1e-6
     assert cg.upper_bound is not None and cg.upper_bound >= SF_MICRO_OPTIMUM[uavs] - 1e-6
-    # converged: the least bound is the LP value (measured 0.40304 and 0.59552 with the Ω rows,
-    # 0.40031 and 0.59128 with the offload rows too)
-    assert cg.upper_bound == pytest.approx({2: 0.40030992, 3: 0.59127824}[uavs], abs=1e-6)
+    # converged: the least bound is the LP value (measured 0.40304 and 0.59552 with the Ω rows)
+    assert cg.upper_bound == pytest.approx({2: 0.40303618, 3: 0.59552342}[uavs], abs=1e-6)
 
 
 def test_lagrangian_part_is_the_rmp_value_at_its_own_duals() -> None:

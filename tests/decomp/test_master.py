@@ -413,7 +413,8 @@ def test_offload_rows_added_after_convergence_reach_the_same_lp() -> None:
     master.set_offload_active(False)                      # free rows: the master without them
     free = master.solve()
     assert free.objective == pytest.approx(before, abs=1e-9)
-    assert free.duals().offload is not None and not free.duals().offload.any()
+    freed = free.duals().offload
+    assert freed is not None and not freed.any()
     master.set_offload_active(True)
     sol = master.solve()
     assert sol.objective < before - 1e-3
