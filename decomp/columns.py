@@ -10,15 +10,14 @@ from instances import Instance
 from .duals import Duals
 
 
-def omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
-    """``(k, c_s(k) − g_s(k))`` per airborne epoch: the sortie's spare capacity to Ω (its ground
-    rate times the radio time coverage leaves) minus the data it makes (Σ s(m)·a_s(k, m, z))."""
+def _made_and_covering(inst: Instance, col: Column) -> tuple[list[float], list[float]]:
+    """Per airborne epoch of the sortie: the data it makes (Σ s(m)·a_s(k, m, z)) and the radio
+    time its coverage takes (Σ_z μ_s(k, cov, z))."""
     s = col.sortie
     path, k0 = s.path, s.start_epoch + 1
     spw = inst.data_per_work.tolist()
-    n = len(path)
-    gen = [0.0] * n
-    cov = [0.0] * n
+    gen = [0.0] * len(path)
+    cov = [0.0] * len(path)
     quality = inst.quality
     for k, m, z, a in col.capacity:
         i = k - k0
@@ -26,9 +25,18 @@ def omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
         if m == 0:
             q = float(quality[path[i], 0, z])
             cov[i] += a / q if q > 0 else 0.0
+    return gen, cov
+
+
+def omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
+    """``(k, c_s(k) − g_s(k))`` per airborne epoch: the sortie's spare capacity to Ω (its ground
+    rate times the radio time coverage leaves) minus the data it makes (Σ s(m)·a_s(k, m, z))."""
+    s = col.sortie
+    path, k0 = s.path, s.start_epoch + 1
+    gen, cov = _made_and_covering(inst, col)
     ground = inst.ground_rate.tolist() if "radio" in s.equipment else None
     out = []
-    for i in range(n):
+    for i in range(len(path)):
         cap = ground[path[i]] * max(0.0, 1.0 - cov[i]) if ground is not None else 0.0
         r = cap - gen[i]
         if r != 0.0:
@@ -52,17 +60,7 @@ def offload_entries(inst: Instance, col: Column) -> list[tuple[int, int, float]]
     ground = inst.ground_rate
     if not any(ground[loc] <= 0 for loc in path):
         return []
-    spw = inst.data_per_work.tolist()
-    n = len(path)
-    gen = [0.0] * n
-    cov = [0.0] * n
-    quality = inst.quality
-    for k, m, z, a in col.capacity:
-        i = k - k0
-        gen[i] += spw[m] * a
-        if m == 0:
-            q = float(quality[path[i], 0, z])
-            cov[i] += a / q if q > 0 else 0.0
+    gen, cov = _made_and_covering(inst, col)
     radio = "radio" in s.equipment
     out = []
     for i, loc in enumerate(path):

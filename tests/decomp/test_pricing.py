@@ -168,6 +168,18 @@ def _brute_force(inst: instances.Instance, duals: Duals) -> dict[tuple[int, int]
     return best
 
 
+def _assert_exact(inst: instances.Instance, duals: Duals) -> labeling.PricingResult:
+    """The labeling's best reduced cost per (k0, k1) is the brute force's, and its columns are
+    valid sorties with the reduced cost it claims; returns the labeling's result."""
+    res = price(inst, duals)
+    bf = _brute_force(inst, duals)
+    assert res.best_by_interval.keys() == bf.keys()
+    for key, v in bf.items():
+        assert res.best_by_interval[key] == pytest.approx(v, abs=1e-9), key
+    _check_columns(inst, duals, res)
+    return res
+
+
 def _brute_doc() -> dict[str, Any]:
     """Two depots D, E on a line D A B E, two zones with data, two packs, T = 6."""
     rng = np.random.default_rng(7)
@@ -282,12 +294,7 @@ def test_labeling_matches_brute_force(name: str) -> None:
     rng = np.random.default_rng(abs(hash(name)) % 1000)
     for _ in range(6 if name == "brute" else 10):
         duals = _random_duals(inst, rng)
-        res = price(inst, duals)
-        bf = _brute_force(inst, duals)
-        assert res.best_by_interval.keys() == bf.keys()
-        for key, v in bf.items():
-            assert res.best_by_interval[key] == pytest.approx(v, abs=1e-9), key
-        _check_columns(inst, duals, res)
+        res = _assert_exact(inst, duals)
         # The heuristic never claims more than the exact value.
         heur = price(inst, duals, max_labels=1)
         assert not heur.exact
@@ -363,12 +370,7 @@ def test_labeling_with_turn_rewards_matches_brute_force(name: str) -> None:
     rng = np.random.default_rng(11)
     for _ in range(6):
         duals = _random_turns(inst, _random_duals(inst, rng), rng)
-        res = price(inst, duals)
-        bf = _brute_force(inst, duals)
-        assert res.best_by_interval.keys() == bf.keys()
-        for key, v in bf.items():
-            assert res.best_by_interval[key] == pytest.approx(v, abs=1e-9), key
-        _check_columns(inst, duals, res)
+        _assert_exact(inst, duals)
 
 
 def test_turn_rewards_need_dominance_by_the_previous_location(
@@ -409,9 +411,4 @@ def test_labeling_with_offload_duals_matches_brute_force() -> None:
         off = np.zeros((inst.n_epochs, inst.n_locations))
         off[:, b] = rng.random(inst.n_epochs) * (rng.random(inst.n_epochs) < 0.7)
         duals = dataclasses.replace(d, omega=rng.random(inst.n_epochs) * 0.5, offload=off)
-        res = price(inst, duals)
-        bf = _brute_force(inst, duals)
-        assert res.best_by_interval.keys() == bf.keys()
-        for key, v in bf.items():
-            assert res.best_by_interval[key] == pytest.approx(v, abs=1e-9), key
-        _check_columns(inst, duals, res)
+        _assert_exact(inst, duals)
