@@ -7,6 +7,7 @@ Exit codes: 0 success (for ``check``: the plan is feasible), 1 the plan is infea
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import logging
 import sys
@@ -125,7 +126,9 @@ def _parser() -> argparse.ArgumentParser:
                    "radio=2,camera=2,radio+camera=2 (default: thirds, extras to radio+camera "
                    "then radio)")
     s.add_argument("--time-limit", type=float, help="seconds")
-    s.add_argument("--gap", type=float, help="relative gap limit on J")
+    s.add_argument("--gap", type=float, help="relative gap limit on J (cg: the solve stops "
+                   "once its proven gap is at most this, and it is the integer masters' "
+                   "SCIP gap unless --param integer_gap says otherwise)")
     s.add_argument("--node-limit", type=int, help="deterministic work limit: B&B nodes "
                    "(compact), branch-and-price nodes (cg)")
     s.add_argument("--no-branching", action="store_true",
@@ -152,7 +155,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--param", action="append", default=[], metavar="FIELD=VALUE",
                    help="cg: any option of decomp.SolveParams, e.g. bp_time_limit=300, "
                    "concurrent=false, lns_stall=none (repeatable; applied after the flags "
-                   "above, so it wins over them)")
+                   "above, so it wins over them; integer_gap is the integer masters' SCIP "
+                   "gap only, the solve's stop is --gap)")
     s.add_argument("--setting", choices=["save-time", "privilege-coverage",
                                          "privilege-monitoring"],
                    help="heuristic: the paper's named weights (default privilege-coverage)")
@@ -496,6 +500,28 @@ def _cg_progress_line(ev: dict[str, Any]) -> None:
           f"gap {f(ev['gap'], True)}  {ev['time_s']:.1f} s", file=sys.stderr, flush=True)
 
 
+def _cg_params(a: argparse.Namespace) -> Any:
+    """The :class:`decomp.SolveParams` of the cg method: the flags, then ``--param``.
+
+    ``--no-concurrent`` stands for two options, no concurrent master and one pricing thread
+    (both cores are taken by solves side by side). A ``--param`` that switches the concurrent
+    master back on takes the pricing threads' default with it unless it names
+    ``pricing_threads`` itself: the flag's second half only serves its first.
+    """
+    from decomp.params import parse_params
+    from decomp.solve import SolveParams
+
+    params = parse_params(a.param, SolveParams(
+        beta=a.beta, integer_gap=a.gap, branching=not a.no_branching,
+        bp_node_limit=a.node_limit, integer_relay=a.integer_relay,
+        concurrent=not a.no_concurrent, pricing_threads=1 if a.no_concurrent else None),
+        option="--param")
+    named = {item.partition("=")[0].strip() for item in a.param}
+    if a.no_concurrent and params.concurrent and "pricing_threads" not in named:
+        params = dataclasses.replace(params, pricing_threads=None)
+    return params
+
+
 def _cmd_solve(a: argparse.Namespace) -> int:
     import time
 
@@ -588,8 +614,7 @@ def _cmd_solve(a: argparse.Namespace) -> int:
         plan = greedy_plan(inst, n)
         status, own = "feasible", None
     elif a.method == "cg":
-        from decomp.params import parse_params
-        from decomp.solve import SolveParams, solve
+        from decomp.solve import solve
         from decomp.stop import GapReached, MaxIterations
 
         if a.warm_start:
@@ -598,11 +623,7 @@ def _cmd_solve(a: argparse.Namespace) -> int:
             raise InputError("--beta", f"must be in [0, 1), got {a.beta}")
         if a.max_iterations is not None and a.max_iterations < 1:
             raise InputError("--max-iterations", f"must be >= 1, got {a.max_iterations}")
-        params = parse_params(a.param, SolveParams(
-            beta=a.beta, integer_gap=a.gap, branching=not a.no_branching,
-            bp_node_limit=a.node_limit, integer_relay=a.integer_relay,
-            concurrent=not a.no_concurrent, pricing_threads=1 if a.no_concurrent else None),
-            option="--param")
+        params = _cg_params(a)
         crit: list[Any] = []
         if a.gap is not None:
             crit.append(GapReached(min(a.gap, 0.999999)))

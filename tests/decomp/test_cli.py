@@ -397,3 +397,31 @@ def test_solve_cg_param_sets_any_option_and_wins_over_the_flags(
                        "--param: only the cg method takes it")):
         code, _, err = _run(["solve", str(ipath), "--uavs", "1", "-q", *bad], capsys)
         assert code == 2 and said in err, err
+
+
+@pytest.mark.parametrize("extra, concurrent, threads", [
+    ([], True, None),
+    (["--no-concurrent"], False, 1),
+    # the concurrent master back on: the pricing threads go back to their default with it
+    (["--no-concurrent", "--param", "concurrent=true"], True, None),
+    (["--no-concurrent", "--param", "concurrent=true", "--param", "pricing_threads=1"], True, 1),
+    (["--param", "pricing_threads=2"], True, 2),
+])
+def test_cg_params_no_concurrent_and_param_together(
+        extra: list[str], concurrent: bool, threads: int | None) -> None:
+    from decomp.cli import _cg_params, _parser
+
+    p = _cg_params(_parser().parse_args(["solve", "sf-micro", *extra]))
+    assert (p.concurrent, p.pricing_threads) == (concurrent, threads)
+
+
+def test_cg_params_gap_is_the_integer_gap_unless_param_says_otherwise() -> None:
+    from decomp.cli import _cg_params, _parser
+
+    def gap(*extra: str) -> float | None:
+        return _cg_params(_parser().parse_args(["solve", "sf-micro", *extra])).integer_gap
+
+    assert gap() is None
+    assert gap("--gap", "0.01") == 0.01
+    assert gap("--gap", "0.01", "--param", "integer_gap=0.001") == 0.001
+    assert gap("--param", "integer_gap=0.002") == 0.002
