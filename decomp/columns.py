@@ -45,8 +45,12 @@ def omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
 
 
 def rate_out(inst: Instance, loc: int) -> float:
-    """``t̃(l) = max_{l' ≠ l} t(l, l')``: the fastest link from ``l`` to another location."""
-    rates = [float(inst.link_rate[loc, m]) for m in range(inst.n_locations) if m != loc]
+    """``t̃(l) = max_{l' ≠ l, l' ∉ L̄} t(l, l')``: the fastest link from ``l`` to another
+    location that is not a depot (a UAV at a depot is grounded and relays nothing, MODEL 3.3,
+    so by 3.11 it receives nothing either)."""
+    depot = inst.is_depot
+    rates = [float(inst.link_rate[loc, m]) for m in range(inst.n_locations)
+             if m != loc and not depot[m]]
     return max(rates, default=0.0)
 
 

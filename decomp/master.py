@@ -21,7 +21,8 @@ Rows (a maximisation; a ``≤`` row has a dual >= 0):
   pricing, which counts UAV partners that may not be there.
 - offload ``(k, l)`` at each airborne location ``l`` without a ground link (where data can be
   made): ``Σ_s (g_s(k) − t̃(l)·(1 − cov_s(k))·[radio ∈ s]) x_s ≤ 0`` over the sorties at ``l``
-  in ``k`` (λ >= 0), with ``t̃(l) = max_{l' ≠ l} t(l, l')`` and ``cov_s(k) = Σ_z μ_s(k,cov,z)``.
+  in ``k`` (λ >= 0), with ``t̃(l) = max t(l, l')`` over the other locations ``l'`` that are
+  not depots (a grounded UAV relays nothing, 3.3) and ``cov_s(k) = Σ_z μ_s(k,cov,z)``.
   Valid for every plan: nobody at ``l`` can send to Ω, so the data made there (by MODEL 3.11,
   summed over the UAVs at ``l``) leaves for UAVs at other locations, at a rate of at most
   ``t̃(l)``, within the relay time (3.12) the UAVs at ``l`` have left after coverage (3.9). The

@@ -372,6 +372,21 @@ def test_offload_rows_hold_for_feasible_plans(name: str, n: int) -> None:
     assert max(rows.values()) <= 1e-9
 
 
+def test_rate_out_leaves_out_depots() -> None:
+    # tiny-brute (D A B E, depots D and E): B links to A at 0.4; a faster link to the depot E
+    # (0.9) does not count, since a UAV at E is grounded and receives nothing (MODEL 3.3, 3.11)
+    from decomp.columns import rate_out
+    from tests.decomp.test_pricing import _brute_doc
+
+    doc = _brute_doc()
+    assert doc["locations"][2]["name"] == "B" and doc["locations"][3]["name"] == "E"
+    doc["links"]["uav"][2][3] = doc["links"]["uav"][3][2] = 0.9
+    inst = instances.parse(doc)
+    assert rate_out(inst, 2) == pytest.approx(0.4)
+    doc["links"]["uav"][2][1] = doc["links"]["uav"][1][2] = 0.0
+    assert rate_out(instances.parse(doc), 2) == 0.0
+
+
 def test_offload_rows_cut_the_lp_on_sf_micro() -> None:
     # sf-micro with 3 UAVs: the root LP with the rows is lower (0.591278) than without
     # (0.595523) and stays above the compact optimum 0.566216.
