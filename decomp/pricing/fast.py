@@ -13,7 +13,8 @@ So the columns, ``best_by_interval``, ``best_by_arc``, ``n_labels`` and ``reduce
 the reference, ties included.
 
 The node values come from :func:`.node_kernel.node_values`, one compiled call per equipment set
-(the same LPs as the reference's :func:`.node_value.solve_node`, bit for bit). What stays in
+(the same LPs as the reference's :func:`.node_value.solve_node`, bit for bit, the offload rows'
+terms included: :meth:`Duals.node_omega` per node). What stays in
 Python: the set-up (the reference's ``_Pricer`` precomputes successors, packs and hops) and
 building the columns from the paths and pack masks the kernel copies out of its pool by parent
 pointers. With more than :data:`MAX_PACKS` packs worth carrying
@@ -48,7 +49,7 @@ from ..duals import Duals
 from . import labeling
 from .labeling import _EPS, ALL_EQUIPMENT_SETS, POSITIVE, PricingResult, _Pricer, price
 from .node_kernel import node_values
-from .node_value import node_value, t_hat
+from .node_value import t_hat
 
 __all__ = ["INITIAL_CAPACITY", "MAX_PACKS", "RANGES_PER_THREAD", "THREADS_MIN_WORK_S", "price_fast",
            "warm_up"]
@@ -651,9 +652,13 @@ def price_fast(inst: Instance, duals: Duals, *,
     row_of[node_k, node_loc] = np.arange(len(nodes))
     that = np.array([t_hat(inst, loc) for loc in range(L)])
     bonus = None if duals.visit is None else duals.visit[uav_class]
-    offload_rows = [] if duals.offload is None else \
-        [i for i in range(len(nodes)) if duals.offload[node_k[i], node_loc[i]] != 0.0
-         and inst.ground_rate[node_loc[i]] <= 0]
+    # the nodes' ω and t(l, Ω), with the offload rows' terms where they have a dual
+    node_om = np.zeros(len(nodes)) if duals.omega is None else \
+        np.asarray(duals.omega, np.float64)[node_k]
+    node_tom = np.asarray(inst.ground_rate, np.float64)[node_loc]
+    if duals.offload is not None:
+        for i in np.flatnonzero(duals.offload[node_k, node_loc] != 0.0):
+            node_om[i], node_tom[i] = duals.node_omega(int(node_k[i]), int(node_loc[i]), inst)
     mu_of: dict[tuple[str, ...], np.ndarray] = {}
 
     # One kernel run per equipment set and range of starts, each with its own accumulators
@@ -682,17 +687,7 @@ def price_fast(inst: Instance, duals: Duals, *,
         nval = np.full((T, L), np.nan)
         nwork = np.full((T, L), np.nan)
         val, work, mu_of[Q] = node_values(inst, node_k, node_loc, Q, duals.service, duals.omega,
-                                          bonus, that)
-        for ri in offload_rows:
-            # the offload rows' terms, which the kernel does not take: the reference's LP
-            k, loc = int(node_k[ri]), int(node_loc[ri])
-            omega, t_omega = duals.node_omega(k, loc, inst)
-            v = node_value(inst, k, loc, Q, duals.service[k], omega_k=omega, t_omega=t_omega)
-            val[ri] = v.value + (0.0 if bonus is None else float(bonus[k, loc]))
-            work[ri] = v.work
-            mu_of[Q][ri] = 0.0
-            for (m, z), x in v.mu.items():
-                mu_of[Q][ri, m, z] = x
+                                          bonus, that, node_omega=(node_om, node_tom))
         nval[node_k, node_loc] = val
         nwork[node_k, node_loc] = work
         jobs += [(Q, nval, nwork, float(wQ), (lo, hi))

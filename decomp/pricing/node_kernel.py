@@ -139,7 +139,7 @@ def _solve_items(c: Any, a: Any, u: Any, cam: Any) -> Any:
 
 @numba.njit(cache=True)
 def _node_values(node_k: Any, node_loc: Any, radio: bool, camera: bool, gamma: Any, omega: Any,
-                 bonus: Any, demand: Any, quality: Any, s: Any, that: Any, ground: Any,
+                 bonus: Any, demand: Any, quality: Any, s: Any, that: Any, t_omega: Any,
                  tie_break: float, value: Any, work: Any, mu: Any) -> None:
     Z = quality.shape[2]
     cs = np.empty(2 * Z)
@@ -151,8 +151,8 @@ def _node_values(node_k: Any, node_loc: Any, radio: bool, camera: bool, gamma: A
     zs = np.empty(2 * Z, np.int64)
     for r in range(node_k.shape[0]):
         k, loc = node_k[r], node_loc[r]
-        om = omega[k]
-        t_om = ground[loc]
+        om = omega[r]
+        t_om = t_omega[r]
         th = that[loc]
         base = om * t_om if radio else 0.0
         n = 0
@@ -196,7 +196,8 @@ def _node_values(node_k: Any, node_loc: Any, radio: bool, camera: bool, gamma: A
 
 def node_values(inst: Any, node_k: np.ndarray, node_loc: np.ndarray, equipment: tuple[str, ...],
                 gamma: np.ndarray, omega: np.ndarray | None, bonus: np.ndarray | None,
-                that: np.ndarray, tie_break: float = TIE_BREAK
+                that: np.ndarray, tie_break: float = TIE_BREAK,
+                node_omega: tuple[np.ndarray, np.ndarray] | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The node LPs of the airborne nodes ``(node_k[r], node_loc[r])`` with ``equipment``.
 
@@ -213,6 +214,12 @@ def node_values(inst: Any, node_k: np.ndarray, node_loc: np.ndarray, equipment: 
         0); the reward per visit of the sortie's class, shape ``(T, L)`` (None: 0).
     that
         ``t_hat`` of every location, shape ``(L,)``.
+    tie_break
+        The tie-break weight of the node LP.
+    node_omega
+        Per node, ``(ω', t')`` to use instead of ``ω(k)`` and ``t(l, Ω)``: the node LP with the
+        offload rows' terms (:meth:`decomp.duals.Duals.node_omega`); None: ``omega`` and the
+        ground rates.
 
     Returns
     -------
@@ -221,19 +228,23 @@ def node_values(inst: Any, node_k: np.ndarray, node_loc: np.ndarray, equipment: 
         μ on a ``(2, Z)`` grid (0 where ``NodeValue.mu`` has no entry).
     """
     T, L = inst.n_epochs, inst.n_locations
-    N = int(node_k.shape[0])
+    nk = np.ascontiguousarray(node_k, np.int64)
+    nl = np.ascontiguousarray(node_loc, np.int64)
+    N = int(nk.shape[0])
+    if node_omega is None:
+        om = np.zeros(N) if omega is None else np.asarray(omega, np.float64)[nk]
+        t_om = np.asarray(inst.ground_rate, np.float64)[nl]
+    else:
+        om, t_om = node_omega
     value = np.empty(N)
     work = np.empty(N)
     mu = np.zeros((N, 2, inst.n_zones))
-    _node_values(np.ascontiguousarray(node_k, np.int64), np.ascontiguousarray(node_loc, np.int64),
-                 "radio" in equipment, "camera" in equipment,
-                 np.ascontiguousarray(gamma, np.float64),
-                 np.zeros(T) if omega is None else np.ascontiguousarray(omega, np.float64),
+    _node_values(nk, nl, "radio" in equipment, "camera" in equipment,
+                 np.ascontiguousarray(gamma, np.float64), np.ascontiguousarray(om, np.float64),
                  np.zeros((T, L)) if bonus is None else np.ascontiguousarray(bonus, np.float64),
                  np.ascontiguousarray(inst.demand, np.float64),
                  np.ascontiguousarray(inst.quality, np.float64),
                  np.ascontiguousarray(inst.data_per_work, np.float64),
-                 np.ascontiguousarray(that, np.float64),
-                 np.ascontiguousarray(inst.ground_rate, np.float64), float(tie_break),
-                 value, work, mu)
+                 np.ascontiguousarray(that, np.float64), np.ascontiguousarray(t_om, np.float64),
+                 float(tie_break), value, work, mu)
     return value, work, mu

@@ -78,6 +78,34 @@ def test_tiny(name: str) -> None:
         _compare(inst, rng.random((T, 2, Z)), rng.random(T), rng.normal(0, 1, (T, L)))
 
 
+def test_per_node_omega_terms() -> None:
+    # (ω', t') per node, as the offload rows give them (Duals.node_omega), instead of ω(k) and
+    # t(l, Ω): the reference's LP with the same two numbers, bit for bit
+    inst = instances.load("sf-micro")
+    rng = np.random.default_rng(11)
+    T, Z = inst.n_epochs, inst.n_zones
+    air = [loc for loc in range(inst.n_locations) if not inst.is_depot[loc]]
+    nodes = [(k, loc) for k in range(1, T - 1) for loc in air]
+    nk = np.array([k for k, _ in nodes], np.int64)
+    nl = np.array([loc for _, loc in nodes], np.int64)
+    that = np.array([t_hat(inst, loc) for loc in range(inst.n_locations)])
+    om = rng.random(len(nodes)) * 0.5
+    tom = rng.random(len(nodes)) * (rng.random(len(nodes)) < 0.5)
+    gamma = rng.random((T, 2, Z)) * (rng.random((T, 2, Z)) < 0.5)
+    for Q in SETS:
+        value, work, mu = node_values(inst, nk, nl, Q, gamma, np.full(T, 9.0), None, that,
+                                      node_omega=(om, tom))
+        for r, (k, loc) in enumerate(nodes):
+            ref = solve_node(gamma[k], inst.demand[k], inst.quality[loc], inst.data_per_work,
+                             that[loc], "radio" in Q, "camera" in Q, omega=float(om[r]),
+                             t_omega=float(tom[r]))
+            assert value[r] == ref.value and work[r] == ref.work, (Q, k, loc)
+            grid = np.zeros_like(mu[r])
+            for (m, z), x in ref.mu.items():
+                grid[m, z] = x
+            assert np.array_equal(mu[r], grid), (Q, k, loc)
+
+
 def test_no_nodes() -> None:
     inst = instances.load("sf-micro")
     empty = np.zeros(0, np.int64)

@@ -92,7 +92,7 @@ def test_sf_micro_matches_reference(sf_micro: instances.Instance,
 
 def test_offload_duals_match_reference(sf_micro: instances.Instance) -> None:
     # λ(k, l) at sf-micro's two locations without a ground link (L31, L32): the kernel's node
-    # values there are replaced by the reference's LP with the offload terms.
+    # LPs there take the offload terms (ω', t') per node, as the reference's LP does.
     rng = np.random.default_rng(8)
     nog = [loc for loc in range(sf_micro.n_locations)
            if sf_micro.ground_rate[loc] <= 0 and not sf_micro.is_depot[loc]]
