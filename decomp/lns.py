@@ -242,7 +242,9 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             pairs: bool = True, lift: float | None = None, near: int = 0,
             ahead: Callable[..., Pending] | None = None, zero_level: float | None = None,
             stall: float | None = None,
-            restarts: Sequence[tuple[Plan, float]] = ()) -> tuple[Plan, float, dict[str, Any]]:
+            restarts: Sequence[tuple[Plan, float]] = (),
+            on_improve: Callable[[Plan, float], None] | None = None
+            ) -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
 
     Parameters
@@ -304,6 +306,9 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         Other checked plans and their J (e.g. the other phases' plans, best first): when the
         passes end at a local optimum with time left (or have used their ``rounds`` of
         pairs), they start again from the next of them (the best J seen is kept).
+    on_improve
+        Called with the plan and its J each time the best J seen rises (e.g. to report
+        progress while the search goes on); the search does not wait for anything it does.
 
     Returns
     -------
@@ -327,7 +332,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     run = _Passes(cg, inst, plan, objective, solve_paths, deadline=deadline, rounds=rounds,
                   max_inner=max_inner, remaining=remaining, step=first_step, launch=launch,
                   pairs=pairs, lift=lift, near=near, ahead=ahead, zero_level=zero_level,
-                  stall=stall, with_restarts=bool(restarts))
+                  stall=stall, with_restarts=bool(restarts), on_improve=on_improve)
     others = list(restarts)
     try:
         while run.search() and others and not deadline() and not run.short_of_time():
@@ -365,6 +370,7 @@ class _Passes:
     zero_level: float | None
     stall: float | None
     with_restarts: bool
+    on_improve: Callable[[Plan, float], None] | None = None
     # "single": one free UAV per step; "lift": the same, with moves on a plateau; "pairs"
     stage: str = "single"
     tried: int = 0
@@ -423,6 +429,8 @@ class _Passes:
                           int((sigma < level - 1e-9).sum()), sigma.size, level)
         if self.best > before:
             self.improved += 1
+            if self.on_improve is not None:
+                self.on_improve(self.best_plan, self.best)
         gain = 0.0
         if moves:
             sc, j, p = max(moves, key=lambda m_: m_[0])

@@ -781,9 +781,27 @@ class _Solve:
                     "required_classes": req_cls, "hint_classes": req_cls + hint_cls,
                     "floor": floor}
 
+        reports: dict[int, CheckReport] = {}     # the checked plans' reports, by id
+
         def outcome(r: RepairResult | None) -> Outcome:
             plan_, rep_ = (None, None) if r is None else _agreeing(inst, r.plan, r.objective)
-            return (None, None) if plan_ is None or rep_ is None else (plan_, rep_.objective)
+            if plan_ is None or rep_ is None:
+                return None, None
+            reports[id(plan_)] = rep_
+            return plan_, rep_.objective
+
+        def improved(plan_: Plan, j_: float) -> None:
+            # the incumbent while the search goes on (the progress lines show it; Ctrl-C in
+            # the middle of a step keeps it); not one of the plans restarts start from
+            rep_ = reports.get(id(plan_))
+            if rep_ is None:
+                plan_c, rep_ = _checked(inst, plan_)
+                if plan_c is None or rep_ is None:
+                    return
+            if self.best_rep is None or rep_.objective > self.best_rep.objective + 1e-12:
+                self.best_plan, self.best_rep = plan_, rep_
+                self.source = "fix-and-reprice"
+                log.info("fix-and-reprice: J %.6f, %.1f s", rep_.objective, self.elapsed())
 
         stopped_at: list[Outcome] = []    # the plan of a step that Ctrl-C ended in SCIP
 
@@ -833,7 +851,8 @@ class _Solve:
                 launch=Launched if two else None, pairs=p.lns_pairs, lift=p.lns_lift,
                 near=p.lns_near, ahead=Ahead if pipe else None,
                 zero_level=None if p.lns_zero_level is None or bound is None or bound <= 0
-                else p.lns_zero_level * bound, stall=p.lns_stall, restarts=restarts)
+                else p.lns_zero_level * bound, stall=p.lns_stall, restarts=restarts,
+                on_improve=improved)
             self.interrupted = bool(info.pop("interrupted", False))
             if again:
                 info["restarted"] = info.get("restarted", 0) + 1

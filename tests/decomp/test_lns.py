@@ -62,12 +62,15 @@ def test_repricing_the_idle_uav_against_the_camera_uav_finds_the_relay() -> None
     start = _camera_alone(inst)
     assert check(inst, start).objective == pytest.approx(0.0, abs=1e-12)
     cg = converged_root(inst, 2)
+    seen: list[tuple[Plan, float]] = []
     plan, j, info = improve(cg, start, 0.0, _solve_paths(inst, 2), deadline=lambda: False,
-                            pairs=False)
+                            pairs=False, on_improve=lambda p, v: seen.append((p, v)))
     assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
     assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
     assert info == {"tried": 2, "improved": 1}
     assert cg.master.lower_bounds == {}      # the fixings are released
+    # the improvement was reported as it was found: the plan returned, with its J
+    assert len(seen) == 1 and seen[0][0] is plan and seen[0][1] == j
 
 
 def test_nothing_is_tried_past_the_deadline() -> None:

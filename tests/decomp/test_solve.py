@@ -848,3 +848,37 @@ def test_the_solve_prices_on_one_thread_while_the_concurrent_master_runs(
     assert started and res.counts["dive_steps"] > 0
     assert {t for t, running in calls if not running} == {2}
     assert {t for t, running in calls if running} == {1}
+
+
+def test_fix_and_reprice_improvements_become_the_incumbent_as_they_come(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # tiny-relay with 2 UAVs, every integer master finding nothing: the start plan is the
+    # incumbent when fix-and-reprice starts. Its improvement (here the hand optimum) is the
+    # solve's incumbent as soon as it is reported, so the progress lines show it, and a Ctrl-C
+    # that comes after it (here, raised past fix-and-reprice's own handler) keeps it.
+    from formulations.plan import plan_from_dict
+    from tests.tiny import plan_doc
+
+    inst = instances.parse(instance_doc("tiny-relay"))
+    optimum = TINY["tiny-relay"][1][2][2]
+    best = plan_from_dict(plan_doc("tiny-relay", 2, inst.content_hash), inst)
+    assert check(inst, best).objective == pytest.approx(optimum, abs=1e-9)
+    real = SOLVE_MODULE.repair
+    started: list[float] = []
+
+    def nothing(*a: Any, **kw: Any) -> Any:
+        return dataclasses.replace(real(*a, **kw), plan=None, objective=None)
+
+    def reprice(cg: Any, start: Any, start_j: float, *a: Any, **kw: Any) -> Any:
+        started.append(start_j)
+        kw["on_improve"](best, check(inst, best).objective)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(SOLVE_MODULE, "repair", nothing)
+    monkeypatch.setattr(SOLVE_MODULE, "improve", reprice)
+    res = solve(inst, 2, params=dataclasses.replace(FAST, concurrent=False, branching=False))
+    assert len(started) == 1 and started[0] < optimum - 1e-3
+    assert res.objective == pytest.approx(optimum, abs=1e-9)
+    assert res.source == "fix-and-reprice"
+    assert res.message is not None and "interrupted" in res.message
+    assert res.plan is not None and check(inst, res.plan).feasible
