@@ -781,23 +781,28 @@ class _Solve:
                     "required_classes": req_cls, "hint_classes": req_cls + hint_cls,
                     "floor": floor}
 
-        reports: dict[int, CheckReport] = {}     # the checked plans' reports, by id
+        # the checked plans of this run and their reports, by id (the plan is kept with its
+        # report so that an id is never reused for another plan)
+        reports: dict[int, tuple[Plan, CheckReport]] = {}
 
         def outcome(r: RepairResult | None) -> Outcome:
             plan_, rep_ = (None, None) if r is None else _agreeing(inst, r.plan, r.objective)
             if plan_ is None or rep_ is None:
                 return None, None
-            reports[id(plan_)] = rep_
+            reports[id(plan_)] = plan_, rep_
             return plan_, rep_.objective
 
         def improved(plan_: Plan, j_: float) -> None:
             # the incumbent while the search goes on (the progress lines show it; Ctrl-C in
             # the middle of a step keeps it); not one of the plans restarts start from
-            rep_ = reports.get(id(plan_))
-            if rep_ is None:
+            known = reports.get(id(plan_))
+            if known is not None and known[0] is plan_:
+                rep_: CheckReport | None = known[1]
+            else:
                 plan_c, rep_ = _checked(inst, plan_)
-                if plan_c is None or rep_ is None:
+                if plan_c is None:
                     return
+            assert rep_ is not None
             if self.best_rep is None or rep_.objective > self.best_rep.objective + 1e-12:
                 self.best_plan, self.best_rep = plan_, rep_
                 self.source = "fix-and-reprice"
