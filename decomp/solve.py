@@ -781,8 +781,9 @@ class _Solve:
                     "required_classes": req_cls, "hint_classes": req_cls + hint_cls,
                     "floor": floor}
 
-        # the checked plans of this run and their reports, by id (the plan is kept with its
-        # report so that an id is never reused for another plan)
+        # the last checked plans of this run and their reports, by id (the plan is kept with
+        # its report so that an id is never reused for another plan); a step reports the best
+        # of its own plans, so the last few are enough
         reports: dict[int, tuple[Plan, CheckReport]] = {}
 
         def outcome(r: RepairResult | None) -> Outcome:
@@ -790,6 +791,8 @@ class _Solve:
             if plan_ is None or rep_ is None:
                 return None, None
             reports[id(plan_)] = plan_, rep_
+            while len(reports) > 8:
+                del reports[next(iter(reports))]
             return plan_, rep_.objective
 
         def improved(plan_: Plan, j_: float) -> None:
@@ -868,8 +871,10 @@ class _Solve:
                     new_plan, new_j = plan_, j_
             self.lns_starts.add(round(new_j, 9))      # a local optimum (or the deadline's)
             if new_j > self.best_rep.objective + 1e-12:
-                self.best_plan, self.best_rep = _checked(inst, new_plan)
-                self.source = "fix-and-reprice"
+                plan_c, rep_c = _checked(inst, new_plan)
+                if plan_c is not None and rep_c is not None:    # (every plan here was checked)
+                    self.best_plan, self.best_rep = plan_c, rep_c
+                    self.source = "fix-and-reprice"
             self.phase_event("reprice")
             log.info("fix-and-reprice: %d steps tried, %d improvements, %d moves on a plateau, "
                      "%d restarts, J %.6f, %.1f s", info["tried"], info["improved"],

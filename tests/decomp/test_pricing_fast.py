@@ -97,11 +97,15 @@ def test_offload_duals_match_reference(sf_micro: instances.Instance) -> None:
     nog = [loc for loc in range(sf_micro.n_locations)
            if sf_micro.ground_rate[loc] <= 0 and not sf_micro.is_depot[loc]]
     assert len(nog) == 2
+    grounded = [loc for loc in range(sf_micro.n_locations)
+                if sf_micro.ground_rate[loc] > 0 and not sf_micro.is_depot[loc]][:2]
+    assert grounded
     seen = 0
     for _ in range(4):
         d = _random_duals(sf_micro, rng)
         off = np.zeros((sf_micro.n_epochs, sf_micro.n_locations))
         off[:, nog] = rng.random((sf_micro.n_epochs, len(nog))) * 0.5
+        off[:, grounded] = 0.4        # ignored where there is a ground link (no row there)
         d = Duals(d.service, d.window, d.delivery, d.flow, d.fleet,
                   rng.random(sf_micro.n_epochs) * 0.3, offload=off)
         res = _assert_same(sf_micro, d)
