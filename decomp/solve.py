@@ -781,33 +781,19 @@ class _Solve:
                     "required_classes": req_cls, "hint_classes": req_cls + hint_cls,
                     "floor": floor}
 
-        # the last checked plans of this run and their reports, by id (the plan is kept with
-        # its report so that an id is never reused for another plan); a step reports the best
-        # of its own plans, so the last few are enough
-        reports: dict[int, tuple[Plan, CheckReport]] = {}
-
         def outcome(r: RepairResult | None) -> Outcome:
             plan_, rep_ = (None, None) if r is None else _agreeing(inst, r.plan, r.objective)
-            if plan_ is None or rep_ is None:
-                return None, None
-            reports[id(plan_)] = plan_, rep_
-            while len(reports) > 8:
-                del reports[next(iter(reports))]
-            return plan_, rep_.objective
+            return (None, None) if plan_ is None or rep_ is None else (plan_, rep_.objective)
 
         def improved(plan_: Plan, j_: float) -> None:
             # the incumbent while the search goes on (the progress lines show it; Ctrl-C in
-            # the middle of a step keeps it); not one of the plans restarts start from
-            known = reports.get(id(plan_))
-            if known is not None and known[0] is plan_:
-                rep_: CheckReport | None = known[1]
-            else:
-                plan_c, rep_ = _checked(inst, plan_)
-                if plan_c is None:
-                    return
-            assert rep_ is not None
+            # the middle of a step keeps it); not one of the plans restarts start from. Checked
+            # again for its report (2 ms on sf-large, a dozen times a solve)
+            plan_c, rep_ = _checked(inst, plan_)
+            if plan_c is None or rep_ is None:
+                return
             if self.best_rep is None or rep_.objective > self.best_rep.objective + 1e-12:
-                self.best_plan, self.best_rep = plan_, rep_
+                self.best_plan, self.best_rep = plan_c, rep_
                 self.source = "fix-and-reprice"
                 log.info("fix-and-reprice: J %.6f, %.1f s", rep_.objective, self.elapsed())
 
@@ -870,11 +856,8 @@ class _Solve:
                 if plan_ is not None and j_ is not None and j_ > new_j:
                     new_plan, new_j = plan_, j_
             self.lns_starts.add(round(new_j, 9))      # a local optimum (or the deadline's)
-            if new_j > self.best_rep.objective + 1e-12:
-                plan_c, rep_c = _checked(inst, new_plan)
-                if plan_c is not None and rep_c is not None:    # (every plan here was checked)
-                    self.best_plan, self.best_rep = plan_c, rep_c
-                    self.source = "fix-and-reprice"
+            if new_j > self.best_rep.objective + 1e-12:     # (a step Ctrl-C ended in SCIP)
+                improved(new_plan, new_j)
             self.phase_event("reprice")
             log.info("fix-and-reprice: %d steps tried, %d improvements, %d moves on a plateau, "
                      "%d restarts, J %.6f, %.1f s", info["tried"], info["improved"],
