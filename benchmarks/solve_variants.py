@@ -66,9 +66,12 @@ def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
             "bound": "" if res.bound is None else round(res.bound, 6),
             "gap": "" if res.gap is None else round(res.gap, 6), "source": res.source or "",
             "lns_tried": res.counts.get("lns_tried", 0),
+            "lns_improved": res.counts.get("lns_improved", 0),
             "bp_nodes": res.counts.get("bp_nodes", 0),
             "bp_complete": int(bool(res.counts.get("bp_complete", 0))),
-            "branch_s": round(res.timings.get("branch", 0.0), 2),
+            # where the time went (s; 0 for a phase that did not run)
+            **{f"{k}_s": round(res.timings.get(k, 0.0), 2)
+               for k in ("lp", "dive", "integer", "branch", "lns", "concurrent")},
             "wall_s": round(wall, 2), "total_s": round(res.timings["total"], 2)}
 
 

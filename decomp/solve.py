@@ -190,7 +190,7 @@ class _Solve:
         self.bound: float | None = None
         self.root_paths: dict[tuple[object, ...], float] = defaultdict(float)
         self.int_kwargs: dict[str, Any] = {}
-        self.node_params: dict[str, Any] = {}
+        self.scip_params: dict[str, Any] = {}
         self.bg: BackgroundRepair | None = None
         self.dres = DiveResult()
         self.skip_bp = self.bp_to_lns = False
@@ -377,8 +377,11 @@ class _Solve:
             relay=p.integer_relay, rounding=p.integer_rounding,
             rounding_max_free=p.integer_rounding_free, rounding_fallback=self.root_paths,
             stall_s=None if self.time_limit is None else p.integer_stall_s)
-        self.node_params = {} if p.integer_node_limit is None \
+        # SCIP parameters of the integer master and the concurrent one
+        self.scip_params = {} if p.integer_node_limit is None \
             else {"limits/nodes": p.integer_node_limit}
+        if p.integer_rens_nodes is not None:
+            self.scip_params["heuristics/rens/maxnodes"] = p.integer_rens_nodes
         return None
 
     def usable(self) -> bool:
@@ -405,7 +408,7 @@ class _Solve:
                                        hint=start_sorties, hint_classes=start_cls,
                                        time_limit=bg_limit,
                                        **{**self.int_kwargs, "verbose": False,
-                                          "params": {**CONCURRENT_PARAMS, **self.node_params}})
+                                          "params": {**CONCURRENT_PARAMS, **self.scip_params}})
             self.children.add(self.bg)
             log.info("concurrent integer master: %d root paths in another process, %.0f s",
                      len(root_cand), bg_limit)
@@ -538,7 +541,7 @@ class _Solve:
         try:
             res = repair(self.inst, self.n, cand + greedy_sorties, hint=hint,
                          hint_classes=hint_cls, time_limit=limit,
-                         params=self.node_params or None, rounding_lp_paths=lp_paths,
+                         params=self.scip_params or None, rounding_lp_paths=lp_paths,
                          **self.int_kwargs)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             self.interrupted, res = True, None

@@ -144,6 +144,42 @@ def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and
         assert res.counts["concurrent"] == int(concurrent)
 
 
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
+def test_the_rens_node_limit_reaches_both_integer_masters_only(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # tiny-relay with 2 UAVs: integer_rens_nodes is a SCIP parameter of the integer master
+    # and of the concurrent one (beside its own), not of fix-and-reprice's integer masters
+    calls: list[dict[str, Any]] = []
+    real_repair, real_bg = SOLVE_MODULE.repair, SOLVE_MODULE.BackgroundRepair
+
+    def repair(*a: object, **kw: Any) -> object:
+        calls.append({"where": "lns" if "floor" in kw else "integer", **kw})
+        return real_repair(*a, **kw)
+
+    def background(*a: object, **kw: Any) -> object:
+        if "floor" not in kw:
+            calls.append({"where": "concurrent", **kw})
+        return real_bg(*a, **kw)
+
+    monkeypatch.setattr(SOLVE_MODULE, "repair", repair)
+    monkeypatch.setattr(SOLVE_MODULE, "BackgroundRepair", background)
+    inst = instances.parse(instance_doc("tiny-relay"))
+    optimum = TINY["tiny-relay"][1][2][2]
+    res = solve(inst, 2, time_limit=60, params=dataclasses.replace(
+        FAST, integer_rens_nodes=7, bp_min_nodes=10**9))
+    assert SolveParams().integer_rens_nodes == 200
+    _valid(res, inst, optimum)
+    by = {c["where"]: c.get("params") or {} for c in calls}
+    assert by["integer"] == {"heuristics/rens/maxnodes": 7}
+    assert by["concurrent"] == {"separating/maxroundsroot": 0, "heuristics/rens/maxnodes": 7}
+    assert "lns" in by and "heuristics/rens/maxnodes" not in by["lns"]
+    # None: neither has one (SCIP's own limit)
+    calls.clear()
+    solve(inst, 2, time_limit=60, params=dataclasses.replace(FAST, bp_min_nodes=10**9,
+                                                             integer_rens_nodes=None))
+    assert all("heuristics/rens/maxnodes" not in (c.get("params") or {}) for c in calls)
+
+
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the second search needs two cores")
 def test_fix_and_reprice_with_a_second_search_in_a_child(sf_micro: instances.Instance) -> None:
     # sf-micro with 2 UAVs, the tree stopped at once: fix-and-reprice's integer masters run
@@ -663,6 +699,7 @@ def test_sf_micro_full_policy(uavs: int) -> None:
     ("integer_rounding_free", -1, "integer_rounding_free must be >= 0"),
     ("integer_rounding_root_lp", -1, "integer_rounding_root_lp must be >= 0"),
     ("concurrent_max_paths", -1, "concurrent_max_paths must be >= 0"),
+    ("integer_rens_nodes", -1, "integer_rens_nodes must be >= 0"),
     ("integer_rounding", 1.5, "integer_rounding must be None or in"),
     ("lp_share", 0.9, "with a sum of at most 1"),
 ])
