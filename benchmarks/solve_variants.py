@@ -60,11 +60,17 @@ def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
         if not rep.feasible or res.objective is None or \
                 abs(rep.objective - res.objective) > 1e-6:
             raise RuntimeError(f"variant {spec}: the plan does not pass the checker")
+    # the best plan of the phases before fix-and-reprice (it starts from it; a tree resumed
+    # after it may add one): how much of J is fix-and-reprice's
+    phases = [i for i in res.incumbents if i.source != "fix-and-reprice"]
     return {"instance": inst.name, "uavs": n, "time_limit_s": time_limit, "variant": spec,
             "round": round_, "status": res.status,
             "J": "" if res.objective is None else round(res.objective, 6),
             "bound": "" if res.bound is None else round(res.bound, 6),
             "gap": "" if res.gap is None else round(res.gap, 6), "source": res.source or "",
+            "phases_J": round(phases[-1].objective, 6) if phases else "",
+            "phases_source": phases[-1].source if phases else "",
+            "phases_s": round(phases[-1].time_s, 2) if phases else "",
             "lns_tried": res.counts.get("lns_tried", 0),
             "lns_improved": res.counts.get("lns_improved", 0),
             "bp_nodes": res.counts.get("bp_nodes", 0),

@@ -10,9 +10,9 @@ The entry point is :func:`solve`::
 """
 
 from .params import SolveParams, parse_params
-from .result import Result
+from .result import Incumbent, Result
 from .solve import solve
 from .stop import AnyOf, GapReached, MaxIterations, MaxRuntime, NoImprovement, StoppingCriterion
 
-__all__ = ["AnyOf", "GapReached", "MaxIterations", "MaxRuntime", "NoImprovement", "Result",
-           "SolveParams", "StoppingCriterion", "parse_params", "solve"]
+__all__ = ["AnyOf", "GapReached", "Incumbent", "MaxIterations", "MaxRuntime", "NoImprovement",
+           "Result", "SolveParams", "StoppingCriterion", "parse_params", "solve"]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from formulations.check import CheckReport
 from formulations.plan import Plan
@@ -19,6 +19,18 @@ STATUSES = ("optimal", "feasible", "infeasible", "no_plan")
 
 #: J and the bound agree to this (relative): the gap is closed.
 GAP_CLOSED = 1e-6
+
+
+class Incumbent(NamedTuple):
+    """One rise of a solve's incumbent (:attr:`Result.incumbents`)."""
+
+    #: Seconds since the solve started, when the solve took the plan (the concurrent
+    #: master's when its result was collected, not when its search found it).
+    time_s: float
+    #: The plan's J, the checker's.
+    objective: float
+    #: The step that found the plan (as :attr:`Result.source`).
+    source: str
 
 
 @dataclass
@@ -82,6 +94,9 @@ class Result:
         ``bp_resumed`` (1 when it went on after fix-and-reprice, in the time left).
     message
         A note for the user (what stopped, what was skipped).
+    incumbents
+        Each rise of the incumbent in order (:class:`Incumbent`: when, J, which step), the
+        last one ``plan``'s: where a time-limited solve's plan came from, and how J grew.
     """
 
     status: str
@@ -98,6 +113,7 @@ class Result:
     timings: dict[str, float] = field(default_factory=dict)
     counts: dict[str, int] = field(default_factory=dict)
     message: str = ""
+    incumbents: list[Incumbent] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -115,6 +131,18 @@ class Result:
                              "not valid")
         if self.status == "optimal" and (self.gap is None or self.gap > GAP_CLOSED):
             raise ValueError("optimal needs a closed gap")
+        if self.incumbents:
+            self._check_incumbents()
+
+    def _check_incumbents(self) -> None:
+        inc = self.incumbents
+        if any(b.objective <= a.objective or b.time_s < a.time_s
+               for a, b in zip(inc, inc[1:], strict=False)):
+            raise ValueError("the incumbents' J must rise, in time order")
+        last = inc[-1]
+        if self.objective is None or abs(last.objective - self.objective) > 1e-9 or \
+                last.source != self.source:
+            raise ValueError("the last incumbent must be the result's plan (its J and source)")
 
     def stats_frame(self) -> pd.DataFrame:
         """The per-iteration statistics as a table (one row per iteration)."""
@@ -133,7 +161,8 @@ class Result:
                 "gap": self.gap, "lp_value": self.lp_value, "lp_converged": self.lp_converged,
                 "stopped_by": self.stopped_by, "source": self.source,
                 "iterations": len(self.iterations), "timings": dict(self.timings),
-                "counts": dict(self.counts), "message": self.message}
+                "counts": dict(self.counts), "message": self.message,
+                "incumbents": [i._asdict() for i in self.incumbents]}
 
 
-__all__ = ["GAP_CLOSED", "STATUSES", "Result"]
+__all__ = ["GAP_CLOSED", "STATUSES", "Incumbent", "Result"]

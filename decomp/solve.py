@@ -56,7 +56,7 @@ from .generation import ColumnGeneration, Iteration, Pricer, default_pricer
 from .lns import Outcome, improve
 from .master import MasterLP
 from .params import SolveParams
-from .result import GAP_CLOSED, Result
+from .result import GAP_CLOSED, Incumbent, Result
 from .stop import Progress, StoppingCriterion, relative_gap
 
 log = logging.getLogger("uavdecomp")
@@ -173,6 +173,7 @@ class _Solve:
         self.best_plan: Plan | None = None
         self.best_rep: CheckReport | None = None
         self.source = "none"
+        self.incumbents: list[Incumbent] = []     # each rise of the incumbent
         self.children = ChildSearches(p.pricing_threads)
         self.pricer = pricer
         self.master: MasterLP           # built by root()
@@ -232,6 +233,7 @@ class _Solve:
         if self.best_rep is not None and rep.objective <= self.best_rep.objective + 1e-12:
             return False
         self.best_plan, self.best_rep, self.source = plan, rep, source
+        self.incumbents.append(Incumbent(self.elapsed(), rep.objective, source))
         return True
 
     def report(self, it: Iteration, force: bool = False) -> None:
@@ -798,6 +800,7 @@ class _Solve:
             if self.best_rep is None or rep_.objective > self.best_rep.objective + 1e-12:
                 self.best_plan, self.best_rep = plan_c, rep_
                 self.source = "fix-and-reprice"
+                self.incumbents.append(Incumbent(self.elapsed(), rep_.objective, self.source))
                 log.info("fix-and-reprice: J %.6f, %.1f s", rep_.objective, self.elapsed())
 
         stopped_at: list[Outcome] = []    # the plan of a step that Ctrl-C ended in SCIP
@@ -923,7 +926,7 @@ class _Solve:
                            "bp_paced": int(self.slow == "pace"),
                            "bp_stalled": int(self.slow == "progress" or self.resume_stalled),
                            "bp_resumed": int(self.resumed)})},
-                      self.message)
+                      self.message, self.incumbents)
 
 
 def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",

@@ -219,6 +219,7 @@ def test_solve_cg_is_the_default_and_proves_the_tiny_optimum(
     assert r["objective"] == pytest.approx(0.5005, abs=1e-6)
     assert r["bound"] == pytest.approx(0.5005, abs=1e-6) and r["gap"] == pytest.approx(0, abs=1e-6)
     assert r["cg"]["lp_converged"] and "branch-and-price" in r["message"]
+    assert r["cg"]["incumbents"][-1]["objective"] == pytest.approx(r["objective"], abs=1e-12)
     assert "column generation on tiny-hover" in err and " it " in err
     assert stats.read_text().startswith("iteration,phase,columns")
     code, out, _ = _run(["check", str(ipath), str(plan), "--json"], capsys)

@@ -14,7 +14,7 @@ import pytest
 
 import instances
 from decomp.pricing.labeling import price
-from decomp.result import Result
+from decomp.result import Incumbent, Result
 from decomp.solve import SolveParams, solve
 from decomp.stop import MaxIterations
 from formulations.check import check
@@ -620,6 +620,43 @@ def test_result_refuses_an_invalid_bound() -> None:
     with pytest.raises(ValueError, match="optimal"):
         Result("optimal", res.plan, res.objective, res.objective + 0.1, 0.2, None, True,
                "converged", "cg", res.report)
+
+
+def test_the_incumbents_rise_to_the_plan() -> None:
+    inst = instances.parse(instance_doc("tiny-relay"))
+    res = solve(inst, 2, params=FAST)
+    assert res.objective == pytest.approx(0.25025, abs=1e-6)
+    inc = res.incumbents
+    assert inc, "a solve with a plan records where it came from"
+    assert inc[-1].objective == res.objective and inc[-1].source == res.source
+    assert all(b.objective > a.objective and b.time_s >= a.time_s
+               for a, b in zip(inc, inc[1:], strict=False))
+    assert 0.0 <= inc[0].time_s <= inc[-1].time_s <= res.timings["total"]
+    # (the first plan is the constructive one or the heuristic's, before any master)
+    assert inc[0].source == "greedy" or inc[0].source.startswith("heuristic:")
+    summary = res.summary()["incumbents"]
+    assert [(d["time_s"], d["objective"], d["source"]) for d in summary] == \
+        [tuple(i) for i in inc]
+
+
+def test_result_refuses_incumbents_that_do_not_end_at_its_plan() -> None:
+    inst = instances.parse(instance_doc("tiny-hover"))
+    res = solve(inst, 1, params=FAST)
+    assert res.objective is not None and res.objective > 0
+    j, src = res.objective, res.source
+    base = dataclasses.replace(res, incumbents=[])
+    with pytest.raises(ValueError, match="rise"):
+        dataclasses.replace(base, incumbents=[Incumbent(0.1, j, "greedy"),
+                                              Incumbent(0.2, j, src)])
+    with pytest.raises(ValueError, match="rise"):
+        dataclasses.replace(base, incumbents=[Incumbent(0.2, j / 2, "greedy"),
+                                              Incumbent(0.1, j, src)])
+    with pytest.raises(ValueError, match="last incumbent"):
+        dataclasses.replace(base, incumbents=[Incumbent(0.1, j / 2, src)])
+    with pytest.raises(ValueError, match="last incumbent"):
+        dataclasses.replace(base, incumbents=[Incumbent(0.1, j, "not-" + src)])
+    assert dataclasses.replace(base, incumbents=[Incumbent(0.1, j / 2, "greedy"),
+                                                 Incumbent(0.2, j, src)]).incumbents
 
 
 @pytest.mark.parametrize(("classes", "optimum"), [
