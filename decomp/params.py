@@ -84,9 +84,9 @@ class SolveParams:
         (median 0.2950) against 0.2330-0.2829 (median 0.2397) in four runs each, and at 30 s
         on sf-small the median rose with 9 UAVs (0.6040 against 0.5832, three runs each; the
         least fell, 0.5481 against 0.5693) and with 6 (0.3820 in all three, against 0.3732
-        once). On sf-large with 15 UAVs (no concurrent master) two runs each could not tell
-        it from SCIP's limit (0.3804 and 0.4272 against 0.4560 and 0.3931;
-        docs/benchmarks.md).
+        once). On sf-large with 15 UAVs (no concurrent master, the in-process master alone)
+        four runs each gave median 0.4055 against 0.4313 with SCIP's limit (0.3804-0.4272
+        against 0.3931-0.4597): not acted on yet (docs/benchmarks.md).
     relay_columns
         Relay candidates in the integer master (:func:`formulations.repair.relay_sorties`;
         fix-and-reprice's: ``lns_relay_columns``).

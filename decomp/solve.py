@@ -232,9 +232,13 @@ class _Solve:
         self.plans.setdefault(round(rep.objective, 9), plan)
         if self.best_rep is not None and rep.objective <= self.best_rep.objective + 1e-12:
             return False
+        self.take(plan, rep, source)
+        return True
+
+    def take(self, plan: Plan, rep: CheckReport, source: str) -> None:
+        """The incumbent becomes ``plan``, a checked plan of higher J."""
         self.best_plan, self.best_rep, self.source = plan, rep, source
         self.incumbents.append(Incumbent(self.elapsed(), rep.objective, source))
-        return True
 
     def report(self, it: Iteration, force: bool = False) -> None:
         if not force and it.time_s - self.last_log < self.p.log_every_s:
@@ -798,9 +802,7 @@ class _Solve:
             if plan_c is None or rep_ is None:
                 return
             if self.best_rep is None or rep_.objective > self.best_rep.objective + 1e-12:
-                self.best_plan, self.best_rep = plan_c, rep_
-                self.source = "fix-and-reprice"
-                self.incumbents.append(Incumbent(self.elapsed(), rep_.objective, self.source))
+                self.take(plan_c, rep_, "fix-and-reprice")
                 log.info("fix-and-reprice: J %.6f, %.1f s", rep_.objective, self.elapsed())
 
         stopped_at: list[Outcome] = []    # the plan of a step that Ctrl-C ended in SCIP
