@@ -76,17 +76,19 @@ class SolveParams:
         A deterministic work limit on the integer master (SCIP nodes; with it and a root
         iteration limit the result does not depend on the machine's speed).
     integer_rens_nodes
-        A node limit on SCIP's RENS heuristic in the integer master and the concurrent one
+        A node limit on SCIP's RENS heuristic in the in-process integer master
         (``heuristics/rens/maxnodes``; None: SCIP's, 5000 under its aggressive heuristics).
-        On sf-large with 10 UAVs the concurrent master's first plan beyond the start plan is
-        RENS's, found after 90 s of its search with SCIP's limit and after 38 s with 200
-        (0.2183 at 100 s against 0.1929); whole solves at 300 s ended at J 0.2816-0.2950
-        (median 0.2950) against 0.2330-0.2829 (median 0.2397) in four runs each, and at 30 s
-        on sf-small the median rose with 9 UAVs (0.6040 against 0.5832, three runs each; the
-        least fell, 0.5481 against 0.5693) and with 6 (0.3820 in all three, against 0.3732
-        once). On sf-large with 15 UAVs (no concurrent master, the in-process master alone)
-        four runs each gave median 0.4055 against 0.4313 with SCIP's limit (0.3804-0.4272
-        against 0.3931-0.4597): not acted on yet (docs/benchmarks.md).
+        On sf-large with 15 UAVs (no concurrent master, this master alone) four runs each at
+        300 s gave median 0.4055 with 200 against 0.4313 with SCIP's limit (0.3804-0.4272
+        against 0.3931-0.4597; docs/benchmarks.md).
+    concurrent_rens_nodes
+        The same limit in the concurrent integer master. On sf-large with 10 UAVs its
+        first plan beyond the start plan is RENS's, found after 90 s of its search with
+        SCIP's limit and after 38 s with 200 (0.2183 at 100 s against 0.1929); whole solves
+        at 300 s with 200 in both masters ended at J 0.2816-0.2950 (median 0.2950) against
+        0.2330-0.2829 (median 0.2397) in four runs each, and at 30 s on sf-small the median
+        rose with 9 UAVs (0.6040 against 0.5832, three runs each; the least fell, 0.5481
+        against 0.5693) and with 6 (0.3820 in all three, against 0.3732 once).
     relay_columns
         Relay candidates in the integer master (:func:`formulations.repair.relay_sorties`;
         fix-and-reprice's: ``lns_relay_columns``).
@@ -299,6 +301,7 @@ class SolveParams:
     integer_gap: float | None = None
     integer_node_limit: int | None = None
     integer_rens_nodes: int | None = 200
+    concurrent_rens_nodes: int | None = 200
     relay_columns: bool = True
     integer_relay: str = "optimistic"
     integer_rounding: float | None = 1.0
@@ -376,8 +379,9 @@ class SolveParams:
             raise ValueError("bp_min_progress must be >= 0 or None")
         if self.pricing_threads is not None and self.pricing_threads < 1:
             raise ValueError("pricing_threads must be >= 1 or None")
-        if self.integer_rens_nodes is not None and self.integer_rens_nodes < 0:
-            raise ValueError("integer_rens_nodes must be >= 0 or None")
+        for name in ("integer_rens_nodes", "concurrent_rens_nodes"):
+            if getattr(self, name) is not None and getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0 or None")
         if self.concurrent_max_paths is not None and self.concurrent_max_paths < 0:
             raise ValueError("concurrent_max_paths must be >= 0 or None")
         if self.offload_rows not in ("tree", "converged", "start", "off"):

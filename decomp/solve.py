@@ -85,6 +85,11 @@ LNS_SECOND_PARAMS: dict[str, Any] = {"randomization/randomseedshift": 1}
 RESUME_MIN_S = 10.0
 
 
+def _rens(nodes: int | None) -> dict[str, Any]:
+    """SCIP's parameter for a node limit on its RENS heuristic (none for None)."""
+    return {} if nodes is None else {"heuristics/rens/maxnodes": nodes}
+
+
 def _distinct_paths(sorties: Sequence[Sortie], idx: Iterable[int]) -> list[Sortie]:
     """The first sortie of each path among ``sorties[j]`` for ``j`` in ``idx`` (columns that
     differ only in their service are one path: the integer master re-optimises it)."""
@@ -192,6 +197,7 @@ class _Solve:
         self.root_paths: dict[tuple[object, ...], float] = defaultdict(float)
         self.int_kwargs: dict[str, Any] = {}
         self.scip_params: dict[str, Any] = {}
+        self.bg_params: dict[str, Any] = dict(CONCURRENT_PARAMS)
         self.bg: BackgroundRepair | None = None
         self.dres = DiveResult()
         self.skip_bp = self.bp_to_lns = False
@@ -383,11 +389,10 @@ class _Solve:
             relay=p.integer_relay, rounding=p.integer_rounding,
             rounding_max_free=p.integer_rounding_free, rounding_fallback=self.root_paths,
             stall_s=None if self.time_limit is None else p.integer_stall_s)
-        # SCIP parameters of the integer master and the concurrent one
-        self.scip_params = {} if p.integer_node_limit is None \
-            else {"limits/nodes": p.integer_node_limit}
-        if p.integer_rens_nodes is not None:
-            self.scip_params["heuristics/rens/maxnodes"] = p.integer_rens_nodes
+        # SCIP parameters of the integer master and of the concurrent one
+        limits = {} if p.integer_node_limit is None else {"limits/nodes": p.integer_node_limit}
+        self.scip_params = {**limits, **_rens(p.integer_rens_nodes)}
+        self.bg_params = {**CONCURRENT_PARAMS, **limits, **_rens(p.concurrent_rens_nodes)}
         return None
 
     def usable(self) -> bool:
@@ -414,7 +419,7 @@ class _Solve:
                                        hint=start_sorties, hint_classes=start_cls,
                                        time_limit=bg_limit,
                                        **{**self.int_kwargs, "verbose": False,
-                                          "params": {**CONCURRENT_PARAMS, **self.scip_params}})
+                                          "params": self.bg_params})
             self.children.add(self.bg)
             log.info("concurrent integer master: %d root paths in another process, %.0f s",
                      len(root_cand), bg_limit)

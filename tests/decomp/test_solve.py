@@ -145,10 +145,11 @@ def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and
 
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
-def test_the_rens_node_limit_reaches_both_integer_masters_only(
+def test_the_rens_node_limits_reach_their_integer_masters_only(
         monkeypatch: pytest.MonkeyPatch) -> None:
-    # tiny-relay with 2 UAVs: integer_rens_nodes is a SCIP parameter of the integer master
-    # and of the concurrent one (beside its own), not of fix-and-reprice's integer masters
+    # tiny-relay with 2 UAVs: integer_rens_nodes is a SCIP parameter of the in-process
+    # integer master, concurrent_rens_nodes of the concurrent one (beside its own), and
+    # neither of fix-and-reprice's integer masters
     calls: list[dict[str, Any]] = []
     real_repair, real_bg = SOLVE_MODULE.repair, SOLVE_MODULE.BackgroundRepair
 
@@ -166,18 +167,23 @@ def test_the_rens_node_limit_reaches_both_integer_masters_only(
     inst = instances.parse(instance_doc("tiny-relay"))
     optimum = TINY["tiny-relay"][1][2][2]
     res = solve(inst, 2, time_limit=60, params=dataclasses.replace(
-        FAST, integer_rens_nodes=7, bp_min_nodes=10**9))
+        FAST, integer_rens_nodes=7, concurrent_rens_nodes=11, bp_min_nodes=10**9))
     assert SolveParams().integer_rens_nodes == 200
+    assert SolveParams().concurrent_rens_nodes == 200
     _valid(res, inst, optimum)
     by = {c["where"]: c.get("params") or {} for c in calls}
     assert by["integer"] == {"heuristics/rens/maxnodes": 7}
-    assert by["concurrent"] == {"separating/maxroundsroot": 0, "heuristics/rens/maxnodes": 7}
+    assert by["concurrent"] == {"separating/maxroundsroot": 0, "heuristics/rens/maxnodes": 11}
     assert "lns" in by and "heuristics/rens/maxnodes" not in by["lns"]
-    # None: neither has one (SCIP's own limit)
-    calls.clear()
-    solve(inst, 2, time_limit=60, params=dataclasses.replace(FAST, bp_min_nodes=10**9,
-                                                             integer_rens_nodes=None))
-    assert all("heuristics/rens/maxnodes" not in (c.get("params") or {}) for c in calls)
+    # None in one: that one has none (SCIP's own limit), the other keeps its own
+    for field, other, where in (("integer_rens_nodes", "concurrent", "integer"),
+                                ("concurrent_rens_nodes", "integer", "concurrent")):
+        calls.clear()
+        solve(inst, 2, time_limit=60, params=dataclasses.replace(
+            FAST, bp_min_nodes=10**9, **{field: None}))
+        by = {c["where"]: c.get("params") or {} for c in calls}
+        assert "heuristics/rens/maxnodes" not in by[where]
+        assert by[other]["heuristics/rens/maxnodes"] == 200
 
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the second search needs two cores")
@@ -737,6 +743,7 @@ def test_sf_micro_full_policy(uavs: int) -> None:
     ("integer_rounding_root_lp", -1, "integer_rounding_root_lp must be >= 0"),
     ("concurrent_max_paths", -1, "concurrent_max_paths must be >= 0"),
     ("integer_rens_nodes", -1, "integer_rens_nodes must be >= 0"),
+    ("concurrent_rens_nodes", -2, "concurrent_rens_nodes must be >= 0"),
     ("integer_rounding", 1.5, "integer_rounding must be None or in"),
     ("lp_share", 0.9, "with a sum of at most 1"),
 ])
