@@ -78,9 +78,14 @@ class SolveParams:
     integer_rens_nodes
         A node limit on SCIP's RENS heuristic in the in-process integer master
         (``heuristics/rens/maxnodes``; None: SCIP's, 5000 under its aggressive heuristics).
-        On sf-large with 15 UAVs (no concurrent master, this master alone) four runs each at
-        300 s gave median 0.4055 with 200 against 0.4313 with SCIP's limit (0.3804-0.4272
-        against 0.3931-0.4597; docs/benchmarks.md).
+        On sf-large with 15 UAVs (no concurrent master, this master alone) six runs each at
+        300 s ended at median J 0.4294 with SCIP's limit against 0.4055 with 200 nodes
+        (0.3931-0.4597 against 0.3804-0.4272); in the four runs each that recorded it, the
+        master found a plan above the heuristic's start plan in every run with SCIP's limit
+        and in none with 200. Where the concurrent master's plan is the phases' best
+        (sf-small with 6 and 9 UAVs at 30 s, sf-large with 10 at 300 s) the limit changed
+        nothing measurable (docs/benchmarks.md, "The RENS cap in the concurrent master
+        only").
     concurrent_rens_nodes
         The same limit in the concurrent integer master. On sf-large with 10 UAVs its
         first plan beyond the start plan is RENS's, found after 90 s of its search with
@@ -300,7 +305,7 @@ class SolveParams:
     integer_stall_s: float | None = 30.0
     integer_gap: float | None = None
     integer_node_limit: int | None = None
-    integer_rens_nodes: int | None = 200
+    integer_rens_nodes: int | None = None
     concurrent_rens_nodes: int | None = 200
     relay_columns: bool = True
     integer_relay: str = "optimistic"

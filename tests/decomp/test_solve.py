@@ -168,8 +168,6 @@ def test_the_rens_node_limits_reach_their_integer_masters_only(
     optimum = TINY["tiny-relay"][1][2][2]
     res = solve(inst, 2, time_limit=60, params=dataclasses.replace(
         FAST, integer_rens_nodes=7, concurrent_rens_nodes=11, bp_min_nodes=10**9))
-    assert SolveParams().integer_rens_nodes == 200
-    assert SolveParams().concurrent_rens_nodes == 200
     _valid(res, inst, optimum)
     by = {c["where"]: c.get("params") or {} for c in calls}
     assert by["integer"] == {"heuristics/rens/maxnodes": 7}
@@ -179,11 +177,19 @@ def test_the_rens_node_limits_reach_their_integer_masters_only(
     for field, other, where in (("integer_rens_nodes", "concurrent", "integer"),
                                 ("concurrent_rens_nodes", "integer", "concurrent")):
         calls.clear()
+        limits: dict[str, Any] = {"integer_rens_nodes": 5, "concurrent_rens_nodes": 5,
+                                  field: None}
         solve(inst, 2, time_limit=60, params=dataclasses.replace(
-            FAST, bp_min_nodes=10**9, **{field: None}))
+            FAST, bp_min_nodes=10**9, **limits))
         by = {c["where"]: c.get("params") or {} for c in calls}
         assert "heuristics/rens/maxnodes" not in by[where]
-        assert by[other]["heuristics/rens/maxnodes"] == 200
+        assert by[other]["heuristics/rens/maxnodes"] == 5
+    # the defaults: SCIP's limit in the in-process master, 200 nodes in the concurrent one
+    calls.clear()
+    solve(inst, 2, time_limit=60, params=dataclasses.replace(FAST, bp_min_nodes=10**9))
+    by = {c["where"]: c.get("params") or {} for c in calls}
+    assert "heuristics/rens/maxnodes" not in by["integer"]
+    assert by["concurrent"]["heuristics/rens/maxnodes"] == 200
 
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the second search needs two cores")
