@@ -81,7 +81,7 @@ class SolveParams:
         On sf-large with 15 UAVs (no concurrent master, this master alone) six runs each at
         300 s ended at median J 0.4294 with SCIP's limit against 0.4055 with 200 nodes
         (0.3931-0.4597 against 0.3804-0.4272); the master found a plan above the
-        heuristic's start plan in four of five runs with SCIP's limit that recorded it and
+        heuristic's start plan in three of five runs with SCIP's limit that recorded it and
         in none of four with 200. Where the concurrent master's plan is the phases' best
         (sf-small with 6 and 9 UAVs at 30 s, sf-large with 10 at 300 s) the limit changed
         nothing measurable (docs/benchmarks.md, "The RENS cap in the concurrent master

@@ -167,11 +167,14 @@ def test_the_rens_node_limits_reach_their_integer_masters_only(
     inst = instances.parse(instance_doc("tiny-relay"))
     optimum = TINY["tiny-relay"][1][2][2]
     res = solve(inst, 2, time_limit=60, params=dataclasses.replace(
-        FAST, integer_rens_nodes=7, concurrent_rens_nodes=11, bp_min_nodes=10**9))
+        FAST, integer_rens_nodes=7, concurrent_rens_nodes=11, bp_min_nodes=10**9,
+        integer_node_limit=50))
     _valid(res, inst, optimum)
     by = {c["where"]: c.get("params") or {} for c in calls}
-    assert by["integer"] == {"heuristics/rens/maxnodes": 7}
-    assert by["concurrent"] == {"separating/maxroundsroot": 0, "heuristics/rens/maxnodes": 11}
+    # the node limit reaches both masters, each its own RENS limit
+    assert by["integer"] == {"limits/nodes": 50, "heuristics/rens/maxnodes": 7}
+    assert by["concurrent"] == {"separating/maxroundsroot": 0, "limits/nodes": 50,
+                                "heuristics/rens/maxnodes": 11}
     assert "lns" in by and "heuristics/rens/maxnodes" not in by["lns"]
     # None in one: that one has none (SCIP's own limit), the other keeps its own
     for field, other, where in (("integer_rens_nodes", "concurrent", "integer"),
