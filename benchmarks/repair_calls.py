@@ -3,8 +3,10 @@
 The in-process integer master and fix-and-reprice's small integer masters are all calls of
 :func:`formulations.repair.repair` from :mod:`decomp.solve`; this script wraps that function
 for one solve and writes one CSV row per call (the concurrent integer master, in another
-process, is not among them). It shows where a phase's integer masters stop: at their time
-limit, or optimal over their candidates well before it. Usage::
+process, is not among them). The phase is ``fix-and-reprice`` for fix-and-reprice's calls
+and ``integer-master`` for the others: the integer master's and, when the tree runs, its
+nodes'. It shows where a phase's integer masters stop: at their time limit, or optimal over
+their candidates well before it. Usage::
 
     python benchmarks/repair_calls.py --instance sf-large --uavs 15 --time 300 \\
         --out benchmarks/results/repair_calls_large15.csv
@@ -24,11 +26,11 @@ from pathlib import Path
 from typing import Any
 
 from root_runs import append_row
+from solve_variants import check_result, parse_variant
 
 import instances
-from decomp.params import parse_params
 from decomp.pricing.fast import warm_up
-from formulations.check import check
+from decomp.solve import SolveParams
 
 #: The module decomp.solve (the package's ``decomp.solve`` is the function), to wrap in.
 SOLVE_MODULE = importlib.import_module("decomp.solve")
@@ -42,8 +44,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--variant", default="base")
     ap.add_argument("--out", type=Path, required=True)
     a = ap.parse_args(argv)
-    inst = instances.load(a.instance)
-    params = None if a.variant == "base" else parse_params(a.variant.split(","))
+    try:
+        params = SolveParams(**parse_variant(a.variant))
+        if a.uavs < 1 or not a.time > 0:
+            raise ValueError("--uavs must be >= 1 and --time > 0")
+        inst = instances.load(a.instance)
+    except (ValueError, TypeError, instances.InputError) as exc:
+        print(f"repair_calls: {exc}", file=sys.stderr)
+        return 2
     real = SOLVE_MODULE.repair
     calls: list[dict[str, Any]] = []
     t0 = time.perf_counter()
@@ -63,16 +71,13 @@ def main(argv: list[str] | None = None) -> int:
             "completion_s": r.meta.get("completion_s")})
         return r
 
-    SOLVE_MODULE.repair = timed
+    setattr(SOLVE_MODULE, "repair", timed)  # noqa: B010 - a module attribute mypy cannot see
     warm_up()
     try:
-        res = SOLVE_MODULE.solve(inst, a.uavs, time_limit=a.time,
-                                 **({} if params is None else {"params": params}))
+        res = SOLVE_MODULE.solve(inst, a.uavs, time_limit=a.time, params=params)
     finally:
-        SOLVE_MODULE.repair = real
-    if res.plan is not None and not check(inst, res.plan).feasible:
-        print("the solve's plan is infeasible", file=sys.stderr)
-        return 1
+        setattr(SOLVE_MODULE, "repair", real)  # noqa: B010
+    check_result(inst, res, a.variant)
     for c in calls:
         append_row(a.out, {"instance": a.instance, "uavs": a.uavs, "time_limit_s": a.time,
                            "variant": a.variant, "solve_J": res.objective,

@@ -31,6 +31,7 @@ from root_runs import append_row
 import instances
 from decomp.params import parse_params
 from decomp.pricing.fast import warm_up
+from decomp.result import Result
 from decomp.solve import SolveParams, solve
 from formulations.check import check
 
@@ -48,6 +49,15 @@ def parse_variant(spec: str) -> dict[str, Any]:
     return {k: getattr(params, k) for k in (p.partition("=")[0].strip() for p in parts)}
 
 
+def check_result(inst: instances.Instance, res: Result, spec: str) -> None:
+    """The solve's plan, if any, passes the checker with the solve's own J."""
+    if res.plan is not None:
+        rep = check(inst, res.plan)
+        if not rep.feasible or res.objective is None or \
+                abs(rep.objective - res.objective) > 1e-6:
+            raise RuntimeError(f"variant {spec}: the plan does not pass the checker")
+
+
 def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
         kwargs: dict[str, Any], round_: int) -> dict[str, object]:
     """One solve of the variant; its row."""
@@ -55,11 +65,7 @@ def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
     res = solve(inst, n, time_limit=time_limit if time_limit > 0 else None,
                 params=SolveParams(**kwargs))
     wall = time.perf_counter() - t
-    if res.plan is not None:
-        rep = check(inst, res.plan)
-        if not rep.feasible or res.objective is None or \
-                abs(rep.objective - res.objective) > 1e-6:
-            raise RuntimeError(f"variant {spec}: the plan does not pass the checker")
+    check_result(inst, res, spec)
     # the best plan of the phases before fix-and-reprice (it starts from it; a tree resumed
     # after it may add one): how much of J is fix-and-reprice's
     phases = [i for i in res.incumbents if i.source != "fix-and-reprice"]
