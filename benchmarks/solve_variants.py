@@ -13,16 +13,21 @@ then a summary per variant (median, least and greatest J). Usage::
 
 A variant is ``base`` (the defaults) or comma-separated ``FIELD=VALUE`` of ``SolveParams``
 (``None``, ``true``/``false``, integers and floats are understood; e.g.
-``lns_repair_s=5,lns_step_share=None``). ``--time 0`` solves without a time limit (each
-phase's own limits then hold, e.g. ``bp_time_limit`` for the tree).
+``lns_repair_s=5,lns_step_share=None``). An upper-case name is a numeric module constant of
+:mod:`decomp.solve` instead, set for that variant's solves only (e.g. ``INTEGER_ALONE_S=60``:
+a rule's threshold measured before it becomes a default). ``--time 0`` solves without a time
+limit (each phase's own limits then hold, e.g. ``bp_time_limit`` for the tree).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import importlib
 import statistics
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -36,17 +41,59 @@ from decomp.solve import SolveParams, solve
 from formulations.check import check
 
 
-def parse_variant(spec: str) -> dict[str, Any]:
-    """``base`` or ``FIELD=VALUE,...`` as keyword arguments of :class:`SolveParams`
-    (:func:`decomp.parse_params`: each value by its field's type, ``none`` where allowed)."""
+def split_variant(spec: str) -> tuple[dict[str, Any], dict[str, float]]:
+    """``base`` or ``NAME=VALUE,...``: the keyword arguments of :class:`SolveParams`
+    (:func:`decomp.parse_params`: each value by its field's type, ``none`` where allowed) and
+    the module constants of :mod:`decomp.solve` (upper-case names; numbers only)."""
     if spec.strip() == "base":
-        return {}
-    parts = spec.split(",")
+        return {}, {}
+    fields, consts = [], {}
+    module = importlib.import_module("decomp.solve")
+    for part in spec.split(","):
+        name, eq, value = (t.strip() for t in part.partition("="))
+        if not (name.isupper() and eq):
+            fields.append(part)
+            continue
+        old = getattr(module, name, None)
+        if isinstance(old, bool) or not isinstance(old, int | float):
+            raise ValueError(f"variant {spec!r}: {name} is not a numeric constant of "
+                             "decomp.solve")
+        try:
+            consts[name] = float(value)
+        except ValueError:
+            raise ValueError(f"variant {spec!r}: {name}={value!r} is not a number") from None
+    if not fields:
+        return {}, consts
     try:
-        params = parse_params(parts)              # its own checks, before any solve runs
+        params = parse_params(fields)             # its own checks, before any solve runs
     except instances.InputError as e:
         raise ValueError(f"variant {spec!r}: {e}") from None
-    return {k: getattr(params, k) for k in (p.partition("=")[0].strip() for p in parts)}
+    return {k: getattr(params, k) for k in (p.partition("=")[0].strip() for p in fields)}, \
+        consts
+
+
+def parse_variant(spec: str) -> dict[str, Any]:
+    """``base`` or ``FIELD=VALUE,...`` as keyword arguments of :class:`SolveParams` (a
+    variant that sets module constants is refused: its caller would not apply them)."""
+    kwargs, consts = split_variant(spec)
+    if consts:
+        raise ValueError(f"variant {spec!r}: module constants ({', '.join(consts)}) are "
+                         "understood by solve_variants.py only")
+    return kwargs
+
+
+@contextlib.contextmanager
+def constants(values: dict[str, float]) -> Iterator[None]:
+    """:mod:`decomp.solve`'s constants set to ``values`` inside the block, restored after."""
+    module = importlib.import_module("decomp.solve")
+    saved = {k: getattr(module, k) for k in values}
+    try:
+        for k, v in values.items():
+            setattr(module, k, v)
+        yield
+    finally:
+        for k, v in saved.items():
+            setattr(module, k, v)
 
 
 def check_result(inst: instances.Instance, res: Result, spec: str) -> None:
@@ -59,11 +106,14 @@ def check_result(inst: instances.Instance, res: Result, spec: str) -> None:
 
 
 def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
-        kwargs: dict[str, Any], round_: int) -> dict[str, object]:
-    """One solve of the variant; its row."""
+        kwargs: dict[str, Any], round_: int,
+        consts: dict[str, float] | None = None) -> dict[str, object]:
+    """One solve of the variant (``consts``: :mod:`decomp.solve`'s constants for it); its
+    row."""
     t = time.perf_counter()
-    res = solve(inst, n, time_limit=time_limit if time_limit > 0 else None,
-                params=SolveParams(**kwargs))
+    with constants(consts or {}):
+        res = solve(inst, n, time_limit=time_limit if time_limit > 0 else None,
+                    params=SolveParams(**kwargs))
     wall = time.perf_counter() - t
     check_result(inst, res, spec)
     # the best plan of the phases before fix-and-reprice (it starts from it; a tree resumed
@@ -98,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path)
     a = ap.parse_args(argv)
     try:
-        variants = [(v, parse_variant(v)) for v in a.variant]
+        variants = [(v, *split_variant(v)) for v in a.variant]
         if a.repeat < 1 or a.uavs < 1 or not a.time >= 0:
             raise ValueError("--repeat and --uavs must be >= 1, --time >= 0")
         inst = instances.load(a.instance)
@@ -106,10 +156,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"solve_variants: {exc}", file=sys.stderr)
         return 2
     warm_up()                      # numba's compile is not part of any row
-    js: dict[str, list[float]] = {v: [] for v, _ in variants}
+    js: dict[str, list[float]] = {v: [] for v, _, _ in variants}
     for r in range(a.repeat):
-        for spec, kwargs in variants:
-            row = run(inst, a.uavs, a.time, spec, kwargs, r)
+        for spec, kwargs, consts in variants:
+            row = run(inst, a.uavs, a.time, spec, kwargs, r, consts)
             print(", ".join(f"{k} {v}" for k, v in row.items()), flush=True)
             if a.out is not None:
                 append_row(a.out, row)
