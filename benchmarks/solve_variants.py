@@ -14,8 +14,8 @@ then a summary per variant (median, least and greatest J). Usage::
 A variant is ``base`` (the defaults) or comma-separated ``FIELD=VALUE`` of ``SolveParams``
 (``None``, ``true``/``false``, integers and floats are understood; e.g.
 ``lns_repair_s=5,lns_step_share=None``). An upper-case name is a numeric module constant of
-:mod:`decomp.solve` instead, set for that variant's solves only (e.g. ``INTEGER_ALONE_S=60``:
-a rule's threshold measured before it becomes a default). ``--time 0`` solves without a time
+:mod:`decomp.solve` instead, set for that variant's solves only (e.g. ``RESUME_MIN_S=20``: a
+rule's threshold measured before it becomes a default). ``--time 0`` solves without a time
 limit (each phase's own limits then hold, e.g. ``bp_time_limit`` for the tree).
 """
 

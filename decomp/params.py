@@ -146,12 +146,14 @@ class SolveParams:
         in it). At 60 s on sf-small the tree solved 1-3 nodes in 16 s; left out, the integer
         master raised J from 0.2395 to 0.3690 (6 UAVs) and from 0.3593 to 0.3956 (9 UAVs).
         At 300 s on sf-large with 15 UAVs it solved 1 node (docs/benchmarks.md; None: always
-        run it). Beside the concurrent integer master, or when the integer master's own share
-        is at least :data:`decomp.solve.INTEGER_ALONE_S`, a tree left out gives its share
-        to fix-and-reprice instead, when that share holds :data:`decomp.solve.LNS_MIN_UAVS`
-        of its integer masters. A tree that runs stops, too, once its measured pace (checked
-        between nodes after a tenth of its share and three nodes, the first node left out)
-        would solve fewer nodes than this; fix-and-reprice then gets the rest of the time.
+        run it). Beside the concurrent integer master, a tree left out gives its share to
+        fix-and-reprice instead, when that share holds :data:`decomp.solve.LNS_MIN_UAVS` of
+        its integer masters; without one, the integer master keeps it (at 300 s on sf-large,
+        J 0.4268 against 0.3806 with 15 UAVs and 0.2504 against 0.2286 with 10 under
+        ``concurrent=False``, medians; docs/benchmarks.md). A tree that runs stops, too, once
+        its measured pace (checked between nodes after a tenth of its share and three nodes,
+        the first node left out) would solve fewer nodes than this; fix-and-reprice then gets
+        the rest of the time.
         Either way the concurrent integer master is asked for its plan so far
         (:meth:`~formulations.background.BackgroundRepair.interrupt`). At 300 s on sf-small
         that raised J from 0.6181 to 0.6366 (9 UAVs, three runs each) and to 0.4043 against

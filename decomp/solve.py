@@ -73,11 +73,6 @@ CONCURRENT_PARAMS: dict[str, Any] = {"separating/maxroundsroot": 0}
 #: second never decides it, since bp_share < 3 × lns_step_share).
 LNS_MIN_UAVS = 3
 
-#: Without a concurrent integer master too, when the integer master's own share is at least
-#: this many seconds (45 s on sf-large at 300 s, where it found 0.3153 and fix-and-reprice
-#: took that to 0.4898; at 60 s on sf-small the integer master's 9 s would be too short).
-INTEGER_ALONE_S = 30.0
-
 #: SCIP parameters of fix-and-reprice's second search of each integer master (another seed).
 LNS_SECOND_PARAMS: dict[str, Any] = {"randomization/randomseedshift": 1}
 
@@ -501,14 +496,14 @@ class _Solve:
             return
         expected = p.bp_share * tl / max(1e-9, self.timings["dive"] / dres.rounds)
         self.skip_bp = expected < p.bp_min_nodes
-        # its share goes to fix-and-reprice instead when that can try a few UAVs in it,
-        # beside the concurrent master (the in-process integer master found less than the
-        # concurrent one on sf-large with 10 UAVs in every run) or when the integer master's
-        # own share is long (on sf-large with 15 UAVs, without a concurrent master: J 0.4898
-        # against 0.4051 with the tree's share in the integer master; docs/benchmarks.md)
-        self.bp_to_lns = self.skip_bp and p.lns_rounds > 0 and \
-            p.bp_share * tl >= LNS_MIN_UAVS * self.step_s and \
-            (self.bg is not None or p.integer_share * tl >= INTEGER_ALONE_S)
+        # its share goes to fix-and-reprice instead when that can try a few UAVs in it beside
+        # the concurrent master (the in-process integer master found less than the concurrent
+        # one on sf-large with 10 UAVs in every run); without one, the in-process master is
+        # the only search from the root paths and needs the time (on sf-large with 15 UAVs at
+        # 300 s its 45 s found a plan above the start plan in 3 of 11 runs, 110 s in 4 of 4,
+        # and J was 0.4268 against 0.3806 at the median of four runs; docs/benchmarks.md)
+        self.bp_to_lns = self.skip_bp and p.lns_rounds > 0 and self.bg is not None and \
+            p.bp_share * tl >= LNS_MIN_UAVS * self.step_s
         if self.skip_bp:
             log.info("branch-and-price left out: about %.0f nodes in its share (fewer than "
                      "%d); %s gets its time", expected, p.bp_min_nodes,

@@ -128,14 +128,13 @@ def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and
         ) -> None:
     # tiny-relay with 2 UAVs, the tree left out: its share (0.25 · 60 s) holds three of
     # fix-and-reprice's 5 s integer masters, so it goes there when the concurrent master runs,
-    # and to the integer master when it does not, or when the share is smaller (30 s); at
-    # 210 s the integer master's own share (31.5 s) is long enough (INTEGER_ALONE_S) for the
-    # tree's share to go to fix-and-reprice without the concurrent master too
+    # and to the integer master when it does not, or when the share is smaller (30 s);
+    # without the concurrent master it stays the integer master's at long limits too (210 s)
     inst = instances.parse(instance_doc("tiny-relay"))
     optimum = TINY["tiny-relay"][1][2][2]
     params = dataclasses.replace(FAST, bp_min_nodes=10**9)
     for time_limit, concurrent, to_lns in [(60, True, 1), (60, False, 0), (30, True, 0),
-                                           (210, False, 1)]:
+                                           (210, False, 0), (210, True, 1)]:
         res = solve(inst, 2, time_limit=time_limit,
                     params=dataclasses.replace(params, concurrent=concurrent))
         _valid(res, inst, optimum)
