@@ -133,7 +133,7 @@ def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
             "bp_complete": int(bool(res.counts.get("bp_complete", 0))),
             # where the time went (s; 0 for a phase that did not run)
             **{f"{k}_s": round(res.timings.get(k, 0.0), 2)
-               for k in ("lp", "dive", "integer", "branch", "lns", "concurrent")},
+               for k in ("lp", "dive", "integer", "branch", "lns", "concurrent", "twin")},
             "wall_s": round(wall, 2), "total_s": round(res.timings["total"], 2)}
 
 

@@ -278,6 +278,13 @@ class SolveParams:
         results (0.3646-0.3949 against 0.4084 and 0.4268); with 10 UAVs (207 root paths) the
         result was better (0.2409 against 0.1363), as on sf-small (84-125; single runs,
         docs/benchmarks.md).
+    integer_twin
+        With ``concurrent`` on and no concurrent integer master running (too many root paths,
+        ``concurrent_max_paths``), a second search of the in-process integer master's own
+        selection runs in a child process beside it, with the same candidates, hint and
+        time limit but SCIP's root cuts off and another seed
+        (:data:`decomp.solve.TWIN_PARAMS`): the second core otherwise idles while SCIP
+        searches. The better of the two checked plans goes on.
     pricing_threads
         Threads of the compiled pricing (:func:`decomp.pricing.fast.price_fast` ``threads``;
         None: one per core where a pricing call is long enough to gain from them, as on
@@ -340,6 +347,7 @@ class SolveParams:
     lns_restarts: int = 0
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
+    integer_twin: bool = False
     pricing_threads: int | None = None
     log_every_s: float = 1.0
 

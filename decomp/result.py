@@ -66,7 +66,8 @@ class Result:
         ``lp_error`` (the LP solver failed; ``message`` says how).
     source
         Which step produced the plan: ``integer-master``, ``concurrent-integer-master`` (the
-        one in a second process, ``SolveParams.concurrent``), ``branch-and-price``,
+        one in a second process, ``SolveParams.concurrent``), ``integer-twin`` (the integer
+        master's twin, ``SolveParams.integer_twin``), ``branch-and-price``,
         ``fix-and-reprice``, ``greedy`` (the constructive plan was better),
         ``heuristic:SETTING`` (the insertion heuristic's plan was better), or ``none``.
     report
@@ -77,17 +78,18 @@ class Result:
         Seconds per phase (``compile``: compiling the pricing kernels before the clock
         started, about 15 s on the first run after an installation, else under 0.5 s; then
         ``start``, ``lp``, ``dive``, ``integer``, ``branch``, ``lns``, ``concurrent``: the
-        concurrent integer master's wall time, ``total``: all but ``compile``).
+        concurrent integer master's wall time, ``twin``: the integer master's twin's
+        (``SolveParams.integer_twin``), ``total``: all but ``compile``).
     counts
         Sizes: ``columns`` in the pool, ``paths`` of the integer master, ``dive_steps``,
         ``dive_rounds``, ``bp_skipped`` (1 when the tree was left out), ``bp_to_lns`` (1 when
         its share went to fix-and-reprice), ``concurrent`` (1 when a concurrent integer master
-        ran), ``lns_tried``, ``lns_improved`` and ``lns_lifted`` (fix-and-reprice's steps,
-        single UAVs or pairs, those that raised the J of the plan their search started from,
-        and those that moved the plan on a plateau
-        of θ without raising J: ``SolveParams.lns_lift``), ``lns_restarted`` (its starts
-        again from other plans after local optima: ``SolveParams.lns_restarts``), and the
-        tree's ``bp_nodes``, ``bp_open``,
+        ran), ``twin`` (1 when the integer master's twin ran), ``lns_tried``,
+        ``lns_improved`` and ``lns_lifted`` (fix-and-reprice's steps, single UAVs or pairs,
+        those that raised the J of the plan their search started from, and those that moved
+        the plan on a plateau of θ without raising J: ``SolveParams.lns_lift``),
+        ``lns_restarted`` (its starts again from other plans after local optima:
+        ``SolveParams.lns_restarts``), and the tree's ``bp_nodes``, ``bp_open``,
         ``bp_unresolved``, ``bp_complete``, ``bp_paced`` (1 when it stopped for its pace),
         ``bp_stalled`` (1 when it stopped because its bound fell too slowly, in its share or
         resumed, with fix-and-reprice's restarts waiting) and

@@ -67,6 +67,10 @@ log = logging.getLogger("uavdecomp")
 #: (0.3096 against 0.3633 in 30 s): a second search unlike the first (docs/benchmarks.md).
 CONCURRENT_PARAMS: dict[str, Any] = {"separating/maxroundsroot": 0}
 
+#: SCIP parameters of the integer master's twin (:attr:`SolveParams.integer_twin`), beside
+#: the in-process master's own: a different search of the same selection.
+TWIN_PARAMS: dict[str, Any] = {**CONCURRENT_PARAMS, "randomization/randomseedshift": 1}
+
 #: A tree left out beside the concurrent integer master gives its share to fix-and-reprice
 #: when that share holds this many of its small integer masters (``lns_repair_s`` each, or
 #: ``lns_step_share`` of the time limit when that is less; with the default shares the
@@ -194,6 +198,7 @@ class _Solve:
         self.scip_params: dict[str, Any] = {}
         self.bg_params: dict[str, Any] = dict(CONCURRENT_PARAMS)
         self.bg: BackgroundRepair | None = None
+        self.twins = 0                          # integer masters' twins run
         self.dres = DiveResult()
         self.skip_bp = self.bp_to_lns = False
         self.n_paths = 0
@@ -544,13 +549,15 @@ class _Solve:
         t_int = self.elapsed()
         log.info("integer master: %d candidate paths (%s in the rounding's LP), %.0f s",
                  len(cand), "all" if lp_paths is None else len(lp_paths), limit)
+        kwargs = dict(hint=hint, hint_classes=hint_cls, time_limit=limit,
+                      rounding_lp_paths=lp_paths, **self.int_kwargs)
+        twin = self.start_twin(cand + greedy_sorties, kwargs)
         try:
-            res = repair(self.inst, self.n, cand + greedy_sorties, hint=hint,
-                         hint_classes=hint_cls, time_limit=limit,
-                         params=self.scip_params or None, rounding_lp_paths=lp_paths,
-                         **self.int_kwargs)
+            res = repair(self.inst, self.n, cand + greedy_sorties,
+                         params=self.scip_params or None, **kwargs)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             self.interrupted, res = True, None
+        self.take_twin(twin, t_int + limit)
         self.timings["integer"] = self.elapsed() - t_int
         if res is not None:
             self.n_paths = res.n_paths
@@ -572,6 +579,55 @@ class _Solve:
                      "-" if res.objective is None else f"{res.objective:.6f}", res.n_paths,
                      self.timings["integer"])
         self.take_background(0.0, poll=True)
+
+    def start_twin(self, sorties: list[Sortie],
+                   kwargs: dict[str, Any]) -> BackgroundRepair | None:
+        """The integer master's twin in a child process (:attr:`SolveParams.integer_twin`),
+        when the second core would idle: no concurrent master runs."""
+        p = self.p
+        if not (p.integer_twin and p.concurrent and self.bg is None
+                and (os.cpu_count() or 1) >= 2 and not self.closed()):
+            return None
+        limits = {} if p.integer_node_limit is None else {"limits/nodes": p.integer_node_limit}
+        twin = BackgroundRepair(self.inst, self.n, sorties,
+                                **{**kwargs, "verbose": False,
+                                   "params": {**TWIN_PARAMS, **limits,
+                                              **_rens(p.integer_rens_nodes)}})
+        self.children.add(twin)
+        log.info("integer master's twin: the same %d candidates in another process",
+                 len(sorties))
+        return twin
+
+    def take_twin(self, twin: BackgroundRepair | None, end: float) -> None:
+        """The twin's plan: it may run to the end of the integer master's limit (``end``, s
+        from the start), then it is asked for its plan so far."""
+        if twin is None:
+            return
+        try:
+            if not self.interrupted:
+                r = twin.result(max(0.0, end - self.elapsed()) + 1.0)
+                if not twin.collected:
+                    twin.interrupt()
+            if not twin.collected:
+                r = twin.result(5.0)
+        except KeyboardInterrupt:
+            self.interrupted, r = True, None
+        twin.cancel()
+        self.twins += 1
+        if twin.wall_s is not None:             # set only when its result was collected
+            self.timings["twin"] = twin.wall_s
+        if r is None:
+            if twin.error is not None:
+                (log.info if twin.interrupted else log.warning)("twin: %s", twin.error)
+            return
+        plan_, rep_ = _agreeing(self.inst, r.plan, r.objective)
+        if r.plan is not None and plan_ is None:
+            log.warning("the integer master's twin's plan was discarded: the checker rejected "
+                        "it or its J differs from the MILP's")
+        if self.offer(plan_, rep_, "integer-twin"):
+            self.phase_event("twin")
+        log.info("integer master's twin: %s, J %s, %.1f s", r.status,
+                 "-" if r.objective is None else f"{r.objective:.6f}", twin.wall_s or 0.0)
 
     # ---------------------------------------------------------------- 5. branch-and-price
     def try_plan(self, pos: Sequence[int]) -> float | None:
@@ -918,7 +974,7 @@ class _Solve:
                       {"columns": self.master.n_columns, "paths": self.n_paths,
                        "dive_steps": dres.steps, "dive_rounds": dres.rounds,
                        "bp_skipped": int(self.skip_bp), "bp_to_lns": int(self.bp_to_lns),
-                       "concurrent": int(bg is not None),
+                       "concurrent": int(bg is not None), "twin": self.twins,
                        "lns_tried": info["tried"], "lns_improved": info["improved"],
                        "lns_lifted": info.get("lifted", 0),
                        "lns_restarted": info.get("restarted", 0),

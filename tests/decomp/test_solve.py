@@ -429,6 +429,38 @@ def test_the_concurrent_integer_master_plans_when_the_integer_master_cannot(
     assert alone.source == "greedy" and alone.objective == pytest.approx(0.0, abs=1e-12)
 
 
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the twin needs two cores")
+@pytest.mark.parametrize("time_limit", [None, 30.0])
+def test_the_integer_masters_twin_plans_when_no_concurrent_master_runs(
+        time_limit: float | None, monkeypatch: pytest.MonkeyPatch) -> None:
+    # tiny-relay with 2 UAVs (start plan J = 0, optimum 0.25025), every in-process integer
+    # master returning nothing: with the concurrent master left out (concurrent_max_paths=0),
+    # only the twin, in a child process over the integer master's candidates, finds the
+    # optimum; it does not run when the concurrent master does, nor when it is off
+    from formulations.repair import RepairResult
+
+    monkeypatch.setattr(SOLVE_MODULE, "repair",
+                        lambda *a, **k: RepairResult("infeasible", None, None, 0.0, 0))
+    inst = instances.parse(instance_doc("tiny-relay"))
+    optimum = TINY["tiny-relay"][1][2][2]
+    params = dataclasses.replace(FAST, branching=False, lns_rounds=0, integer_twin=True,
+                                 concurrent_max_paths=0)
+    res = solve(inst, 2, time_limit=time_limit, params=params)
+    _valid(res, inst, optimum)
+    assert res.source == "integer-twin" and res.objective == pytest.approx(optimum, abs=1e-6)
+    assert res.counts["twin"] == 1 and res.counts["concurrent"] == 0
+    assert 0 < res.timings["twin"] <= res.timings["integer"]
+    for other in (dataclasses.replace(params, integer_twin=False),
+                  dataclasses.replace(params, concurrent=False)):
+        alone = solve(inst, 2, time_limit=time_limit, params=other)
+        assert alone.counts["twin"] == 0 and "twin" not in alone.timings
+        assert alone.source == "greedy" and alone.objective == pytest.approx(0.0, abs=1e-12)
+    beside = solve(inst, 2, time_limit=time_limit,
+                   params=dataclasses.replace(params, concurrent_max_paths=None))
+    assert beside.counts["twin"] == 0 and beside.counts["concurrent"] == 1
+    assert beside.source == "concurrent-integer-master"
+
+
 def test_no_concurrent_integer_master_past_its_root_path_count(
         caplog: pytest.LogCaptureFixture) -> None:
     # tiny-relay with 2 UAVs starts one by default (test_cli); with a count of 0 its root
