@@ -28,9 +28,16 @@ def warm_up() -> None:
 
 def append_row(out: Path, row: dict[str, object]) -> None:
     """Append ``row`` to the CSV ``out`` (with a header when the file is new or empty), as the
-    run finishes, so that an interrupted benchmark keeps what it measured."""
+    run finishes, so that an interrupted benchmark keeps what it measured. A file whose header
+    has other columns (an older version of the script) is refused, not shifted into."""
     out.parent.mkdir(parents=True, exist_ok=True)
     new = not out.exists() or out.stat().st_size == 0
+    if not new:
+        with out.open(newline="") as fh:
+            header = next(csv.reader(fh), [])
+        if header != list(row):
+            raise ValueError(f"{out}: its columns ({', '.join(header)}) are not this row's "
+                             f"({', '.join(row)}); write to another file")
     with out.open("a", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(row))
         if new:

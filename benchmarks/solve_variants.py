@@ -22,8 +22,10 @@ limit (each phase's own limits then hold, e.g. ``bp_time_limit`` for the tree).
 from __future__ import annotations
 
 import argparse
+import ast
 import contextlib
 import importlib
+import inspect
 import statistics
 import sys
 import time
@@ -41,27 +43,41 @@ from decomp.solve import SolveParams, solve
 from formulations.check import check
 
 
-def split_variant(spec: str) -> tuple[dict[str, Any], dict[str, float]]:
+def solve_constants() -> dict[str, int | float]:
+    """The numeric upper-case constants that :mod:`decomp.solve` defines itself (an imported
+    one, such as ``GAP_CLOSED``, is read elsewhere too: setting it there alone would split
+    the package's idea of it), with their values."""
+    module = importlib.import_module("decomp.solve")
+    tree = ast.parse(Path(inspect.getsourcefile(module) or "").read_text())
+    names = {t.id for node in tree.body if isinstance(node, ast.Assign | ast.AnnAssign)
+             for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
+             if isinstance(t, ast.Name)}
+    return {k: v for k in names if k.isupper()
+            and isinstance(v := getattr(module, k), int | float) and not isinstance(v, bool)}
+
+
+def split_variant(spec: str) -> tuple[dict[str, Any], dict[str, int | float]]:
     """``base`` or ``NAME=VALUE,...``: the keyword arguments of :class:`SolveParams`
     (:func:`decomp.parse_params`: each value by its field's type, ``none`` where allowed) and
     the module constants of :mod:`decomp.solve` (upper-case names; numbers only)."""
     if spec.strip() == "base":
         return {}, {}
     fields, consts = [], {}
-    module = importlib.import_module("decomp.solve")
+    own = solve_constants()
     for part in spec.split(","):
         name, eq, value = (t.strip() for t in part.partition("="))
         if not (name.isupper() and eq):
             fields.append(part)
             continue
-        old = getattr(module, name, None)
-        if isinstance(old, bool) or not isinstance(old, int | float):
+        if name not in own:
             raise ValueError(f"variant {spec!r}: {name} is not a numeric constant of "
-                             "decomp.solve")
+                             f"decomp.solve (those: {', '.join(sorted(own))})")
         try:
-            consts[name] = float(value)
+            consts[name] = type(own[name])(value)
         except ValueError:
-            raise ValueError(f"variant {spec!r}: {name}={value!r} is not a number") from None
+            raise ValueError(f"variant {spec!r}: {name}={value!r} is not "
+                             f"{'an integer' if isinstance(own[name], int) else 'a number'}") \
+                from None
     if not fields:
         return {}, consts
     try:
@@ -83,7 +99,7 @@ def parse_variant(spec: str) -> dict[str, Any]:
 
 
 @contextlib.contextmanager
-def constants(values: dict[str, float]) -> Iterator[None]:
+def constants(values: dict[str, int | float]) -> Iterator[None]:
     """:mod:`decomp.solve`'s constants set to ``values`` inside the block, restored after."""
     module = importlib.import_module("decomp.solve")
     saved = {k: getattr(module, k) for k in values}
@@ -107,7 +123,7 @@ def check_result(inst: instances.Instance, res: Result, spec: str) -> None:
 
 def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
         kwargs: dict[str, Any], round_: int,
-        consts: dict[str, float] | None = None) -> dict[str, object]:
+        consts: dict[str, int | float] | None = None) -> dict[str, object]:
     """One solve of the variant (``consts``: :mod:`decomp.solve`'s constants for it); its
     row."""
     t = time.perf_counter()
@@ -133,8 +149,9 @@ def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
             "bp_complete": int(bool(res.counts.get("bp_complete", 0))),
             # where the time went (s; 0 for a phase that did not run)
             **{f"{k}_s": round(res.timings.get(k, 0.0), 2)
-               for k in ("lp", "dive", "integer", "branch", "lns", "concurrent", "twin")},
-            "wall_s": round(wall, 2), "total_s": round(res.timings["total"], 2)}
+               for k in ("lp", "dive", "integer", "branch", "lns", "concurrent")},
+            "wall_s": round(wall, 2), "total_s": round(res.timings["total"], 2),
+            "twin_s": round(res.timings.get("twin", 0.0), 2)}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -279,12 +279,17 @@ class SolveParams:
         result was better (0.2409 against 0.1363), as on sf-small (84-125; single runs,
         docs/benchmarks.md).
     integer_twin
-        With ``concurrent`` on and no concurrent integer master running (too many root paths,
+        With ``concurrent`` on and no concurrent integer master started (too many root paths,
         ``concurrent_max_paths``), a second search of the in-process integer master's own
-        selection runs in a child process beside it, with the same candidates, hint and
-        time limit but SCIP's root cuts off and another seed
+        selection runs in a child process beside it, with the same candidates, hint, time
+        limit and ``integer_rens_nodes`` but SCIP's root cuts off and another seed
         (:data:`decomp.solve.TWIN_PARAMS`): the second core otherwise idles while SCIP
-        searches. The better of the two checked plans goes on.
+        searches. The in-process master's plan is offered first, then the twin's (asked for
+        its plan so far at the end of the master's limit, or at once when the master proved
+        its MILP optimal), each checked. On sf-large with 15 UAVs at 300 s the twin's plan
+        was the better one in 3 of 3 runs (0.4137-0.4204 against the in-process masters'
+        0.3358-0.4106 of the runs without it) and J 0.4638 against 0.4335 at the median
+        (docs/benchmarks.md).
     pricing_threads
         Threads of the compiled pricing (:func:`decomp.pricing.fast.price_fast` ``threads``;
         None: one per core where a pricing call is long enough to gain from them, as on
@@ -347,7 +352,7 @@ class SolveParams:
     lns_restarts: int = 0
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
-    integer_twin: bool = False
+    integer_twin: bool = True
     pricing_threads: int | None = None
     log_every_s: float = 1.0
 

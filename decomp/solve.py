@@ -71,6 +71,9 @@ CONCURRENT_PARAMS: dict[str, Any] = {"separating/maxroundsroot": 0}
 #: the in-process master's own: a different search of the same selection.
 TWIN_PARAMS: dict[str, Any] = {**CONCURRENT_PARAMS, "randomization/randomseedshift": 1}
 
+#: Seconds the twin has to write its plan once asked for it (SCIP stops after its current LP).
+TWIN_GRACE_S = 3.0
+
 #: A tree left out beside the concurrent integer master gives its share to fix-and-reprice
 #: when that share holds this many of its small integer masters (``lns_repair_s`` each, or
 #: ``lns_step_share`` of the time limit when that is less; with the default shares the
@@ -557,8 +560,6 @@ class _Solve:
                          params=self.scip_params or None, **kwargs)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             self.interrupted, res = True, None
-        self.take_twin(twin, t_int + limit)
-        self.timings["integer"] = self.elapsed() - t_int
         if res is not None:
             self.n_paths = res.n_paths
             plan, rep = _checked(self.inst, res.plan)
@@ -572,8 +573,13 @@ class _Solve:
             self.offer(plan, rep, "integer-master")
             if res.meta.get("interrupted"):
                 self.interrupted = True        # Ctrl-C in SCIP's search (SCIP caught it)
+        # the twin searches the same MILP: nothing to wait for once it is solved
+        sel = None if res is None else res.meta.get("selection_status")
+        self.take_twin(twin, t_int + limit, solved=res is not None and res.status == "optimal"
+                       and sel in (None, "optimal"))
+        self.timings["integer"] = self.elapsed() - t_int
+        if res is not None:
             self.phase_event("integer")
-            sel = res.meta.get("selection_status")
             log.info("integer master: %s, J %s, %d paths, %.1f s",
                      res.status if sel is None else f"selection {sel}, completion {res.status}",
                      "-" if res.objective is None else f"{res.objective:.6f}", res.n_paths,
@@ -583,7 +589,9 @@ class _Solve:
     def start_twin(self, sorties: list[Sortie],
                    kwargs: dict[str, Any]) -> BackgroundRepair | None:
         """The integer master's twin in a child process (:attr:`SolveParams.integer_twin`),
-        when the second core would idle: no concurrent master runs."""
+        when the second core would idle: no concurrent master was started (one that ended
+        early leaves it idle too, but where that happens, as on sf-small, the twin is not
+        measured)."""
         p = self.p
         if not (p.integer_twin and p.concurrent and self.bg is None
                 and (os.cpu_count() or 1) >= 2 and not self.closed()):
@@ -598,20 +606,32 @@ class _Solve:
                  len(sorties))
         return twin
 
-    def take_twin(self, twin: BackgroundRepair | None, end: float) -> None:
-        """The twin's plan: it may run to the end of the integer master's limit (``end``, s
-        from the start), then it is asked for its plan so far."""
+    def take_twin(self, twin: BackgroundRepair | None, end: float, solved: bool) -> None:
+        """The twin's plan, offered after the in-process master's: it may run to ``end`` (s
+        from the start; the in-process master's limit, and at most the time limit) unless
+        that master ``solved`` the MILP or Ctrl-C came; then it is asked for its plan so far
+        and given a few seconds to write it."""
         if twin is None:
             return
+        r: RepairResult | None = None
         try:
-            if not self.interrupted:
-                r = twin.result(max(0.0, end - self.elapsed()) + 1.0)
-                if not twin.collected:
-                    twin.interrupt()
+            if not (self.interrupted or solved):
+                wait_end = end + 1.0           # it started up to a second later
+                if self.time_limit is not None:
+                    wait_end = min(wait_end, self.time_limit)
+                r = twin.result(max(0.0, wait_end - self.elapsed()))
             if not twin.collected:
-                r = twin.result(5.0)
+                twin.interrupt()
+                r = twin.result(TWIN_GRACE_S)
         except KeyboardInterrupt:
-            self.interrupted, r = True, None
+            # Ctrl-C reached the child too: it writes its best plan so far
+            self.interrupted = True
+            try:
+                r = twin.result(TWIN_GRACE_S)
+            except KeyboardInterrupt:
+                pass
+        if not twin.collected:
+            log.info("integer master's twin: stopped without a plan")
         twin.cancel()
         self.twins += 1
         if twin.wall_s is not None:             # set only when its result was collected

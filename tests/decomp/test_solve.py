@@ -449,7 +449,7 @@ def test_the_integer_masters_twin_plans_when_no_concurrent_master_runs(
     _valid(res, inst, optimum)
     assert res.source == "integer-twin" and res.objective == pytest.approx(optimum, abs=1e-6)
     assert res.counts["twin"] == 1 and res.counts["concurrent"] == 0
-    assert 0 < res.timings["twin"] <= res.timings["integer"]
+    assert res.timings["twin"] > 0
     for other in (dataclasses.replace(params, integer_twin=False),
                   dataclasses.replace(params, concurrent=False)):
         alone = solve(inst, 2, time_limit=time_limit, params=other)
@@ -459,6 +459,13 @@ def test_the_integer_masters_twin_plans_when_no_concurrent_master_runs(
                    params=dataclasses.replace(params, concurrent_max_paths=None))
     assert beside.counts["twin"] == 0 and beside.counts["concurrent"] == 1
     assert beside.source == "concurrent-integer-master"
+    # with the in-process master back, its plan (offered first) is the optimum: the twin,
+    # asked for its plan at once, can only tie
+    monkeypatch.undo()
+    both = solve(inst, 2, time_limit=time_limit, params=params)
+    _valid(both, inst, optimum)
+    assert both.counts["twin"] == 1 and both.source == "integer-master"
+    assert both.objective == pytest.approx(optimum, abs=1e-6)
 
 
 def test_no_concurrent_integer_master_past_its_root_path_count(

@@ -1,0 +1,66 @@
+"""The benchmark scripts' own helpers: variant parsing, module constants, CSV rows."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+
+import root_runs  # noqa: E402
+import solve_variants  # noqa: E402
+
+SOLVE_MODULE = importlib.import_module("decomp.solve")
+
+
+def test_a_variant_splits_into_solve_params_fields_and_module_constants() -> None:
+    assert solve_variants.split_variant("base") == ({}, {})
+    kwargs, consts = solve_variants.split_variant("lns_rounds=3, LNS_MIN_UAVS=4,RESUME_MIN_S=20")
+    assert kwargs == {"lns_rounds": 3} and consts == {"LNS_MIN_UAVS": 4, "RESUME_MIN_S": 20.0}
+    assert type(consts["LNS_MIN_UAVS"]) is int and type(consts["RESUME_MIN_S"]) is float
+    assert solve_variants.split_variant("RESUME_MIN_S=5") == ({}, {"RESUME_MIN_S": 5.0})
+
+
+@pytest.mark.parametrize(("spec", "says"), [
+    ("GAP_CLOSED=0.1", "GAP_CLOSED is not a numeric constant of decomp.solve"),  # imported
+    ("CONCURRENT_PARAMS=1", "CONCURRENT_PARAMS is not a numeric constant"),      # a dict
+    ("NO_SUCH=1", "NO_SUCH is not a numeric constant"),
+    ("LNS_MIN_UAVS=2.5", "LNS_MIN_UAVS='2.5' is not an integer"),
+    ("RESUME_MIN_S=soon", "RESUME_MIN_S='soon' is not a number"),
+    ("no_such_field=1", "no_such_field"),
+])
+def test_a_bad_variant_names_its_part(spec: str, says: str) -> None:
+    with pytest.raises(ValueError, match=f"variant '{spec}'") as err:
+        solve_variants.split_variant(spec)
+    assert says in str(err.value)
+
+
+def test_parse_variant_refuses_constants_its_callers_would_not_set() -> None:
+    assert solve_variants.parse_variant("lns_rounds=2") == {"lns_rounds": 2}
+    with pytest.raises(ValueError, match="RESUME_MIN_S"):
+        solve_variants.parse_variant("lns_rounds=2,RESUME_MIN_S=20")
+
+
+def test_constants_are_set_inside_the_block_and_restored_after_it() -> None:
+    before = SOLVE_MODULE.RESUME_MIN_S
+    with solve_variants.constants({"RESUME_MIN_S": before + 7.0}):
+        assert SOLVE_MODULE.RESUME_MIN_S == before + 7.0
+    assert SOLVE_MODULE.RESUME_MIN_S == before
+    with pytest.raises(RuntimeError), solve_variants.constants({"RESUME_MIN_S": 1.0}):
+        raise RuntimeError("a solve failed")
+    assert SOLVE_MODULE.RESUME_MIN_S == before
+
+
+def test_append_row_writes_one_header_and_refuses_other_columns(tmp_path: Path) -> None:
+    out = tmp_path / "sub" / "runs.csv"
+    root_runs.append_row(out, {"a": 1, "b": 2})
+    root_runs.append_row(out, {"a": 3, "b": 4})
+    assert out.read_text().splitlines() == ["a,b", "1,2", "3,4"]
+    with pytest.raises(ValueError, match=r"its columns \(a, b\) are not this row's \(a, c\)"):
+        root_runs.append_row(out, {"a": 5, "c": 6})
+    with pytest.raises(ValueError):
+        root_runs.append_row(out, {"b": 5, "a": 6})           # the order matters too
+    assert out.read_text().splitlines() == ["a,b", "1,2", "3,4"]
