@@ -646,7 +646,9 @@ class _Solve:
                         "it or its J differs from the MILP's")
         if self.offer(plan_, rep_, "integer-twin"):
             self.phase_event("twin")
-        log.info("integer master's twin: %s, J %s, %.1f s", r.status,
+        sel = r.meta.get("selection_status")
+        log.info("integer master's twin: %s, J %s, %.1f s",
+                 r.status if sel is None else f"selection {sel}, completion {r.status}",
                  "-" if r.objective is None else f"{r.objective:.6f}", twin.wall_s or 0.0)
 
     # ---------------------------------------------------------------- 5. branch-and-price
