@@ -92,6 +92,13 @@ def _rens(nodes: int | None) -> dict[str, Any]:
     return {} if nodes is None else {"heuristics/rens/maxnodes": nodes}
 
 
+def _status(r: RepairResult) -> str:
+    """An integer master's status for the log: its selection's beside its completion's when
+    it had two stages."""
+    sel = r.meta.get("selection_status")
+    return r.status if sel is None else f"selection {sel}, completion {r.status}"
+
+
 def _distinct_paths(sorties: Sequence[Sortie], idx: Iterable[int]) -> list[Sortie]:
     """The first sortie of each path among ``sorties[j]`` for ``j`` in ``idx`` (columns that
     differ only in their service are one path: the integer master re-optimises it)."""
@@ -396,6 +403,7 @@ class _Solve:
         limits = {} if p.integer_node_limit is None else {"limits/nodes": p.integer_node_limit}
         self.scip_params = {**limits, **_rens(p.integer_rens_nodes)}
         self.bg_params = {**CONCURRENT_PARAMS, **limits, **_rens(p.concurrent_rens_nodes)}
+        self.twin_params = {**TWIN_PARAMS, **limits, **_rens(p.integer_rens_nodes)}
         return None
 
     def usable(self) -> bool:
@@ -440,16 +448,20 @@ class _Solve:
         if r is None:
             (log.info if bg.interrupted else log.warning)("%s", bg.error)
             return
+        self.offer_child(r, "concurrent integer master", "concurrent-integer-master",
+                         "concurrent", bg.wall_s)
+
+    def offer_child(self, r: RepairResult, name: str, source: str, event: str,
+                    wall_s: float | None) -> None:
+        """A child process's integer master result, checked and offered as ``source``."""
         plan_, rep_ = _agreeing(self.inst, r.plan, r.objective)
         if r.plan is not None and plan_ is None:
-            log.warning("the concurrent integer master's plan was discarded: the checker "
-                        "rejected it or its J differs from the MILP's")
-        if self.offer(plan_, rep_, "concurrent-integer-master"):
-            self.phase_event("concurrent")
-        sel = r.meta.get("selection_status")
-        log.info("concurrent integer master: %s, J %s, %.1f s",
-                 r.status if sel is None else f"selection {sel}, completion {r.status}",
-                 "-" if r.objective is None else f"{r.objective:.6f}", bg.wall_s or 0.0)
+            log.warning("the %s's plan was discarded: the checker rejected it or its J "
+                        "differs from the MILP's", name)
+        if self.offer(plan_, rep_, source):
+            self.phase_event(event)
+        log.info("%s: %s, J %s, %.1f s", name, _status(r),
+                 "-" if r.objective is None else f"{r.objective:.6f}", wall_s or 0.0)
 
     def end_concurrent(self) -> None:
         """The concurrent master ends with the tree's share: fix-and-reprice starts from the
@@ -581,7 +593,7 @@ class _Solve:
         if res is not None:
             self.phase_event("integer")
             log.info("integer master: %s, J %s, %d paths, %.1f s",
-                     res.status if sel is None else f"selection {sel}, completion {res.status}",
+                     _status(res),
                      "-" if res.objective is None else f"{res.objective:.6f}", res.n_paths,
                      self.timings["integer"])
         self.take_background(0.0, poll=True)
@@ -596,11 +608,8 @@ class _Solve:
         if not (p.integer_twin and p.concurrent and self.bg is None
                 and (os.cpu_count() or 1) >= 2 and not self.closed()):
             return None
-        limits = {} if p.integer_node_limit is None else {"limits/nodes": p.integer_node_limit}
         twin = BackgroundRepair(self.inst, self.n, sorties,
-                                **{**kwargs, "verbose": False,
-                                   "params": {**TWIN_PARAMS, **limits,
-                                              **_rens(p.integer_rens_nodes)}})
+                                **{**kwargs, "verbose": False, "params": self.twin_params})
         self.children.add(twin)
         log.info("integer master's twin: the same %d candidates in another process",
                  len(sorties))
@@ -640,16 +649,7 @@ class _Solve:
             if twin.error is not None:
                 (log.info if twin.interrupted else log.warning)("twin: %s", twin.error)
             return
-        plan_, rep_ = _agreeing(self.inst, r.plan, r.objective)
-        if r.plan is not None and plan_ is None:
-            log.warning("the integer master's twin's plan was discarded: the checker rejected "
-                        "it or its J differs from the MILP's")
-        if self.offer(plan_, rep_, "integer-twin"):
-            self.phase_event("twin")
-        sel = r.meta.get("selection_status")
-        log.info("integer master's twin: %s, J %s, %.1f s",
-                 r.status if sel is None else f"selection {sel}, completion {r.status}",
-                 "-" if r.objective is None else f"{r.objective:.6f}", twin.wall_s or 0.0)
+        self.offer_child(r, "integer master's twin", "integer-twin", "twin", twin.wall_s)
 
     # ---------------------------------------------------------------- 5. branch-and-price
     def try_plan(self, pos: Sequence[int]) -> float | None:
