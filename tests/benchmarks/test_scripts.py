@@ -10,8 +10,11 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 
+import integer_replay  # noqa: E402
 import root_runs  # noqa: E402
 import solve_variants  # noqa: E402
+
+from tests.formulations.optima import SF_MICRO_OPTIMUM  # noqa: E402
 
 SOLVE_MODULE = importlib.import_module("decomp.solve")
 
@@ -64,3 +67,51 @@ def test_append_row_writes_one_header_and_refuses_other_columns(tmp_path: Path) 
     with pytest.raises(ValueError):
         root_runs.append_row(out, {"b": 5, "a": 6})           # the order matters too
     assert out.read_text().splitlines() == ["a,b", "1,2", "3,4"]
+
+
+def test_an_integer_replay_variant_sets_scip_parameters_and_repair_arguments() -> None:
+    captured = {"time_limit": 100.0, "rounding": 0.2, "params": {"limits/nodes": 5}}
+    assert integer_replay.parse_variant("base", captured) == captured
+    twin = integer_replay.parse_variant("twin, randomization/randomseedshift=2", captured)
+    assert twin["params"] == {"limits/nodes": 5, **SOLVE_MODULE.TWIN_PARAMS,
+                              "randomization/randomseedshift": 2}
+    assert SOLVE_MODULE.TWIN_PARAMS["randomization/randomseedshift"] == 1   # not changed
+    other = integer_replay.parse_variant(
+        "base,rounding=None,aggressive_heuristics=false,time_limit=30", captured)
+    assert other == {"time_limit": 30, "rounding": None, "params": {"limits/nodes": 5},
+                     "aggressive_heuristics": False}
+    assert captured == {"time_limit": 100.0, "rounding": 0.2, "params": {"limits/nodes": 5}}
+    assert integer_replay.parse_variant("base", {})["params"] is None
+
+
+@pytest.mark.parametrize(("spec", "says"), [
+    ("best", "starts with 'base' or 'twin', not 'best'"),
+    ("base,rounding", "'rounding' is not NAME=VALUE"),
+    ("twin,hint=1", "'hint' is neither a SCIP parameter"),
+])
+def test_a_bad_integer_replay_variant_names_its_part(spec: str, says: str) -> None:
+    with pytest.raises(ValueError, match=f"variant '{spec}'") as err:
+        integer_replay.parse_variant(spec, {})
+    assert says in str(err.value)
+
+
+def test_an_integer_master_captured_from_a_solve_replays_to_a_checked_plan(
+        tmp_path: Path) -> None:
+    # sf-micro with 2 UAVs: the solve is stopped at its integer master, whose input replays
+    # under the in-process and the twin's parameters to plans the checker accepts, no better
+    # than the compact optimum
+    out = tmp_path / "micro2.pkl"
+    saved = integer_replay.capture("sf-micro", 2, 20.0, out)
+    assert out.exists() and saved["uavs"] == 2 and saved["sorties"]
+    assert 0 < saved["kwargs"]["time_limit"] <= 20.0
+    record = {**saved, "kwargs": {**saved["kwargs"], "time_limit": 5.0}}
+    rows = [integer_replay.replay(record, spec, 0) for spec in ("base", "twin")]
+    for row in rows:
+        assert row["J"] != ""
+        assert 0.0 <= float(row["J"]) <= SF_MICRO_OPTIMUM[2] + 1e-6
+        assert row["limit_s"] == 5.0
+    csv_out = tmp_path / "replay.csv"
+    assert integer_replay.main(["replay", str(out), "--variant", "base,time_limit=3",
+                                "--out", str(csv_out)]) == 0
+    assert len(csv_out.read_text().splitlines()) == 2
+    assert integer_replay.main(["replay", str(out), "--variant", "bad"]) == 2
