@@ -21,7 +21,8 @@ A variant is ``base`` (the call as captured: the in-process master's SCIP parame
 comma-separated ``NAME=VALUE``: a name with a ``/`` is a SCIP parameter (e.g.
 ``randomization/randomseedshift=2``), any other one of :data:`REPAIR_ARGS` (e.g.
 ``rounding=None``, ``time_limit=60``). ``None``, ``true``/``false``, integers and floats are
-understood.
+understood; a repair argument's value must be of its kind (``aggressive_heuristics=flase`` is
+an error, not a true string).
 """
 
 from __future__ import annotations
@@ -46,9 +47,14 @@ from formulations.repair import repair
 #: The module decomp.solve (the package's ``decomp.solve`` is the function), to wrap in.
 SOLVE_MODULE = importlib.import_module("decomp.solve")
 
-#: The arguments of :func:`formulations.repair.repair` a variant may set.
-REPAIR_ARGS = ("aggressive_heuristics", "rounding", "rounding_max_free", "stall_s",
-               "time_limit", "gap", "relay_columns")
+#: The arguments of :func:`formulations.repair.repair` a variant may set, and their kinds.
+REPAIR_ARGS: dict[str, str] = {
+    "aggressive_heuristics": "bool", "relay_columns": "bool", "rounding_max_free": "int",
+    "rounding": "number or None", "stall_s": "number or None", "time_limit": "number",
+    "gap": "number or None"}
+
+#: The keys of a captured record.
+RECORD_KEYS = ("instance", "uavs", "solve_time_limit", "sorties", "kwargs")
 
 
 class _Captured(Exception):
@@ -63,6 +69,9 @@ def capture(instance: str, uavs: int, time_limit: float, out: Path) -> dict[str,
     saved: dict[str, Any] = {}
 
     def grab(inst_: instances.Instance, n: int, sorties: Any, **kw: Any) -> Any:
+        if "rounding_lp_paths" not in kw or "floor" in kw:   # only the integer master's
+            raise RuntimeError("the first integer master of the solve was not the "
+                               "in-process one (decomp.solve changed?)")
         saved.update(instance=instance, uavs=n, solve_time_limit=time_limit,
                      sorties=list(sorties), kwargs=kw)
         raise _Captured
@@ -98,6 +107,34 @@ def _value(text: str) -> Any:
     return text.strip()
 
 
+def _typed(name: str, text: str, spec: str) -> Any:
+    """``text`` as the kind :data:`REPAIR_ARGS` gives ``name`` (a typo is an error, not a
+    string: ``"flase"`` would be true)."""
+    kind, value = REPAIR_ARGS[name], _value(text)
+    ok = {"bool": isinstance(value, bool),
+          "int": isinstance(value, int) and not isinstance(value, bool),
+          "number": isinstance(value, (int, float)) and not isinstance(value, bool),
+          "number or None": value is None or (isinstance(value, (int, float))
+                                              and not isinstance(value, bool))}[kind]
+    if not ok:
+        raise ValueError(f"variant {spec!r}: {name}={text.strip()!r} is not a {kind}")
+    return value
+
+
+def load_record(path: Path) -> dict[str, Any]:
+    """A record saved by :func:`capture`; ValueError naming what is wrong with it."""
+    try:
+        with path.open("rb") as f:
+            record = pickle.load(f)
+    except Exception as exc:  # noqa: BLE001 - unpickling fails in many ways, each one message
+        raise ValueError(f"cannot read {path}: {exc}") from exc
+    if not isinstance(record, dict) or not all(k in record for k in RECORD_KEYS) or \
+            not isinstance(record["kwargs"], dict):
+        raise ValueError(f"{path} is not a record of integer_replay.py capture (it needs "
+                         f"{', '.join(RECORD_KEYS)})")
+    return record
+
+
 def parse_variant(spec: str, kwargs: dict[str, Any]) -> dict[str, Any]:
     """The keyword arguments of :func:`~formulations.repair.repair` for ``spec`` on top of
     the captured ``kwargs`` (module doc)."""
@@ -116,7 +153,7 @@ def parse_variant(spec: str, kwargs: dict[str, Any]) -> dict[str, Any]:
         if "/" in name:
             scip[name] = _value(text)
         elif name in REPAIR_ARGS:
-            out[name] = _value(text)
+            out[name] = _typed(name, text, spec)
         else:
             raise ValueError(f"variant {spec!r}: {name!r} is neither a SCIP parameter (with "
                              f"a '/') nor one of {', '.join(REPAIR_ARGS)}")
@@ -124,11 +161,14 @@ def parse_variant(spec: str, kwargs: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def replay(record: dict[str, Any], spec: str, round_: int) -> dict[str, object]:
-    """One call of the integer master on the captured input under ``spec``; its row (the
-    plan checked, its J the checker's and the MILP's alike)."""
+def replay(record: dict[str, Any], spec: str, round_: int,
+           inst: instances.Instance | None = None) -> dict[str, object]:
+    """One call of the integer master on the captured input under ``spec`` (``inst``: the
+    record's instance, loaded once by the caller); its row (the plan checked, its J the
+    checker's and the MILP's alike)."""
     kwargs = parse_variant(spec, record["kwargs"])
-    inst = instances.load(record["instance"])
+    if inst is None:
+        inst = instances.load(record["instance"])
     t = time.perf_counter()
     r = repair(inst, record["uavs"], record["sorties"], **kwargs)
     wall = time.perf_counter() - t
@@ -140,7 +180,8 @@ def replay(record: dict[str, Any], spec: str, round_: int) -> dict[str, object]:
             "round": round_, "limit_s": kwargs.get("time_limit"), "status": r.status,
             "selection_status": r.meta.get("selection_status") or "",
             "J": "" if r.objective is None else round(r.objective, 6),
-            "n_paths": r.n_paths, "rounding_s": r.meta.get("rounding_s") or "",
+            "n_paths": r.n_paths,
+            "rounding_s": "" if r.meta.get("rounding_s") is None else r.meta["rounding_s"],
             "wall_s": round(wall, 2)}
 
 
@@ -163,26 +204,32 @@ def main(argv: list[str] | None = None) -> int:
             if a.uavs < 1 or not a.time > 0:
                 raise ValueError("--uavs must be >= 1 and --time > 0")
             instances.load(a.instance)
+            if not a.out.parent.is_dir():       # found now, not after the solve
+                raise ValueError(f"--out: no folder {a.out.parent}")
         else:
-            with a.input.open("rb") as f:
-                record = pickle.load(f)
+            record = load_record(a.input)
+            inst = instances.load(record["instance"])
             for spec in a.variant:
                 parse_variant(spec, record["kwargs"])
             if a.repeat < 1:
                 raise ValueError("--repeat must be >= 1")
-    except (ValueError, OSError, pickle.UnpicklingError, instances.InputError) as exc:
+    except (ValueError, OSError, instances.InputError) as exc:
         print(f"integer_replay: {exc}", file=sys.stderr)
         return 2
     warm_up()
     if a.command == "capture":
-        saved = capture(a.instance, a.uavs, a.time, a.out)
+        try:
+            saved = capture(a.instance, a.uavs, a.time, a.out)
+        except RuntimeError as exc:
+            print(f"integer_replay: {exc}", file=sys.stderr)
+            return 1
         print(f"{len(saved['sorties'])} candidates, limit {saved['kwargs']['time_limit']:.1f} s,"
               f" {len(saved['kwargs'].get('hint') or [])} hint sorties: {a.out}")
         return 0
     js: dict[str, list[float]] = {v: [] for v in a.variant}
     for r in range(a.repeat):
         for spec in a.variant:
-            row = replay(record, spec, r)
+            row = replay(record, spec, r, inst)
             print(", ".join(f"{k} {v}" for k, v in row.items()), flush=True)
             if a.out is not None:
                 append_row(a.out, row)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import pickle
 import sys
 from pathlib import Path
 
@@ -71,16 +72,17 @@ def test_append_row_writes_one_header_and_refuses_other_columns(tmp_path: Path) 
 
 def test_an_integer_replay_variant_sets_scip_parameters_and_repair_arguments() -> None:
     captured = {"time_limit": 100.0, "rounding": 0.2, "params": {"limits/nodes": 5}}
+    twin_before = dict(SOLVE_MODULE.TWIN_PARAMS)
     assert integer_replay.parse_variant("base", captured) == captured
     twin = integer_replay.parse_variant("twin, randomization/randomseedshift=2", captured)
     assert twin["params"] == {"limits/nodes": 5, **SOLVE_MODULE.TWIN_PARAMS,
                               "randomization/randomseedshift": 2}
-    assert SOLVE_MODULE.TWIN_PARAMS["randomization/randomseedshift"] == 1   # not changed
     other = integer_replay.parse_variant(
         "base,rounding=None,aggressive_heuristics=false,time_limit=30", captured)
     assert other == {"time_limit": 30, "rounding": None, "params": {"limits/nodes": 5},
                      "aggressive_heuristics": False}
     assert captured == {"time_limit": 100.0, "rounding": 0.2, "params": {"limits/nodes": 5}}
+    assert SOLVE_MODULE.TWIN_PARAMS == twin_before
     assert integer_replay.parse_variant("base", {})["params"] is None
 
 
@@ -88,6 +90,10 @@ def test_an_integer_replay_variant_sets_scip_parameters_and_repair_arguments() -
     ("best", "starts with 'base' or 'twin', not 'best'"),
     ("base,rounding", "'rounding' is not NAME=VALUE"),
     ("twin,hint=1", "'hint' is neither a SCIP parameter"),
+    ("twin,aggressive_heuristics=flase", "aggressive_heuristics='flase' is not a bool"),
+    ("base,rounding=abc", "rounding='abc' is not a number or None"),
+    ("base,rounding_max_free=1.5", "rounding_max_free='1.5' is not a int"),
+    ("base,time_limit=None", "time_limit='None' is not a number"),
 ])
 def test_a_bad_integer_replay_variant_names_its_part(spec: str, says: str) -> None:
     with pytest.raises(ValueError, match=f"variant '{spec}'") as err:
@@ -104,14 +110,32 @@ def test_an_integer_master_captured_from_a_solve_replays_to_a_checked_plan(
     saved = integer_replay.capture("sf-micro", 2, 20.0, out)
     assert out.exists() and saved["uavs"] == 2 and saved["sorties"]
     assert 0 < saved["kwargs"]["time_limit"] <= 20.0
+    assert "rounding_lp_paths" in saved["kwargs"] and "floor" not in saved["kwargs"]
     record = {**saved, "kwargs": {**saved["kwargs"], "time_limit": 5.0}}
     rows = [integer_replay.replay(record, spec, 0) for spec in ("base", "twin")]
     for row in rows:
         assert row["J"] != ""
-        assert 0.0 <= float(row["J"]) <= SF_MICRO_OPTIMUM[2] + 1e-6
+        assert 0.0 <= float(str(row["J"])) <= SF_MICRO_OPTIMUM[2] + 1e-6
         assert row["limit_s"] == 5.0
     csv_out = tmp_path / "replay.csv"
     assert integer_replay.main(["replay", str(out), "--variant", "base,time_limit=3",
                                 "--out", str(csv_out)]) == 0
     assert len(csv_out.read_text().splitlines()) == 2
     assert integer_replay.main(["replay", str(out), "--variant", "bad"]) == 2
+
+
+@pytest.mark.parametrize(("content", "says"), [
+    (None, "cannot read"),                        # no file
+    (b"", "cannot read"),                         # empty
+    (pickle.dumps([1, 2]), "is not a record of integer_replay.py capture"),
+    (pickle.dumps({"instance": "sf-micro"}), "is not a record"),
+])
+def test_a_bad_integer_replay_input_is_one_message_and_exit_code_2(
+        tmp_path: Path, content: bytes | None, says: str,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "in.pkl"
+    if content is not None:
+        path.write_bytes(content)
+    assert integer_replay.main(["replay", str(path), "--variant", "base"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("integer_replay: ") and says in err and len(err.splitlines()) == 1
