@@ -36,7 +36,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from root_runs import append_row
+from root_runs import alternating_rounds
 
 import instances
 from decomp.pricing.fast import warm_up
@@ -226,15 +226,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{len(saved['sorties'])} candidates, limit {saved['kwargs']['time_limit']:.1f} s,"
               f" {len(saved['kwargs'].get('hint') or [])} hint sorties: {a.out}")
         return 0
-    js: dict[str, list[float]] = {v: [] for v in a.variant}
-    for r in range(a.repeat):
-        for spec in a.variant:
-            row = replay(record, spec, r, inst)
-            print(", ".join(f"{k} {v}" for k, v in row.items()), flush=True)
-            if a.out is not None:
-                append_row(a.out, row)
-            if row["J"] != "":
-                js[spec].append(float(row["J"]))   # type: ignore[arg-type]
+    js = alternating_rounds(a.variant, a.repeat,
+                            lambda spec, r: replay(record, spec, r, inst), a.out)
     for spec, values in js.items():
         if values:
             print(f"{spec}: median J {statistics.median(values):.6f} ({len(values)} calls)")

@@ -1,10 +1,11 @@
-"""What the side-by-side root benchmarks share (``stabilisation.py``, ``purge.py``): the
-``INSTANCE:N1,N2`` cases, the compile warm-up, and one CSV row appended per run."""
+"""What the side-by-side benchmarks share (``stabilisation.py``, ``purge.py``,
+``solve_variants.py``, ``integer_replay.py``): the ``INSTANCE:N1,N2`` cases, the compile
+warm-up, one CSV row appended per run, and variants run in alternating rounds."""
 
 from __future__ import annotations
 
 import csv
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
 import instances
@@ -43,3 +44,22 @@ def append_row(out: Path, row: dict[str, object]) -> None:
         if new:
             w.writeheader()
         w.writerow(row)
+
+
+def alternating_rounds(specs: Sequence[str], repeat: int,
+                       run: Callable[[str, int], dict[str, object]],
+                       out: Path | None) -> dict[str, list[float]]:
+    """``run(spec, round)`` for every spec, ``repeat`` rounds, the specs alternating within
+    each round so that the machine's noise falls on all of them alike; each row printed and
+    appended to ``out`` (if any) as it comes. The rows' J by spec (rows without one left out).
+    """
+    js: dict[str, list[float]] = {spec: [] for spec in specs}
+    for r in range(repeat):
+        for spec in specs:
+            row = run(spec, r)
+            print(", ".join(f"{k} {v}" for k, v in row.items()), flush=True)
+            if out is not None:
+                append_row(out, row)
+            if row["J"] != "":
+                js[spec].append(float(str(row["J"])))
+    return js

@@ -33,7 +33,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from root_runs import append_row
+from root_runs import alternating_rounds
 
 import instances
 from decomp.params import parse_params
@@ -173,15 +173,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"solve_variants: {exc}", file=sys.stderr)
         return 2
     warm_up()                      # numba's compile is not part of any row
-    js: dict[str, list[float]] = {v: [] for v, _, _ in variants}
-    for r in range(a.repeat):
-        for spec, kwargs, consts in variants:
-            row = run(inst, a.uavs, a.time, spec, kwargs, r, consts)
-            print(", ".join(f"{k} {v}" for k, v in row.items()), flush=True)
-            if a.out is not None:
-                append_row(a.out, row)
-            if row["J"] != "":
-                js[spec].append(float(row["J"]))   # type: ignore[arg-type]
+    split = {spec: (kwargs, consts) for spec, kwargs, consts in variants}
+    js = alternating_rounds(
+        [spec for spec, _, _ in variants], a.repeat,
+        lambda spec, r: run(inst, a.uavs, a.time, spec, split[spec][0], r, split[spec][1]),
+        a.out)
     for spec, values in js.items():
         if values:
             print(f"{spec}: median J {statistics.median(values):.6f}, least {min(values):.6f}, "

@@ -139,3 +139,19 @@ def test_a_bad_integer_replay_input_is_one_message_and_exit_code_2(
     assert integer_replay.main(["replay", str(path), "--variant", "base"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("integer_replay: ") and says in err and len(err.splitlines()) == 1
+
+
+def test_alternating_rounds_alternate_the_specs_and_keep_each_rows_j(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    calls: list[tuple[str, int]] = []
+
+    def run(spec: str, r: int) -> dict[str, object]:
+        calls.append((spec, r))
+        return {"variant": spec, "J": "" if spec == "b" and r == 0 else 0.5 + r}
+
+    out = tmp_path / "rows.csv"
+    js = root_runs.alternating_rounds(["a", "b"], 2, run, out)
+    assert calls == [("a", 0), ("b", 0), ("a", 1), ("b", 1)]
+    assert js == {"a": [0.5, 1.5], "b": [1.5]}
+    assert out.read_text().splitlines() == ["variant,J", "a,0.5", "b,", "a,1.5", "b,1.5"]
+    assert capsys.readouterr().out.splitlines()[0] == "variant a, J 0.5"
