@@ -601,9 +601,9 @@ class _Solve:
     def start_twin(self, sorties: list[Sortie],
                    kwargs: dict[str, Any]) -> BackgroundRepair | None:
         """The integer master's twin in a child process (:attr:`SolveParams.integer_twin`),
-        when the second core would idle: no concurrent master was started (one that ended
-        early leaves it idle too, but where that happens, as on sf-small, the twin is not
-        measured)."""
+        when the second core would idle: no concurrent master was started. One that ended
+        early leaves it idle too (on sf-large with 5 UAVs), but a twin then gained nothing
+        there (docs/benchmarks.md, "the twin after an early concurrent master")."""
         p = self.p
         if not (p.integer_twin and p.concurrent and self.bg is None
                 and (os.cpu_count() or 1) >= 2 and not self.closed()):
