@@ -20,9 +20,10 @@ A variant is ``base`` (the call as captured: the in-process master's SCIP parame
 ``twin`` (the twin's, :data:`decomp.solve.TWIN_PARAMS` on top) or either followed by
 comma-separated ``NAME=VALUE``: a name with a ``/`` is a SCIP parameter (e.g.
 ``randomization/randomseedshift=2``), any other one of :data:`REPAIR_ARGS` (e.g.
-``rounding=None``, ``time_limit=60``). ``None``, ``true``/``false``, integers and floats are
-understood; a repair argument's value must be of its kind (``aggressive_heuristics=flase`` is
-an error, not a true string).
+``rounding=None``, ``time_limit=60``, ``floor=0.02:0.1``: the objective of fix-and-reprice's
+moves on a plateau, ``J + weight · mean_p min(σ_p, level)``). ``None``, ``true``/``false``,
+integers and floats are understood; a repair argument's value must be of its kind
+(``aggressive_heuristics=flase`` is an error, not a true string).
 """
 
 from __future__ import annotations
@@ -51,7 +52,7 @@ SOLVE_MODULE = importlib.import_module("decomp.solve")
 REPAIR_ARGS: dict[str, str] = {
     "aggressive_heuristics": "bool", "relay_columns": "bool", "rounding_max_free": "int",
     "rounding": "number or None", "stall_s": "number or None", "time_limit": "number",
-    "gap": "number or None"}
+    "gap": "number or None", "floor": "level:weight or None"}
 
 #: The keys of a captured record.
 RECORD_KEYS = ("instance", "uavs", "solve_time_limit", "sorties", "kwargs")
@@ -111,6 +112,8 @@ def _typed(name: str, text: str, spec: str) -> Any:
     """``text`` as the kind :data:`REPAIR_ARGS` gives ``name`` (a typo is an error, not a
     string: ``"flase"`` would be true)."""
     kind, value = REPAIR_ARGS[name], _value(text)
+    if kind == "level:weight or None":
+        return _floor(name, text, spec, value)
     ok = {"bool": isinstance(value, bool),
           "int": isinstance(value, int) and not isinstance(value, bool),
           "number": isinstance(value, (int, float)) and not isinstance(value, bool),
@@ -119,6 +122,21 @@ def _typed(name: str, text: str, spec: str) -> Any:
     if not ok:
         raise ValueError(f"variant {spec!r}: {name}={text.strip()!r} is not a {kind}")
     return value
+
+
+def _floor(name: str, text: str, spec: str, value: Any) -> tuple[float, float] | None:
+    """``LEVEL:WEIGHT`` as repair's ``floor`` pair (both numbers ≥ 0), or None."""
+    if value is None:
+        return None
+    level, colon, weight = text.strip().partition(":")
+    try:
+        pair = (float(level), float(weight)) if colon else None
+    except ValueError:
+        pair = None
+    if pair is None or min(pair) < 0:
+        raise ValueError(f"variant {spec!r}: {name}={text.strip()!r} is not LEVEL:WEIGHT "
+                         "(two numbers >= 0) or None")
+    return pair
 
 
 def load_record(path: Path) -> dict[str, Any]:

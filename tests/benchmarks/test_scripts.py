@@ -84,6 +84,8 @@ def test_an_integer_replay_variant_sets_scip_parameters_and_repair_arguments() -
     assert captured == {"time_limit": 100.0, "rounding": 0.2, "params": {"limits/nodes": 5}}
     assert SOLVE_MODULE.TWIN_PARAMS == twin_before
     assert integer_replay.parse_variant("base", {})["params"] is None
+    assert integer_replay.parse_variant("base,floor=0.02:0.1", {})["floor"] == (0.02, 0.1)
+    assert integer_replay.parse_variant("base,floor=None", {"floor": (1, 1)})["floor"] is None
 
 
 @pytest.mark.parametrize(("spec", "says"), [
@@ -94,6 +96,9 @@ def test_an_integer_replay_variant_sets_scip_parameters_and_repair_arguments() -
     ("base,rounding=abc", "rounding='abc' is not a number or None"),
     ("base,rounding_max_free=1.5", "rounding_max_free='1.5' is not a int"),
     ("base,time_limit=None", "time_limit='None' is not a number"),
+    ("base,floor=0.02", "floor='0.02' is not LEVEL:WEIGHT"),
+    ("base,floor=0.02:x", "floor='0.02:x' is not LEVEL:WEIGHT"),
+    ("base,floor=-1:0.1", "floor='-1:0.1' is not LEVEL:WEIGHT"),
 ])
 def test_a_bad_integer_replay_variant_names_its_part(spec: str, says: str) -> None:
     with pytest.raises(ValueError, match=f"variant '{spec}'") as err:
