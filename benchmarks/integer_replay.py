@@ -70,7 +70,7 @@ def capture(instance: str, uavs: int, time_limit: float, out: Path) -> dict[str,
     saved: dict[str, Any] = {}
 
     def grab(inst_: instances.Instance, n: int, sorties: Any, **kw: Any) -> Any:
-        if "rounding_lp_paths" not in kw or "floor" in kw:   # only the integer master's
+        if "rounding_lp_paths" not in kw:   # only the integer master's (not a step's)
             raise RuntimeError("the first integer master of the solve was not the "
                                "in-process one (decomp.solve changed?)")
         saved.update(instance=instance, uavs=n, solve_time_limit=time_limit,

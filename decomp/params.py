@@ -70,6 +70,19 @@ class SolveParams:
         (None: each runs to its share's end). On sf-small with 9 UAVs at 300 s the integer
         master found its last plan at 64 s of its 160 s, and fix-and-reprice was still
         improving J when the time ran out.
+    integer_zero_level
+        While the best plan so far has θ = 0 (no plan has served every (window, zone) pair
+        yet), the in-process integer master maximises
+        ``J + LIFT_WEIGHT · mean_p min(σ_p, level)`` with ``level`` this fraction of the
+        bound on J (:func:`formulations.repair.repair` ``floor``; the objective of
+        fix-and-reprice's plateau at zero, :attr:`lns_zero_level`), so that SCIP's search is
+        led by the pairs it lifts, not by the tie-break alone. Its plan is still judged by
+        its J. None (the default): J alone. Measured on sf-large with 5 UAVs
+        (docs/benchmarks.md): one solve's integer master replayed at its 120 s with six SCIP
+        seeds found θ > 0 with five of them at 0.1 and with three without; but in whole
+        300 s solves, where that master gets about 40 s beside the concurrent one, it found
+        θ > 0 in none of three with 0.1 and in one of three without (J 0.0547 and 0.0510 at
+        the medians), so it is not the default.
     integer_gap
         SCIP's relative gap limit on the integer master (None: 0).
     integer_node_limit
@@ -317,6 +330,7 @@ class SolveParams:
     integer_time_limit: float = 60.0
     min_integer_s: float = 2.0
     integer_stall_s: float | None = 30.0
+    integer_zero_level: float | None = None
     integer_gap: float | None = None
     integer_node_limit: int | None = None
     integer_rens_nodes: int | None = None
@@ -379,6 +393,8 @@ class SolveParams:
             raise ValueError("lns_lift must be >= 0 or None")
         if self.lns_zero_level is not None and not 0 < self.lns_zero_level <= 1:
             raise ValueError("lns_zero_level must be in (0, 1] or None")
+        if self.integer_zero_level is not None and not 0 < self.integer_zero_level <= 1:
+            raise ValueError("integer_zero_level must be in (0, 1] or None")
         if self.lns_stall is not None and self.lns_stall < 0:
             raise ValueError("lns_stall must be >= 0 or None")
         if self.lns_near < 0:

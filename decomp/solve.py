@@ -53,7 +53,7 @@ from .branching import BranchAndPrice, TreeResult
 from .dive import DiveResult, dive
 from .fleet import POLICIES, Fleet, as_fixed, both_class_size, plan_sorties, policy_setup
 from .generation import ColumnGeneration, Iteration, Pricer, default_pricer
-from .lns import Outcome, improve
+from .lns import LIFT_WEIGHT, ZERO_THETA, Outcome, improve
 from .master import MasterLP
 from .params import SolveParams
 from .result import GAP_CLOSED, Incumbent, Result
@@ -566,6 +566,11 @@ class _Solve:
                  len(cand), "all" if lp_paths is None else len(lp_paths), limit)
         kwargs = dict(hint=hint, hint_classes=hint_cls, time_limit=limit,
                       rounding_lp_paths=lp_paths, **self.int_kwargs)
+        floor = self.zero_floor()
+        if floor is not None:
+            kwargs["floor"] = floor
+            log.info("integer master: the best plan has theta = 0, so it also lifts the "
+                     "pairs towards %.4f", floor[0])
         twin = self.start_twin(cand + greedy_sorties, kwargs)
         try:
             res = repair(self.inst, self.n, cand + greedy_sorties,
@@ -597,6 +602,15 @@ class _Solve:
                      "-" if res.objective is None else f"{res.objective:.6f}", res.n_paths,
                      self.timings["integer"])
         self.take_background(0.0, poll=True)
+
+    def zero_floor(self) -> tuple[float, float] | None:
+        """The integer master's ``floor`` while the best plan has θ = 0
+        (:attr:`SolveParams.integer_zero_level`), else None."""
+        level, rep = self.p.integer_zero_level, self.best_rep
+        if level is None or rep is None or self.bound is None or self.bound <= 0 or \
+                rep.theta > ZERO_THETA:
+            return None
+        return (level * self.bound, LIFT_WEIGHT)
 
     def start_twin(self, sorties: list[Sortie],
                    kwargs: dict[str, Any]) -> BackgroundRepair | None:

@@ -13,6 +13,7 @@ from typing import Any
 import pytest
 
 import instances
+from decomp.lns import LIFT_WEIGHT
 from decomp.pricing.labeling import price
 from decomp.result import Incumbent, Result
 from decomp.solve import SolveParams, solve
@@ -861,6 +862,40 @@ def test_fix_and_reprice_gets_the_plateau_level_from_the_bound(
     else:
         assert res.bound is not None
         assert seen[0]["zero_level"] == pytest.approx(0.1 * res.bound, abs=1e-12)
+
+
+@pytest.mark.parametrize(("zero_theta", "level"), [(None, 0.1), (1.0, 0.1), (1.0, None)])
+def test_the_integer_master_lifts_the_pairs_while_the_best_plan_has_theta_zero(
+        sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch,
+        zero_theta: float | None, level: float | None) -> None:
+    # integer_zero_level: the in-process integer master gets floor=(level * bound,
+    # LIFT_WEIGHT) only while the best plan's θ is at most ZERO_THETA. sf-micro's start plans
+    # have θ > 0, so a ZERO_THETA of 1 stands for a start plan with θ = 0; the plan the
+    # master returns with the floor is still judged by its J (the checker's)
+    calls: list[dict[str, Any]] = []
+    real = SOLVE_MODULE.repair
+
+    def recording(*a: Any, **kw: Any) -> Any:
+        if "rounding_lp_paths" in kw:
+            calls.append(kw)
+        return real(*a, **kw)
+
+    monkeypatch.setattr(SOLVE_MODULE, "repair", recording)
+    if zero_theta is not None:
+        monkeypatch.setattr(SOLVE_MODULE, "ZERO_THETA", zero_theta)
+    params = dataclasses.replace(FAST, concurrent=False, dive=False, branching=False,
+                                 lns_rounds=0, integer_zero_level=level)
+    res = solve(sf_micro, 2, time_limit=30, params=params)
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert len(calls) == 1
+    if zero_theta is None or level is None:
+        assert calls[0].get("floor") is None
+    else:
+        assert res.bound is not None
+        assert calls[0]["floor"] == (pytest.approx(0.1 * res.bound, abs=1e-12), LIFT_WEIGHT)
+    for bad in (0.0, 1.5):
+        with pytest.raises(ValueError, match="integer_zero_level"):
+            SolveParams(integer_zero_level=bad)
 
 
 def test_fix_and_reprice_gets_the_other_phases_plans_to_start_again_from(
