@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import pickle
 import statistics
 import sys
@@ -125,7 +126,8 @@ def _typed(name: str, text: str, spec: str) -> Any:
 
 
 def _floor(name: str, text: str, spec: str, value: Any) -> tuple[float, float] | None:
-    """``LEVEL:WEIGHT`` as repair's ``floor`` pair (both numbers ≥ 0), or None."""
+    """``LEVEL:WEIGHT`` as repair's ``floor`` pair (both finite numbers ≥ 0; LEVEL in J's
+    units, not a fraction of the bound), or None."""
     if value is None:
         return None
     level, colon, weight = text.strip().partition(":")
@@ -133,9 +135,9 @@ def _floor(name: str, text: str, spec: str, value: Any) -> tuple[float, float] |
         pair = (float(level), float(weight)) if colon else None
     except ValueError:
         pair = None
-    if pair is None or min(pair) < 0:
+    if pair is None or not all(math.isfinite(v) and v >= 0 for v in pair):
         raise ValueError(f"variant {spec!r}: {name}={text.strip()!r} is not LEVEL:WEIGHT "
-                         "(two numbers >= 0) or None")
+                         "(two finite numbers >= 0) or None")
     return pair
 
 

@@ -72,11 +72,12 @@ class SolveParams:
         improving J when the time ran out.
     integer_zero_level
         While the best plan so far has θ = 0 (no plan has served every (window, zone) pair
-        yet), the in-process integer master maximises
-        ``J + LIFT_WEIGHT · mean_p min(σ_p, level)`` with ``level`` this fraction of the
-        bound on J (:func:`formulations.repair.repair` ``floor``; the objective of
-        fix-and-reprice's plateau at zero, :attr:`lns_zero_level`), so that SCIP's search is
-        led by the pairs it lifts, not by the tie-break alone. Its plan is still judged by
+        yet), the in-process integer master (and its twin, which searches the same MILP; not
+        the concurrent master) maximises ``J + LIFT_WEIGHT · mean_p min(σ_p, level)`` with
+        ``level`` this fraction of the bound on J (:func:`formulations.repair.repair`
+        ``floor``; the objective of fix-and-reprice's plateau at zero,
+        :attr:`lns_zero_level`), so that SCIP's search is led by the pairs it lifts, not by
+        the tie-break alone. Its plan is still judged by
         its J. None (the default): J alone. Measured on sf-large with 5 UAVs
         (docs/benchmarks.md): one solve's integer master replayed at its 120 s with six SCIP
         seeds found θ > 0 with five of them at 0.1 and with three without; but in whole

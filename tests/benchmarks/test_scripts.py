@@ -99,6 +99,7 @@ def test_an_integer_replay_variant_sets_scip_parameters_and_repair_arguments() -
     ("base,floor=0.02", "floor='0.02' is not LEVEL:WEIGHT"),
     ("base,floor=0.02:x", "floor='0.02:x' is not LEVEL:WEIGHT"),
     ("base,floor=-1:0.1", "floor='-1:0.1' is not LEVEL:WEIGHT"),
+    ("base,floor=nan:0.1", "floor='nan:0.1' is not LEVEL:WEIGHT"),
 ])
 def test_a_bad_integer_replay_variant_names_its_part(spec: str, says: str) -> None:
     with pytest.raises(ValueError, match=f"variant '{spec}'") as err:
