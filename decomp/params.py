@@ -77,13 +77,12 @@ class SolveParams:
         ``level`` this fraction of the bound on J (:func:`formulations.repair.repair`
         ``floor``; the objective of fix-and-reprice's plateau at zero,
         :attr:`lns_zero_level`), so that SCIP's search is led by the pairs it lifts, not by
-        the tie-break alone. Its plan is still judged by
-        its J. None (the default): J alone. Measured on sf-large with 5 UAVs
-        (docs/benchmarks.md): one solve's integer master replayed at its 120 s with six SCIP
-        seeds found θ > 0 with five of them at 0.1 and with three without; but in whole
-        300 s solves, where that master gets about 40 s beside the concurrent one, it found
-        θ > 0 in none of three with 0.1 and in one of three without (J 0.0547 and 0.0510 at
-        the medians), so it is not the default.
+        the tie-break alone. Its plan is still judged by its J. None (the default): J alone.
+        Measured on sf-large with 5 UAVs (docs/benchmarks.md): one solve's integer master
+        replayed at its 120 s with six SCIP seeds found θ > 0 with five of them at 0.1 and
+        with three without; but in whole 300 s solves, where that master gets about 40 s
+        beside the concurrent one, it found θ > 0 in none of three with 0.1 and in one of
+        three without (J 0.0547 and 0.0510 at the medians), so it is not the default.
     integer_gap
         SCIP's relative gap limit on the integer master (None: 0).
     integer_node_limit

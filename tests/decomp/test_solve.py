@@ -266,6 +266,8 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     for bad in (0.0, 1.5):
         with pytest.raises(ValueError, match="lns_zero_level"):
             SolveParams(lns_zero_level=bad)
+        with pytest.raises(ValueError, match="integer_zero_level"):
+            SolveParams(integer_zero_level=bad)
 
 
 def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
@@ -893,9 +895,6 @@ def test_the_integer_master_lifts_the_pairs_while_the_best_plan_has_theta_zero(
     else:
         assert res.bound is not None
         assert calls[0]["floor"] == (pytest.approx(0.1 * res.bound, abs=1e-12), LIFT_WEIGHT)
-    for bad in (0.0, 1.5):
-        with pytest.raises(ValueError, match="integer_zero_level"):
-            SolveParams(integer_zero_level=bad)
 
 
 def test_fix_and_reprice_gets_the_other_phases_plans_to_start_again_from(
