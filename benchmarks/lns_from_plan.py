@@ -13,7 +13,9 @@ the exact relay). Every plan it returns is checked. Usage::
         --out benchmarks/results/lns_from_plan.csv
 
 A variant is ``base`` or comma-separated ``lift=F``, ``near=N``, ``pairs=0|1``, ``rounds=N``,
-``relay=0|1`` (the integer masters' relay candidates: ``SolveParams.lns_relay_columns``),
+``order=index|most_dependents|fewest_dependents`` (the order of the UAVs in a single pass:
+``SolveParams.lns_order``), ``relay=0|1`` (the integer masters' relay candidates:
+``SolveParams.lns_relay_columns``),
 ``repair=S`` (each integer master's seconds), ``gap=G`` (SCIP's ``limits/gap`` there),
 ``inner=N`` (the re-pricing's iterations), ``pipe=0|1`` (pipelined passes, the integer
 masters in a child process: ``improve(ahead=…)``), ``zero=F`` (moves on the plateau at θ = 0
@@ -53,7 +55,8 @@ KEYS: dict[str, tuple[type, Any]] = {"lift": (float, None), "near": (int, 0),
                                      "pairs": (int, 1), "rounds": (int, 10), "relay": (int, 0),
                                      "repair": (float, 10.0), "gap": (float, 0.0),
                                      "inner": (int, 50), "pipe": (int, 0),
-                                     "zero": (float, 0.1), "stall": (float, None)}
+                                     "zero": (float, 0.1), "stall": (float, None),
+                                     "order": (str, "index")}
 
 
 def parse_variant(text: str) -> dict[str, Any]:
@@ -132,7 +135,7 @@ def run(inst: instances.Instance, n: int, start: Plan, seconds: float,
                             near=kw["near"], max_inner=kw["inner"],
                             ahead=Ahead if kw["pipe"] else None,
                             zero_level=kw["zero"] * root_lp if kw["zero"] else None,
-                            stall=kw["stall"])
+                            stall=kw["stall"], order=kw["order"])
     rep = check(inst, plan)
     assert rep.feasible and abs(rep.objective - j) <= 1e-9, rep.summary()
     return {"instance": inst.name, "uavs": n, "variant": variant, "start_J": round(j0, 6),

@@ -50,7 +50,7 @@ import logging
 import time
 from collections import Counter
 from collections.abc import Callable, Collection, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -227,6 +227,44 @@ def _levels(inst: Instance, plan: Plan) -> tuple[float, float, np.ndarray]:
     return rep.objective, rep.theta, rep.satisfaction[~np.isnan(rep.satisfaction)]
 
 
+#: The orders a single pass may free the UAVs in (``improve(order=…)``).
+ORDERS = ("index", "most_dependents", "fewest_dependents")
+
+
+def dependents(inst: Instance, plan: Plan) -> list[int]:
+    """Per UAV of ``plan``, its dependent (window, zone) pairs: those whose σ would fall below
+    θ without that UAV's service, the others' unchanged (on the plateau at zero, where no σ
+    can fall below θ, the pairs it alone serves). The plan need not be feasible: only its
+    service counts."""
+    rep = check(inst, plan)
+    sigma = rep.satisfaction
+    out = []
+    for d in range(plan.n_uavs):
+        without = check(inst, replace(plan, service=tuple(s for s in plan.service
+                                                          if s.uav != d))).satisfaction
+        with np.errstate(invalid="ignore"):        # (NaN: a pair without demand)
+            lost = without < rep.theta - 1e-9 if rep.theta > ZERO_THETA else \
+                (sigma > ZERO_THETA) & (without <= ZERO_THETA)
+        out.append(int(lost.sum()))
+    return out
+
+
+def uav_order(inst: Instance, plan: Plan, how: str = "index") -> list[int]:
+    """The UAVs of ``plan`` in the order a single pass frees them: ``index`` (0, 1, …),
+    ``most_dependents`` or ``fewest_dependents`` (by :func:`dependents`; ties by index).
+
+    The order matters where a pass does not end in its time share: on sf-large with 15 UAVs a
+    300 s solve has time for 9-17 steps.
+    """
+    if how not in ORDERS:
+        raise ValueError(f"order must be one of {', '.join(ORDERS)}, not {how!r}")
+    if how == "index":
+        return list(range(plan.n_uavs))
+    dep = dependents(inst, plan)
+    sign = -1 if how == "most_dependents" else 1
+    return sorted(range(plan.n_uavs), key=lambda d: (sign * dep[d], d))
+
+
 def _score(objective: float, sigma: np.ndarray, level: float) -> float:
     """J plus ``LIFT_WEIGHT`` times the mean of ``min(σ_p, level)`` over the pairs: the
     objective of :func:`formulations.repair.repair` with ``floor=(level, LIFT_WEIGHT)``."""
@@ -243,8 +281,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             ahead: Callable[..., Pending] | None = None, zero_level: float | None = None,
             stall: float | None = None,
             restarts: Sequence[tuple[Plan, float]] = (),
-            on_improve: Callable[[Plan, float], None] | None = None
-            ) -> tuple[Plan, float, dict[str, Any]]:
+            on_improve: Callable[[Plan, float], None] | None = None,
+            order: str = "index") -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
 
     Parameters
@@ -309,6 +347,9 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
     on_improve
         Called with the plan and its J each time the best J seen rises (e.g. to report
         progress while the search goes on); the search does not wait for anything it does.
+    order
+        The order a single pass frees the UAVs in (:func:`uav_order`), fixed at the start of
+        each pass from the plan it starts from.
 
     Returns
     -------
@@ -329,10 +370,13 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         raise ValueError(f"zero_level must be None or > 0, not {zero_level!r}")
     if ahead is not None and launch is not None:
         raise ValueError("ahead and launch both use the other core: pass one of them")
+    if order not in ORDERS:
+        raise ValueError(f"order must be one of {', '.join(ORDERS)}, not {order!r}")
     run = _Passes(cg, inst, plan, objective, solve_paths, deadline=deadline, rounds=rounds,
                   max_inner=max_inner, remaining=remaining, step=first_step, launch=launch,
                   pairs=pairs, lift=lift, near=near, ahead=ahead, zero_level=zero_level,
-                  stall=stall, with_restarts=bool(restarts), on_improve=on_improve)
+                  stall=stall, with_restarts=bool(restarts), on_improve=on_improve,
+                  order=order)
     others = list(restarts)
     try:
         while run.search() and others and not deadline() and not run.short_of_time():
@@ -371,6 +415,7 @@ class _Passes:
     stall: float | None
     with_restarts: bool
     on_improve: Callable[[Plan, float], None] | None = None
+    order: str = "index"
     # "single": one free UAV per step; "lift": the same, with moves on a plateau; "pairs"
     stage: str = "single"
     tried: int = 0
@@ -459,7 +504,7 @@ class _Passes:
                 pending = None
 
         try:
-            for d in range(self.plan.n_uavs):
+            for d in uav_order(self.inst, self.plan, self.order):
                 if self.deadline() or self.short_of_time():
                     stopped = True
                     break
@@ -525,7 +570,8 @@ class _Passes:
                     return False
             else:
                 groups: list[tuple[int, ...]] = list(round_robin(self.plan.n_uavs)) \
-                    if self.stage == "pairs" else [(d,) for d in range(self.plan.n_uavs)]
+                    if self.stage == "pairs" else \
+                    [(d,) for d in uav_order(self.inst, self.plan, self.order)]
                 gain = best_gain = 0.0
                 for group in groups:
                     if self.deadline() or self.short_of_time():
@@ -554,5 +600,5 @@ class _Passes:
                     return True                   # no pairs to try: done
 
 
-__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "ZERO_THETA", "Outcome", "Pending", "Request", "improve",
-           "plan_columns", "rebase", "round_robin"]
+__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "ORDERS", "ZERO_THETA", "Outcome", "Pending", "Request",
+           "dependents", "improve", "plan_columns", "rebase", "round_robin", "uav_order"]

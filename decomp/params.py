@@ -229,6 +229,12 @@ class SolveParams:
         Fix-and-reprice's integer masters also get up to this many paths of the pool of highest
         reduced cost at the restricted master's duals (:func:`decomp.lns.improve` ``near``),
         beside its positive columns.
+    lns_order
+        The order fix-and-reprice's single passes free the UAVs in
+        (:func:`decomp.lns.uav_order`): ``index``, ``most_dependents`` (first the UAV without
+        whose service the most (window, zone) pairs would fall below θ) or
+        ``fewest_dependents``. It matters where a pass does not end in its share (sf-large
+        with 15 UAVs).
     lns_second_search
         On a machine with at least two cores, search each fix-and-reprice integer master a
         second time at once, in a child process with another seed
@@ -358,6 +364,7 @@ class SolveParams:
     lns_zero_level: float | None = 0.1
     lns_stall: float | None = None
     lns_near: int = 0
+    lns_order: str = "index"
     lns_second_search: bool = False
     lns_repair_s: float = 10.0
     lns_step_share: float | None = 0.1
@@ -426,6 +433,9 @@ class SolveParams:
         if self.integer_relay not in ("exact", "optimistic"):
             raise ValueError(f"integer_relay must be exact or optimistic, not "
                              f"{self.integer_relay!r}")
+        if self.lns_order not in ("index", "most_dependents", "fewest_dependents"):
+            raise ValueError(f"lns_order must be index, most_dependents or fewest_dependents, "
+                             f"not {self.lns_order!r}")
 
 
 

@@ -946,7 +946,7 @@ class _Solve:
                 near=p.lns_near, ahead=Ahead if pipe else None,
                 zero_level=None if p.lns_zero_level is None or bound is None or bound <= 0
                 else p.lns_zero_level * bound, stall=p.lns_stall, restarts=restarts,
-                on_improve=improved)
+                on_improve=improved, order=p.lns_order)
             self.interrupted = bool(info.pop("interrupted", False))
             if again:
                 info["restarted"] = info.get("restarted", 0) + 1

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
+import types
 from typing import Any
 
 import pytest
 
 import instances
-from decomp.lns import improve, plan_columns, rebase, round_robin
+from decomp.lns import ORDERS, dependents, improve, plan_columns, rebase, round_robin, uav_order
 from formulations.check import check
 from formulations.plan import Plan, Sortie, plan_from_dict
 from formulations.repair import repair
@@ -157,6 +158,70 @@ def test_a_pair_of_uavs_moves_a_plan_no_single_uav_can(monkeypatch: pytest.Monke
     assert cg.master.lower_bounds == {}
 
 
+def _swapped(plan: Plan) -> Plan:
+    """``plan`` with its two UAVs' numbers exchanged (their service and transfers too)."""
+    other = {0: 1, 1: 0}
+    return dataclasses.replace(
+        plan, uavs=plan.uavs[::-1],
+        service=tuple(dataclasses.replace(s, uav=other[s.uav]) for s in plan.service),
+        transfers=tuple(dataclasses.replace(t, sender=other[t.sender],
+                                            receiver=other.get(t.receiver, t.receiver))
+                        for t in plan.transfers))
+
+
+def test_a_uavs_dependents_are_the_pairs_that_fall_without_its_service() -> None:
+    # tiny-relay's optimum: UAV 0 monitors A in epochs 1 and 2 (μ 0.5 each, q 1, demand 1 per
+    # epoch), so the windows [0, 1], [1, 2], [2, 3] have σ 0.25, 0.5, 0.25 and θ = 0.25;
+    # without UAV 0 all three fall to 0, without the relay UAV 1 none falls (its radio time
+    # carries the data but serves no zone)
+    inst = instances.parse(instance_doc("tiny-relay"))
+    plan = plan_from_dict(plan_doc("tiny-relay", 2, inst.content_hash), inst)
+    assert dependents(inst, plan) == [3, 0]
+    assert uav_order(inst, plan) == [0, 1]
+    assert uav_order(inst, plan, "most_dependents") == [0, 1]
+    assert uav_order(inst, plan, "fewest_dependents") == [1, 0]
+    swapped = _swapped(plan)
+    assert check(inst, swapped).objective == pytest.approx(check(inst, plan).objective)
+    assert dependents(inst, swapped) == [0, 3]
+    assert uav_order(inst, swapped, "most_dependents") == [1, 0]
+    # on the plateau at zero (epoch 1's service taken out: the window [0, 1] gets none, θ = 0)
+    # a UAV's dependents are the pairs it alone serves: [1, 2] and [2, 3], σ 0.25 each
+    zero = dataclasses.replace(plan, service=tuple(s for s in plan.service if s.epoch != 1))
+    assert check(inst, zero).theta == 0.0
+    assert dependents(inst, zero) == [2, 0]
+    assert uav_order(inst, zero, "fewest_dependents") == [1, 0]
+    with pytest.raises(ValueError, match="order must be one of"):
+        uav_order(inst, plan, "random")
+
+
+@pytest.mark.parametrize("pipelined", [False, True])
+@pytest.mark.parametrize("order", ORDERS)
+def test_a_single_pass_frees_the_uavs_in_the_order_asked(
+        monkeypatch: pytest.MonkeyPatch, order: str, pipelined: bool) -> None:
+    # tiny-relay's optimum (UAV 0 has 3 dependents, UAV 1 none); every re-pricing is made to
+    # "not end", so one single pass (and no pair: pairs=False) shows the order of the steps,
+    # in the plain and in the pipelined pass alike
+    import decomp.lns as lns
+
+    inst = instances.parse(instance_doc("tiny-relay"))
+    plan = plan_from_dict(plan_doc("tiny-relay", 2, inst.content_hash), inst)
+    seen: list[tuple[int, ...]] = []
+
+    def nothing(cg_: Any, plan_: Plan, free: tuple[int, ...], *a: Any) -> None:
+        seen.append(free)
+
+    monkeypatch.setattr(lns, "_request", nothing)
+    ahead = (lambda *a: pytest.fail("no request, no integer master")) if pipelined else None
+    out, j, info = improve(types.SimpleNamespace(inst=inst), plan, 0.25,  # type: ignore[arg-type]
+                           lambda *a: pytest.fail("no request, no integer master"),
+                           deadline=lambda: False, pairs=False, order=order, ahead=ahead)
+    assert out is plan and info == {"tried": 0, "improved": 0}
+    assert seen == ([(1,), (0,)] if order == "fewest_dependents" else [(0,), (1,)])
+    with pytest.raises(ValueError, match="order must be one of"):
+        improve(types.SimpleNamespace(inst=inst), plan, 0.25,  # type: ignore[arg-type]
+                lambda *a: (None, None), deadline=lambda: False, order="reverse")
+
+
 def _two_zone_hover() -> instances.Instance:
     """tiny-hover with a second zone z1, covered from A at quality 0.5, demand 1 per epoch."""
     doc = instance_doc("tiny-hover")
@@ -183,8 +248,6 @@ def _scripted_search(monkeypatch: pytest.MonkeyPatch, inst: instances.Instance, 
     """``improve``'s column generation and integer master for a scripted search: no
     re-pricing (an empty request), a plain step answers ``start``, a step with a floor the next
     of ``answers`` (then nothing); the floors asked for are recorded."""
-    import types
-
     import decomp.lns as lns
 
     monkeypatch.setattr(lns, "_request", lambda *a: ([], [], [], [], []))
@@ -431,8 +494,6 @@ def test_a_local_optimum_starts_again_from_the_next_plan(monkeypatch: pytest.Mon
     # singles and the pair end at a local optimum. The search then starts again from the
     # alternative (the delivery alone, the other UAV idle: J = 0), where the first single
     # step answers the hand optimum
-    import types
-
     import decomp.lns as lns
 
     inst = instances.parse(instance_doc("tiny-delivery"))

@@ -240,11 +240,20 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     # stays checked and within the optimum
     calls: list[dict[str, Any]] = []
     monkeypatch.setattr(SOLVE_MODULE, "repair", _recording(SOLVE_MODULE.repair, calls))
+    searches: list[dict[str, Any]] = []
+    real_improve = SOLVE_MODULE.improve
+
+    def improve(*a: Any, **kw: Any) -> Any:
+        searches.append(kw)
+        return real_improve(*a, **kw)
+
+    monkeypatch.setattr(SOLVE_MODULE, "improve", improve)
     params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_resume=False,
-                                 lns_lift=0.05, lns_near=10)
+                                 lns_lift=0.05, lns_near=10, lns_order="most_dependents")
     res = solve(sf_micro, 2, time_limit=20, params=params)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["lns_tried"] == len(calls) >= 1
+    assert searches and all(kw["order"] == "most_dependents" for kw in searches)
     assert all(kw["relay_columns"] is False for kw in calls)
     assert res.counts["lns_lifted"] <= sum(kw["floor"] is not None for kw in calls)
     # pipelined (on two cores): the single passes' integer masters run in child processes,
@@ -261,6 +270,8 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
         assert all(kw["relay_columns"] is False and kw["params"] is None for kw in children)
     with pytest.raises(ValueError, match="lns_near"):
         SolveParams(lns_near=-1)
+    with pytest.raises(ValueError, match="lns_order"):
+        SolveParams(lns_order="reverse")
     with pytest.raises(ValueError, match="lns_lift"):
         SolveParams(lns_lift=-0.1)
     for bad in (0.0, 1.5):
