@@ -16,6 +16,8 @@ integer master). Usage::
         --variant base --variant twin --variant "twin,aggressive_heuristics=false" \\
         --repeat 1 --out benchmarks/results/integer_replay_large15.csv
 
+With ``--plans DIR`` each call's checked plan is also saved, as ``DIR/V-R.plan.json``.
+
 A variant is ``base`` (the call as captured: the in-process master's SCIP parameters),
 ``twin`` (the twin's, :data:`decomp.solve.TWIN_PARAMS` on top) or either followed by
 comma-separated ``NAME=VALUE``: a name with a ``/`` is a SCIP parameter (e.g.
@@ -182,10 +184,12 @@ def parse_variant(spec: str, kwargs: dict[str, Any]) -> dict[str, Any]:
 
 
 def replay(record: dict[str, Any], spec: str, round_: int,
-           inst: instances.Instance | None = None) -> dict[str, object]:
+           inst: instances.Instance | None = None,
+           plan_out: Path | None = None) -> dict[str, object]:
     """One call of the integer master on the captured input under ``spec`` (``inst``: the
     record's instance, loaded once by the caller); its row (the plan checked, its J the
-    checker's and the MILP's alike)."""
+    checker's and the MILP's alike). With ``plan_out``, the plan is saved there (a plan JSON
+    file, e.g. a start plan for ``lns_from_plan.py``; nothing when the call found none)."""
     kwargs = parse_variant(spec, record["kwargs"])
     if inst is None:
         inst = instances.load(record["instance"])
@@ -196,6 +200,8 @@ def replay(record: dict[str, Any], spec: str, round_: int,
         rep = check(inst, r.plan)
         if not rep.feasible or r.objective is None or abs(rep.objective - r.objective) > 1e-6:
             raise RuntimeError(f"variant {spec}: the plan does not pass the checker")
+        if plan_out is not None:
+            r.plan.save(inst, plan_out)
     return {"instance": record["instance"], "uavs": record["uavs"], "variant": spec,
             "round": round_, "limit_s": kwargs.get("time_limit"), "status": r.status,
             "selection_status": r.meta.get("selection_status") or "",
@@ -218,6 +224,8 @@ def main(argv: list[str] | None = None) -> int:
     rep.add_argument("--variant", action="append", required=True)
     rep.add_argument("--repeat", type=int, default=1)
     rep.add_argument("--out", type=Path)
+    rep.add_argument("--plans", type=Path, help="a folder to save each call's plan in, as "
+                     "V-R.plan.json (V: the variant's position from 1, R: the round from 0)")
     a = ap.parse_args(argv)
     try:
         if a.command == "capture":
@@ -233,6 +241,8 @@ def main(argv: list[str] | None = None) -> int:
                 parse_variant(spec, record["kwargs"])
             if a.repeat < 1:
                 raise ValueError("--repeat must be >= 1")
+            if a.plans is not None and not a.plans.is_dir():
+                raise ValueError(f"--plans: no folder {a.plans}")
     except (ValueError, OSError, instances.InputError) as exc:
         print(f"integer_replay: {exc}", file=sys.stderr)
         return 2
@@ -246,8 +256,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{len(saved['sorties'])} candidates, limit {saved['kwargs']['time_limit']:.1f} s,"
               f" {len(saved['kwargs'].get('hint') or [])} hint sorties: {a.out}")
         return 0
-    js = alternating_rounds(a.variant, a.repeat,
-                            lambda spec, r: replay(record, spec, r, inst), a.out)
+    position = {spec: i for i, spec in reversed(list(enumerate(a.variant, 1)))}
+
+    def one(spec: str, r: int) -> dict[str, object]:
+        path = None if a.plans is None else a.plans / f"{position[spec]}-{r}.plan.json"
+        return replay(record, spec, r, inst, path)
+
+    js = alternating_rounds(a.variant, a.repeat, one, a.out)
     for spec, values in js.items():
         if values:
             print(f"{spec}: median J {statistics.median(values):.6f} ({len(values)} calls)")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import importlib
 import pickle
 import sys
@@ -15,6 +16,9 @@ import integer_replay  # noqa: E402
 import root_runs  # noqa: E402
 import solve_variants  # noqa: E402
 
+import instances  # noqa: E402
+from formulations.check import check  # noqa: E402
+from formulations.plan import load_plan  # noqa: E402
 from tests.formulations.optima import SF_MICRO_OPTIMUM  # noqa: E402
 
 SOLVE_MODULE = importlib.import_module("decomp.solve")
@@ -124,10 +128,20 @@ def test_an_integer_master_captured_from_a_solve_replays_to_a_checked_plan(
         assert 0.0 <= float(str(row["J"])) <= SF_MICRO_OPTIMUM[2] + 1e-6
         assert row["limit_s"] == 5.0
     csv_out = tmp_path / "replay.csv"
+    plans = tmp_path / "plans"
+    plans.mkdir()
     assert integer_replay.main(["replay", str(out), "--variant", "base,time_limit=3",
-                                "--out", str(csv_out)]) == 0
+                                "--out", str(csv_out), "--plans", str(plans)]) == 0
     assert len(csv_out.read_text().splitlines()) == 2
+    # the saved plan is the row's: checked, with the row's J
+    inst = instances.load("sf-micro")
+    saved_plan = load_plan(plans / "1-0.plan.json", inst)
+    rep = check(inst, saved_plan)
+    (row,) = csv.DictReader(csv_out.open())
+    assert rep.feasible and rep.objective == pytest.approx(float(row["J"]), abs=1e-6)
     assert integer_replay.main(["replay", str(out), "--variant", "bad"]) == 2
+    assert integer_replay.main(["replay", str(out), "--variant", "base",
+                                "--plans", str(tmp_path / "none")]) == 2
 
 
 @pytest.mark.parametrize(("content", "says"), [
