@@ -22,7 +22,7 @@ masters in a child process: ``improve(ahead=…)``), ``zero=F`` (moves on the pl
 towards F times the root LP value, ``improve(zero_level=…)``, as ``decomp.solve`` does with
 its bound; 0: none) and ``stall=F`` (re-pricing ends on a stall: ``improve(stall=…)``).
 ``milp_s`` is the time spent waiting for the integer masters, the rest of ``lns_s`` is
-re-pricing.
+re-pricing. ``--trace FILE`` appends each rise of J (seconds into fix-and-reprice, J) to a CSV.
 With pytest-benchmark: ``pytest benchmarks/lns_from_plan.py -m benchmark --benchmark-enable``.
 """
 
@@ -74,8 +74,9 @@ def parse_variant(text: str) -> dict[str, Any]:
 
 
 def run(inst: instances.Instance, n: int, start: Plan, seconds: float,
-        variant: str) -> dict[str, object]:
-    """One variant from ``start``: a fresh converged root, then fix-and-reprice."""
+        variant: str, trace: list[tuple[float, float]] | None = None) -> dict[str, object]:
+    """One variant from ``start``: a fresh converged root, then fix-and-reprice; each rise of
+    the best J is appended to ``trace`` as (seconds of fix-and-reprice, J)."""
     kw = parse_variant(variant)
     j0 = check(inst, start).objective
     t0 = time.perf_counter()
@@ -128,6 +129,10 @@ def run(inst: instances.Instance, n: int, start: Plan, seconds: float,
         def cancel(self) -> None:
             self.bg.cancel()
 
+    def on_improve(plan_: Plan, j_: float) -> None:
+        if trace is not None:
+            trace.append((round(time.perf_counter() - t1, 1), round(j_, 6)))
+
     plan, j, info = improve(cg, start, j0, solve_paths,
                             deadline=lambda: time.perf_counter() >= end,
                             remaining=lambda: end - time.perf_counter(),
@@ -135,7 +140,7 @@ def run(inst: instances.Instance, n: int, start: Plan, seconds: float,
                             near=kw["near"], max_inner=kw["inner"],
                             ahead=Ahead if kw["pipe"] else None,
                             zero_level=kw["zero"] * root_lp if kw["zero"] else None,
-                            stall=kw["stall"], order=kw["order"])
+                            stall=kw["stall"], order=kw["order"], on_improve=on_improve)
     rep = check(inst, plan)
     assert rep.feasible and abs(rep.objective - j) <= 1e-9, rep.summary()
     return {"instance": inst.name, "uavs": n, "variant": variant, "start_J": round(j0, 6),
@@ -163,6 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--variant", action="append", required=True,
                    help="base, or key=value,... with keys " + ", ".join(KEYS))
     p.add_argument("--out", required=True)
+    p.add_argument("--trace", help="a CSV to append each rise of J to (variant, seconds, J)")
     p.add_argument("-v", "--verbose", action="store_true",
                    help="the package's debug log (e.g. each move on a plateau) on stderr")
     a = p.parse_args(argv)
@@ -183,9 +189,14 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"--plan {a.plan}: the checker rejects it")
     warm_up()
     for v, _ in variants:
-        row = run(inst, a.uavs, start, a.time, v)
+        trace: list[tuple[float, float]] = []
+        row = run(inst, a.uavs, start, a.time, v, trace)
         print(row, flush=True)
         append_row(Path(a.out), row)
+        if a.trace:
+            for seconds, j in [(0.0, float(str(row["start_J"]))), *trace]:
+                append_row(Path(a.trace), {"instance": inst.name, "uavs": a.uavs,
+                                           "variant": v, "seconds": seconds, "J": j})
     return 0
 
 

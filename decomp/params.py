@@ -234,7 +234,8 @@ class SolveParams:
         (:func:`decomp.lns.uav_order`): ``index``, ``most_dependents`` (first the UAV without
         whose service the most (window, zone) pairs would fall below θ) or
         ``fewest_dependents``. It matters where a pass does not end in its share (sf-large
-        with 15 UAVs).
+        with 15 UAVs); from six start plans there ``fewest_dependents`` ended higher on four,
+        not significantly (docs/benchmarks.md, "Fix-and-reprice on sf-large 15").
     lns_second_search
         On a machine with at least two cores, search each fix-and-reprice integer master a
         second time at once, in a child process with another seed

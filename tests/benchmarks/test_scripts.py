@@ -175,3 +175,28 @@ def test_alternating_rounds_alternate_the_specs_and_keep_each_rows_j(
     assert js == {"a": [0.5, 1.5], "b": [1.5]}
     assert out.read_text().splitlines() == ["variant,J", "a,0.5", "b,", "a,1.5", "b,1.5"]
     assert capsys.readouterr().out.splitlines()[0] == "variant a, J 0.5"
+
+
+def test_fix_and_reprice_from_a_plan_writes_its_row_and_its_trace(tmp_path: Path) -> None:
+    # sf-micro with 2 UAVs from the constructive plan, 3 s: the row's J is the trace's last
+    # value, the trace starts at the start plan's J and only rises, and no J passes the optimum
+    import lns_from_plan
+
+    from formulations.greedy import greedy_plan
+
+    inst = instances.load("sf-micro")
+    start = greedy_plan(inst, 2)
+    plan_path = tmp_path / "start.plan.json"
+    start.save(inst, plan_path)
+    out, trace = tmp_path / "rows.csv", tmp_path / "trace.csv"
+    assert lns_from_plan.main(["--instance", "sf-micro", "--uavs", "2", "--plan", str(plan_path),
+                               "--time", "3", "--variant", "order=fewest_dependents",
+                               "--out", str(out), "--trace", str(trace)]) == 0
+    (row,) = csv.DictReader(out.open())
+    points = list(csv.DictReader(trace.open()))
+    js = [float(p["J"]) for p in points]
+    assert float(points[0]["seconds"]) == 0.0
+    assert js[0] == pytest.approx(check(inst, start).objective, abs=1e-6)
+    assert js == sorted(js) and js[-1] == pytest.approx(float(row["J"]), abs=1e-6)
+    assert float(row["J"]) <= SF_MICRO_OPTIMUM[2] + 1e-6
+    assert {p["variant"] for p in points} == {"order=fewest_dependents"}
