@@ -25,6 +25,15 @@ class SolveParams:
         300 s solve, and on sf-large with 15 UAVs the time a longer dive took (75 s, not
         integral) did more in fix-and-reprice (J 0.4051 and 0.4290 against 0.3656-0.3974 at
         300 s; 0.3842 against 0.3633 on sf-small with 6 UAVs at 60 s; docs/benchmarks.md).
+    dive_max_s, integer_max_s
+        With a ``time_limit``, at most this many seconds for the dive and for the integer
+        master (None: their shares alone); the time they leave goes to the phases after them,
+        in the end to fix-and-reprice. The shares scale with the limit, but on sf-large with
+        15 UAVs a 600 s solve's dive (144 s) and integer master (231 s) did no better than a
+        300 s solve's (44 s and 110 s), while fix-and-reprice, left 155 s, was still
+        improving J steadily; with ``dive_max_s=60, integer_max_s=120`` the 600 s solve
+        ended at J 0.5388 against 0.4521 (one run each; docs/benchmarks.md, "Fix-and-reprice
+        on sf-large 15").
     lp_tol
         The root column generation stops once the least bound is within this (relative) of the
         master's value: the LP is solved to that precision (the integrality gap is far larger).
@@ -325,6 +334,8 @@ class SolveParams:
     lp_share: float = 0.25
     dive_share: float = 0.1
     integer_share: float = 0.15
+    dive_max_s: float | None = None
+    integer_max_s: float | None = None
     bp_share: float = 0.25
     lp_tol: float = 1e-4
     offload_rows: str = "off"
@@ -387,6 +398,10 @@ class SolveParams:
         if min(shares) < 0 or sum(shares) > 1:
             raise ValueError("lp_share, dive_share, integer_share and bp_share must be >= 0 "
                              "with a sum of at most 1")
+        for name in ("dive_max_s", "integer_max_s"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be > 0 and finite, or None")
         if not 0 <= self.beta < 1:
             raise ValueError(f"beta must be in [0, 1), got {self.beta}")
         if self.heuristic_labels is not None and self.heuristic_labels < 1:

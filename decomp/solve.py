@@ -487,6 +487,8 @@ class _Solve:
         if p.dive and self.usable():
             dive_end = None if self.time_limit is None else self.share_end(p.lp_share,
                                                                             p.dive_share)
+            if dive_end is not None and p.dive_max_s is not None:
+                dive_end = min(dive_end, self.elapsed() + p.dive_max_s)
 
             def deadline() -> bool:
                 return dive_end is not None and self.elapsed() >= dive_end
@@ -561,6 +563,8 @@ class _Solve:
                     < min(self.step_s, end_int - self.elapsed())):
                 end_int = tl - p.min_integer_s
             limit = max(p.min_integer_s, end_int - self.elapsed())
+            if p.integer_max_s is not None:
+                limit = max(p.min_integer_s, min(limit, p.integer_max_s))
         t_int = self.elapsed()
         log.info("integer master: %d candidate paths (%s in the rounding's LP), %.0f s",
                  len(cand), "all" if lp_paths is None else len(lp_paths), limit)

@@ -232,6 +232,33 @@ def test_fix_and_reprice_steps_get_a_share_of_the_time_limit(
             SolveParams(bp_plan_backoff=bad_backoff)
 
 
+def test_the_dive_and_the_integer_master_keep_to_their_caps(
+        sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
+    # sf-micro with 2 UAVs in 30 s: the dive's share would end at 10.5 s and the integer
+    # master's at 15 s; capped at 0.5 s and 3 s, the integer master is given 3 s (its
+    # minimum is 2 s), the dive stops after its round in progress, and the plan stays checked
+    masters: list[dict[str, Any]] = []
+    real = SOLVE_MODULE.repair
+
+    def recording(*a: Any, **kw: Any) -> Any:
+        if "rounding_lp_paths" in kw:        # the in-process integer master's call
+            masters.append(kw)
+        return real(*a, **kw)
+
+    monkeypatch.setattr(SOLVE_MODULE, "repair", recording)
+    params = dataclasses.replace(FAST, concurrent=False, integer_twin=False, branching=False,
+                                 dive_max_s=0.5, integer_max_s=3.0)
+    res = solve(sf_micro, 2, time_limit=30, params=params)
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert [kw["time_limit"] for kw in masters] == [3.0]
+    assert res.timings["dive"] < 0.5 + 2.0
+    for bad in (0.0, -1.0, math.inf, math.nan):
+        with pytest.raises(ValueError, match="dive_max_s"):
+            SolveParams(dive_max_s=bad)
+        with pytest.raises(ValueError, match="integer_max_s"):
+            SolveParams(integer_max_s=bad)
+
+
 def test_fix_and_reprice_options_reach_its_integer_masters(
         sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
     # sf-micro with 2 UAVs, the tree stopped at once, plateau moves and wider candidates on:
