@@ -40,7 +40,7 @@ from root_runs import append_row, warm_up
 
 import instances
 from decomp.generation import ColumnGeneration
-from decomp.lns import improve
+from decomp.lns import ORDERS, improve
 from decomp.master import MasterLP
 from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
 from formulations.background import BackgroundRepair
@@ -70,6 +70,9 @@ def parse_variant(text: str) -> dict[str, Any]:
             raise ValueError(f"variant item {item!r}: expected one of "
                              f"{', '.join(k + '=…' for k in KEYS)}")
         out[key] = KEYS[key][0](value)
+    if out["order"] not in ORDERS:
+        raise ValueError(f"variant item order={out['order']}: expected one of "
+                         f"{', '.join(ORDERS)}")
     return out
 
 

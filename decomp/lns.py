@@ -486,9 +486,9 @@ class _Passes:
         return gain, self.best - before
 
     def pipelined_pass(self) -> tuple[float, float, bool]:
-        """A single pass with ``ahead``: UAV d + 1 is re-priced while d's integer master
-        searches elsewhere; its request is then rebased on the plan d's step left. The
-        gains, and whether the deadline ended the pass."""
+        """A single pass with ``ahead``: the next UAV in the pass's order is re-priced while
+        the last one's integer master searches elsewhere; its request is then rebased on the
+        plan that step left. The gains, and whether the deadline ended the pass."""
         assert self.ahead is not None
         gain = best_gain = 0.0
         pending: tuple[Pending, float] | None = None

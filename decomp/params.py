@@ -27,13 +27,14 @@ class SolveParams:
         300 s; 0.3842 against 0.3633 on sf-small with 6 UAVs at 60 s; docs/benchmarks.md).
     dive_max_s, integer_max_s
         With a ``time_limit``, at most this many seconds for the dive and for the integer
-        master (None: their shares alone); the time they leave goes to the phases after them,
-        in the end to fix-and-reprice. The shares scale with the limit, but on sf-large with
-        15 UAVs a 600 s solve's dive (144 s) and integer master (231 s) did no better than a
-        300 s solve's (44 s and 110 s), while fix-and-reprice, left 155 s, was still
-        improving J steadily; with ``dive_max_s=60, integer_max_s=120`` the 600 s solve
-        ended at J 0.5388 against 0.4521 (one run each; docs/benchmarks.md, "Fix-and-reprice
-        on sf-large 15").
+        master (None: their shares alone; the integer master still gets ``min_integer_s``).
+        The time the dive leaves goes to the integer master, whose share ends where it did;
+        with both caps it goes on to the phases after them, in the end to fix-and-reprice.
+        The shares scale with the limit, but on sf-large with 15 UAVs a 600 s solve's dive
+        (144 s) and integer master (231 s) did no better than a 300 s solve's (44 s and
+        110 s), while fix-and-reprice, left 155 s, was still improving J; with
+        ``dive_max_s=60, integer_max_s=120`` the 600 s solve ended at J 0.5388 against
+        0.4521 (one run each; docs/benchmarks.md, "Fix-and-reprice on sf-large 15").
     lp_tol
         The root column generation stops once the least bound is within this (relative) of the
         master's value: the LP is solved to that precision (the integrality gap is far larger).

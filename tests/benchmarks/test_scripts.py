@@ -200,3 +200,5 @@ def test_fix_and_reprice_from_a_plan_writes_its_row_and_its_trace(tmp_path: Path
     assert js == sorted(js) and js[-1] == pytest.approx(float(row["J"]), abs=1e-6)
     assert float(row["J"]) <= SF_MICRO_OPTIMUM[2] + 1e-6
     assert {p["variant"] for p in points} == {"order=fewest_dependents"}
+    with pytest.raises(ValueError, match="order=reverse"):
+        lns_from_plan.parse_variant("order=reverse")

@@ -198,13 +198,14 @@ def test_a_uavs_dependents_are_the_pairs_that_fall_without_its_service() -> None
 @pytest.mark.parametrize("order", ORDERS)
 def test_a_single_pass_frees_the_uavs_in_the_order_asked(
         monkeypatch: pytest.MonkeyPatch, order: str, pipelined: bool) -> None:
-    # tiny-relay's optimum (UAV 0 has 3 dependents, UAV 1 none); every re-pricing is made to
-    # "not end", so one single pass (and no pair: pairs=False) shows the order of the steps,
-    # in the plain and in the pipelined pass alike
+    # tiny-relay's optimum (UAV 0 has 3 dependents, UAV 1 none) and the same plan with the
+    # UAVs swapped (UAV 1 has the 3); every re-pricing is made to "not end", so one single
+    # pass (and no pair: pairs=False) shows the order of the steps, in the plain and in the
+    # pipelined pass alike
     import decomp.lns as lns
 
     inst = instances.parse(instance_doc("tiny-relay"))
-    plan = plan_from_dict(plan_doc("tiny-relay", 2, inst.content_hash), inst)
+    optimum = plan_from_dict(plan_doc("tiny-relay", 2, inst.content_hash), inst)
     seen: list[tuple[int, ...]] = []
 
     def nothing(cg_: Any, plan_: Plan, free: tuple[int, ...], *a: Any) -> None:
@@ -212,13 +213,18 @@ def test_a_single_pass_frees_the_uavs_in_the_order_asked(
 
     monkeypatch.setattr(lns, "_request", nothing)
     ahead = (lambda *a: pytest.fail("no request, no integer master")) if pipelined else None
-    out, j, info = improve(types.SimpleNamespace(inst=inst), plan, 0.25,  # type: ignore[arg-type]
-                           lambda *a: pytest.fail("no request, no integer master"),
-                           deadline=lambda: False, pairs=False, order=order, ahead=ahead)
-    assert out is plan and info == {"tried": 0, "improved": 0}
-    assert seen == ([(1,), (0,)] if order == "fewest_dependents" else [(0,), (1,)])
+    expected = {"index": ([(0,), (1,)], [(0,), (1,)]),
+                "most_dependents": ([(0,), (1,)], [(1,), (0,)]),
+                "fewest_dependents": ([(1,), (0,)], [(0,), (1,)])}[order]
+    for plan, steps in zip((optimum, _swapped(optimum)), expected, strict=True):
+        seen.clear()
+        out, j, info = improve(types.SimpleNamespace(inst=inst),  # type: ignore[arg-type]
+                               plan, 0.25, lambda *a: pytest.fail("no integer master"),
+                               deadline=lambda: False, pairs=False, order=order, ahead=ahead)
+        assert out is plan and info == {"tried": 0, "improved": 0}
+        assert seen == steps
     with pytest.raises(ValueError, match="order must be one of"):
-        improve(types.SimpleNamespace(inst=inst), plan, 0.25,  # type: ignore[arg-type]
+        improve(types.SimpleNamespace(inst=inst), optimum, 0.25,  # type: ignore[arg-type]
                 lambda *a: (None, None), deadline=lambda: False, order="reverse")
 
 

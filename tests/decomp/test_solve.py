@@ -235,10 +235,22 @@ def test_fix_and_reprice_steps_get_a_share_of_the_time_limit(
 def test_the_dive_and_the_integer_master_keep_to_their_caps(
         sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
     # sf-micro with 2 UAVs in 30 s: the dive's share would end at 10.5 s and the integer
-    # master's at 15 s; capped at 0.5 s and 3 s, the integer master is given 3 s (its
-    # minimum is 2 s), the dive stops after its round in progress, and the plan stays checked
+    # master's at 15 s; capped at 0.5 s and 3 s, the dive's deadline comes 0.5 s after it
+    # starts, the integer master is given 3 s (its minimum is 2 s), and the plan stays checked
+    import time
+
     masters: list[dict[str, Any]] = []
     real = SOLVE_MODULE.repair
+    real_dive = SOLVE_MODULE.dive
+    deadlines: list[tuple[bool, bool]] = []
+
+    def dive(cg: Any, *, deadline: Any, **kw: Any) -> Any:
+        before = deadline()
+        time.sleep(0.6)
+        deadlines.append((before, deadline()))
+        return real_dive(cg, deadline=deadline, **kw)
+
+    monkeypatch.setattr(SOLVE_MODULE, "dive", dive)
 
     def recording(*a: Any, **kw: Any) -> Any:
         if "rounding_lp_paths" in kw:        # the in-process integer master's call
@@ -251,7 +263,7 @@ def test_the_dive_and_the_integer_master_keep_to_their_caps(
     res = solve(sf_micro, 2, time_limit=30, params=params)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert [kw["time_limit"] for kw in masters] == [3.0]
-    assert res.timings["dive"] < 0.5 + 2.0
+    assert deadlines == [(False, True)]
     for bad in (0.0, -1.0, math.inf, math.nan):
         with pytest.raises(ValueError, match="dive_max_s"):
             SolveParams(dive_max_s=bad)
