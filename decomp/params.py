@@ -10,6 +10,8 @@ from typing import Any
 
 from instances import InputError
 
+from .lns import ORDERS
+
 
 @dataclass(frozen=True)
 class SolveParams:
@@ -450,8 +452,8 @@ class SolveParams:
         if self.integer_relay not in ("exact", "optimistic"):
             raise ValueError(f"integer_relay must be exact or optimistic, not "
                              f"{self.integer_relay!r}")
-        if self.lns_order not in ("index", "most_dependents", "fewest_dependents"):
-            raise ValueError(f"lns_order must be index, most_dependents or fewest_dependents, "
+        if self.lns_order not in ORDERS:
+            raise ValueError(f"lns_order must be one of {', '.join(ORDERS)}, "
                              f"not {self.lns_order!r}")
 
 
