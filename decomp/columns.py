@@ -2,12 +2,29 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 from formulations.plan import Sortie
 from instances import Instance
 
 from .duals import Duals
+
+T = TypeVar("T")
+
+
+def _memo(col: Column, name: str, inst: Instance, compute: Callable[[], T]) -> T:
+    """``compute()``, kept on ``col`` for ``inst``: a column's Ω and offload entries are read
+    at its reduced cost, when it enters the pool and when it enters the LP, so they were
+    computed three or four times over for each of the ~190 columns of a re-pricing iteration
+    on sf-large with 15 UAVs."""
+    got = col.__dict__.get(name)
+    if got is not None and got[0] is inst:
+        return got[1]
+    value = compute()
+    col.__dict__[name] = (inst, value)     # a frozen dataclass: its fields stay untouched
+    return value
 
 
 def _made_and_covering(inst: Instance, col: Column) -> tuple[list[float], list[float]]:
@@ -28,9 +45,13 @@ def _made_and_covering(inst: Instance, col: Column) -> tuple[list[float], list[f
     return gen, cov
 
 
-def omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
+def omega_entries(inst: Instance, col: Column) -> tuple[tuple[int, float], ...]:
     """``(k, c_s(k) − g_s(k))`` per airborne epoch: the sortie's spare capacity to Ω (its ground
     rate times the radio time coverage leaves) minus the data it makes (Σ s(m)·a_s(k, m, z))."""
+    return _memo(col, "_omega", inst, lambda: tuple(_omega_entries(inst, col)))
+
+
+def _omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
     s = col.sortie
     path, k0 = s.path, s.start_epoch + 1
     gen, cov = _made_and_covering(inst, col)
@@ -54,11 +75,15 @@ def rate_out(inst: Instance, loc: int) -> float:
     return max(rates, default=0.0)
 
 
-def offload_entries(inst: Instance, col: Column) -> list[tuple[int, int, float]]:
+def offload_entries(inst: Instance, col: Column) -> tuple[tuple[int, int, float], ...]:
     """``(k, l, g_s(k) − t̃(l)·(1 − Σ_z μ_s(k, cov, z))·[radio])`` per airborne epoch at a
     location ``l`` without a ground link: the sortie's entry in the master's offload row of
     ``(k, l)`` (:class:`decomp.master.MasterLP`), the data it makes there less the most it
     could send to another location with the radio time its coverage leaves."""
+    return _memo(col, "_offload", inst, lambda: tuple(_offload_entries(inst, col)))
+
+
+def _offload_entries(inst: Instance, col: Column) -> list[tuple[int, int, float]]:
     s = col.sortie
     path, k0 = s.path, s.start_epoch + 1
     ground = inst.ground_rate
@@ -110,8 +135,18 @@ class Column:
     energy: float
     uav_class: int = 0
 
+    def __getstate__(self) -> dict[str, Any]:
+        # the memos (:func:`_memo`) hold the instance: a pickle carries the fields alone
+        return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
+
     def key(self) -> tuple[object, ...]:
         """Identity for deduplication: the route, payload and class (capacity aside)."""
+        got = self.__dict__.get("_key")
+        if got is None:
+            got = self.__dict__["_key"] = self._key()
+        return got
+
+    def _key(self) -> tuple[object, ...]:
         s = self.sortie
         return (self.uav_class, s.start_depot, s.start_epoch, s.end_depot, s.end_epoch, s.path,
                 s.equipment, s.items, self.covers, self.capacity)
