@@ -247,7 +247,9 @@ class SolveParams:
         whose service the most (window, zone) pairs would fall below θ) or
         ``fewest_dependents``. It matters where a pass does not end in its share (sf-large
         with 15 UAVs); from six start plans there ``fewest_dependents`` ended higher on four,
-        not significantly (docs/benchmarks.md, "Fix-and-reprice on sf-large 15").
+        and in four whole 300 s solves each at median J 0.4572 against 0.4249 (one-sided
+        p 0.057), not significantly either way, and unmeasured on the other cases
+        (docs/benchmarks.md, "Fix-and-reprice on sf-large 15", "The caps repeated").
     lns_second_search
         On a machine with at least two cores, search each fix-and-reprice integer master a
         second time at once, in a child process with another seed
