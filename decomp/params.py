@@ -35,8 +35,10 @@ class SolveParams:
         The shares scale with the limit, but on sf-large with 15 UAVs a 600 s solve's dive
         (144 s) and integer master (231 s) did no better than a 300 s solve's (44 s and
         110 s), while fix-and-reprice, left 155 s, was still improving J; with
-        ``dive_max_s=60, integer_max_s=120`` the 600 s solve ended at J 0.5388 against
-        0.4521 (one run each; docs/benchmarks.md, "Fix-and-reprice on sf-large 15").
+        ``dive_max_s=60, integer_max_s=120`` three 600 s solves ended at median J 0.4969
+        against 0.4859 without (0.4861-0.5388 against 0.4521-0.4972; one-sided Mann-Whitney
+        p 0.20, not significant; docs/benchmarks.md, "Fix-and-reprice on sf-large 15" and
+        "The caps repeated at 600 s").
     lp_tol
         The root column generation stops once the least bound is within this (relative) of the
         master's value: the LP is solved to that precision (the integrality gap is far larger).
