@@ -78,8 +78,8 @@ def parse_variant(text: str) -> dict[str, Any]:
 
 def run(inst: instances.Instance, n: int, start: Plan, seconds: float,
         variant: str, trace: list[tuple[float, float]] | None = None) -> dict[str, object]:
-    """One variant from ``start``: a fresh converged root, then fix-and-reprice; each rise of
-    the best J is appended to ``trace`` as (seconds of fix-and-reprice, J)."""
+    """One variant from ``start``: a fresh converged root, then fix-and-reprice; the start and
+    each rise of the best J are appended to ``trace`` as (seconds of fix-and-reprice, J)."""
     kw = parse_variant(variant)
     j0 = check(inst, start).objective
     t0 = time.perf_counter()
@@ -131,6 +131,9 @@ def run(inst: instances.Instance, n: int, start: Plan, seconds: float,
 
         def cancel(self) -> None:
             self.bg.cancel()
+
+    if trace is not None:
+        trace.append((0.0, round(j0, 6)))
 
     def on_improve(plan_: Plan, j_: float) -> None:
         if trace is not None:
@@ -197,7 +200,7 @@ def main(argv: list[str] | None = None) -> int:
         print(row, flush=True)
         append_row(Path(a.out), row)
         if a.trace:
-            for seconds, j in [(0.0, float(str(row["start_J"]))), *trace]:
+            for seconds, j in trace:
                 append_row(Path(a.trace), {"instance": inst.name, "uavs": a.uavs,
                                            "variant": v, "seconds": seconds, "J": j})
     return 0

@@ -14,15 +14,16 @@ from .duals import Duals
 T = TypeVar("T")
 
 
-def _memo(col: Column, name: str, inst: Instance, compute: Callable[[], T]) -> T:
-    """``compute()``, kept on ``col`` for ``inst``: a column's Ω and offload entries are read
-    at its reduced cost, when it enters the pool and when it enters the LP, so they were
-    computed three or four times over for each of the ~190 columns of a re-pricing iteration
-    on sf-large with 15 UAVs."""
+def _memo(col: Column, name: str, inst: Instance,
+          compute: Callable[[Instance, Column], T]) -> T:
+    """``compute(inst, col)``, kept on ``col`` for ``inst``: a column's Ω and offload entries
+    are read at its reduced cost, when it enters the pool and when it enters the LP, so they
+    were computed three or four times over for each of the ~190 columns of a re-pricing
+    iteration on sf-large with 15 UAVs."""
     got = col.__dict__.get(name)
     if got is not None and got[0] is inst:
         return got[1]
-    value = compute()
+    value = compute(inst, col)
     col.__dict__[name] = (inst, value)     # a frozen dataclass: its fields stay untouched
     return value
 
@@ -48,10 +49,10 @@ def _made_and_covering(inst: Instance, col: Column) -> tuple[list[float], list[f
 def omega_entries(inst: Instance, col: Column) -> tuple[tuple[int, float], ...]:
     """``(k, c_s(k) − g_s(k))`` per airborne epoch: the sortie's spare capacity to Ω (its ground
     rate times the radio time coverage leaves) minus the data it makes (Σ s(m)·a_s(k, m, z))."""
-    return _memo(col, "_omega", inst, lambda: tuple(_omega_entries(inst, col)))
+    return _memo(col, "_omega", inst, _omega_entries)
 
 
-def _omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
+def _omega_entries(inst: Instance, col: Column) -> tuple[tuple[int, float], ...]:
     s = col.sortie
     path, k0 = s.path, s.start_epoch + 1
     gen, cov = _made_and_covering(inst, col)
@@ -62,7 +63,7 @@ def _omega_entries(inst: Instance, col: Column) -> list[tuple[int, float]]:
         r = cap - gen[i]
         if r != 0.0:
             out.append((k0 + i, r))
-    return out
+    return tuple(out)
 
 
 def rate_out(inst: Instance, loc: int) -> float:
@@ -80,15 +81,15 @@ def offload_entries(inst: Instance, col: Column) -> tuple[tuple[int, int, float]
     location ``l`` without a ground link: the sortie's entry in the master's offload row of
     ``(k, l)`` (:class:`decomp.master.MasterLP`), the data it makes there less the most it
     could send to another location with the radio time its coverage leaves."""
-    return _memo(col, "_offload", inst, lambda: tuple(_offload_entries(inst, col)))
+    return _memo(col, "_offload", inst, _offload_entries)
 
 
-def _offload_entries(inst: Instance, col: Column) -> list[tuple[int, int, float]]:
+def _offload_entries(inst: Instance, col: Column) -> tuple[tuple[int, int, float], ...]:
     s = col.sortie
     path, k0 = s.path, s.start_epoch + 1
     ground = inst.ground_rate
     if not any(ground[loc] <= 0 for loc in path):
-        return []
+        return ()
     gen, cov = _made_and_covering(inst, col)
     radio = "radio" in s.equipment
     out = []
@@ -98,7 +99,7 @@ def _offload_entries(inst: Instance, col: Column) -> list[tuple[int, int, float]
         r = gen[i] - (rate_out(inst, loc) * max(0.0, 1.0 - cov[i]) if radio else 0.0)
         if r != 0.0:
             out.append((k0 + i, loc, r))
-    return out
+    return tuple(out)
 
 
 def turns(s: Sortie) -> list[tuple[int, int, int, int]]:

@@ -231,6 +231,11 @@ def _levels(inst: Instance, plan: Plan) -> tuple[float, float, np.ndarray]:
 ORDERS = ("index", "most_dependents", "fewest_dependents")
 
 
+def _check_order(how: str) -> None:
+    if how not in ORDERS:
+        raise ValueError(f"order must be one of {', '.join(ORDERS)}, not {how!r}")
+
+
 def dependents(inst: Instance, plan: Plan) -> list[int]:
     """Per UAV of ``plan``, its dependent (window, zone) pairs: those whose σ would fall below
     θ without that UAV's service, the others' unchanged (on the plateau at zero, where no σ
@@ -256,8 +261,7 @@ def uav_order(inst: Instance, plan: Plan, how: str = "index") -> list[int]:
     The order matters where a pass does not end in its time share: on sf-large with 15 UAVs a
     300 s solve has time for 9-19 steps.
     """
-    if how not in ORDERS:
-        raise ValueError(f"order must be one of {', '.join(ORDERS)}, not {how!r}")
+    _check_order(how)
     if how == "index":
         return list(range(plan.n_uavs))
     dep = dependents(inst, plan)
@@ -370,8 +374,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         raise ValueError(f"zero_level must be None or > 0, not {zero_level!r}")
     if ahead is not None and launch is not None:
         raise ValueError("ahead and launch both use the other core: pass one of them")
-    if order not in ORDERS:
-        raise ValueError(f"order must be one of {', '.join(ORDERS)}, not {order!r}")
+    _check_order(order)
     run = _Passes(cg, inst, plan, objective, solve_paths, deadline=deadline, rounds=rounds,
                   max_inner=max_inner, remaining=remaining, step=first_step, launch=launch,
                   pairs=pairs, lift=lift, near=near, ahead=ahead, zero_level=zero_level,
