@@ -496,26 +496,44 @@ class MasterLP:
         """Add columns to the pool in place; returns their pool indices.
 
         A column equal (by :meth:`Column.key`) to one already in the pool is not added again:
-        its existing index is returned (``x`` is continuous, so a copy adds nothing).
+        its existing index is returned (``x`` is continuous, so a copy adds nothing). A bad
+        column (a class or epochs out of range) raises before any is added. The pool and
+        HiGHS get the new columns in one call each.
         """
         T = self.inst.n_epochs
-        out: list[int] = []
         for col in cols:
-            known = self.pool.index(col)
-            if known is not None:
-                if self._col_index[known] < 0:        # purged: back into the LP
-                    self._col_index[known] = self._add(0.0, 0.0, INF, self._entries(col))
-                out.append(known)
-                continue
             s = col.sortie
             if not 0 <= col.uav_class < self.n_classes:
                 raise ValueError(f"column of class {col.uav_class}, master has {self.n_classes}")
             if not (0 <= s.start_epoch < s.end_epoch <= T - 1):
                 raise ValueError(f"sortie epochs {s.start_epoch}..{s.end_epoch} out of 0..{T - 1}")
-            j = self._add(0.0, 0.0, INF, self._entries(col))
-            out.append(self.pool.add(col)[0])
-            self._col_index.append(j)
+        j0 = self._h.getNumCol()
+        batch: list[dict[int, float]] = []
+        out: list[int] = []
+        for col, (i, new) in zip(cols, self.pool.add_many(cols)):
+            if new:
+                self._col_index.append(j0 + len(batch))
+            elif self._col_index[i] >= 0:
+                out.append(i)
+                continue
+            else:                                   # purged: back into the LP
+                self._col_index[i] = j0 + len(batch)
+            batch.append(self._entries(col))
+            out.append(i)
+        self._add_sorties(batch)
         return out
+
+    def _add_sorties(self, batch: Sequence[dict[int, float]]) -> None:
+        """Append sortie columns (cost 0, bounds [0, ∞)) with these entries to the LP."""
+        if not batch:
+            return
+        n = len(batch)
+        starts = np.zeros(n, dtype=np.int32)
+        np.cumsum([len(e) for e in batch[:-1]], out=starts[1:])
+        idx = np.fromiter((r for e in batch for r in e), dtype=np.int32)
+        val = np.fromiter((v for e in batch for v in e.values()), dtype=np.float64)
+        self._h.addCols(n, np.zeros(n), np.zeros(n), np.full(n, INF), len(idx), starts, idx,
+                        val)
 
     # ------------------------------------------------------------------ bases
     def save_basis(self) -> SavedBasis:

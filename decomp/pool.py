@@ -10,7 +10,7 @@ and :meth:`ColumnPool.column` rebuilds a :class:`~decomp.columns.Column` exactly
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -102,35 +102,81 @@ class ColumnPool:
 
     def add(self, col: Column) -> tuple[int, bool]:
         """Add ``col`` unless an equal one is in the pool: its index, and whether it is new."""
-        key = col.key()
-        if key in self._keys:
-            return self._keys[key], False
-        s = col.sortie
-        i = len(self.sorties)
-        self._keys[key] = i
-        self.sorties.append(s)
-        self._head.extend([[col.uav_class, self._dep[s.start_depot], s.start_epoch,
-                            self._dep[s.end_depot], s.end_epoch]])
-        self._energy.extend([col.energy])
-        if col.capacity:
-            cap = np.array([(k, m, z) for k, m, z, _ in col.capacity], dtype=np.int64)
-            self._cap_kmz.extend(cap)
-            self._cap_a.extend([a for *_, a in col.capacity])
-        self._cap_ptr.extend([self._cap_a.n])
-        self._cov.extend(list(col.covers))
-        self._cov_ptr.extend([self._cov.n])
-        om = omega_entries(self.inst, col)
-        self._om_k.extend([k for k, _ in om])
-        self._om_r.extend([r for _, r in om])
-        self._om_ptr.extend([self._om_k.n])
+        return self.add_many([col])[0]
+
+    def add_many(self, cols: Sequence[Column]) -> list[tuple[int, bool]]:
+        """:meth:`add` for each of ``cols`` in turn (a later copy of an earlier one is not
+        new), each array extended once: per column, its dozen small extensions cost more than
+        the rest of its addition."""
+        out: list[tuple[int, bool]] = []
+        new: list[Column] = []
+        for col in cols:
+            key = col.key()
+            known = self._keys.get(key)
+            if known is not None:
+                out.append((known, False))
+                continue
+            i = len(self.sorties)
+            self._keys[key] = i
+            self.sorties.append(col.sortie)
+            new.append(col)
+            out.append((i, True))
+        if new:
+            self._extend(new)
+        return out
+
+    def _extend(self, cols: Sequence[Column]) -> None:
+        """Append the arrays' rows of ``cols`` (new columns, in pool order)."""
         L = self.inst.n_locations
-        self._vis.extend([k * L + loc for k, loc in zip(s.airborne_epochs, s.path)])
-        self._vis_ptr.extend([self._vis.n])
-        of = offload_entries(self.inst, col)
-        self._of_kl.extend([k * L + loc for k, loc, _ in of])
-        self._of_a.extend([a for *_, a in of])
-        self._of_ptr.extend([self._of_kl.n])
-        return i, True
+        head: list[tuple[int, int, int, int, int]] = []
+        kmz: list[tuple[int, int, int]] = []
+        energy: list[float] = []
+        cap_a: list[float] = []
+        om_r: list[float] = []
+        of_a: list[float] = []
+        cap_n: list[int] = []
+        cov: list[int] = []
+        cov_n: list[int] = []
+        om_k: list[int] = []
+        om_n: list[int] = []
+        vis: list[int] = []
+        vis_n: list[int] = []
+        of_kl: list[int] = []
+        of_n: list[int] = []
+        for col in cols:
+            s = col.sortie
+            head.append((col.uav_class, self._dep[s.start_depot], s.start_epoch,
+                         self._dep[s.end_depot], s.end_epoch))
+            energy.append(col.energy)
+            for k, m, z, a in col.capacity:
+                kmz.append((k, m, z))
+                cap_a.append(a)
+            cap_n.append(len(col.capacity))
+            cov.extend(col.covers)
+            cov_n.append(len(col.covers))
+            om = omega_entries(self.inst, col)
+            om_k.extend(k for k, _ in om)
+            om_r.extend(r for _, r in om)
+            om_n.append(len(om))
+            nodes = [k * L + loc for k, loc in zip(s.airborne_epochs, s.path)]
+            vis.extend(nodes)
+            vis_n.append(len(nodes))
+            of = offload_entries(self.inst, col)
+            of_kl.extend(k * L + loc for k, loc, _ in of)
+            of_a.extend(a for *_, a in of)
+            of_n.append(len(of))
+        self._head.extend(head)
+        self._energy.extend(energy)
+        for arr, ptr, rows, counts in ((self._cap_a, self._cap_ptr, cap_a, cap_n),
+                                       (self._cov, self._cov_ptr, cov, cov_n),
+                                       (self._om_k, self._om_ptr, om_k, om_n),
+                                       (self._vis, self._vis_ptr, vis, vis_n),
+                                       (self._of_kl, self._of_ptr, of_kl, of_n)):
+            ptr.extend(arr.n + np.cumsum(counts))
+            arr.extend(rows)
+        self._cap_kmz.extend(np.array(kmz, dtype=np.int64).reshape(-1, 3))
+        self._om_r.extend(om_r)
+        self._of_a.extend(of_a)
 
     # ------------------------------------------------------------------ arrays
     @property

@@ -77,3 +77,53 @@ def test_reduced_costs_match_the_column_formula(grown: MasterLP, seed: int) -> N
     np.testing.assert_allclose(grown.reduced_costs(),
                                [c.reduced_cost(grown.inst, grown.duals()) for c in grown.pool],
                                atol=1e-9)
+
+
+def _arrays(pool: ColumnPool) -> dict[str, np.ndarray]:
+    return {k: v.view for k, v in vars(pool).items() if hasattr(v, "view")}
+
+
+def test_add_many_builds_the_arrays_of_adding_one_at_a_time(grown: MasterLP) -> None:
+    cols = list(grown.pool)
+    # copies within the batch, and of columns already in the pool, are not new
+    batch = [cols[0], cols[1], cols[0], *cols[2:], cols[5]]
+    one, many = ColumnPool(grown.inst), ColumnPool(grown.inst)
+    singles = [one.add(c) for c in batch]
+    assert many.add_many(batch[:7]) + many.add_many(batch[7:]) == singles
+    assert singles[2] == (0, False) and singles[-1] == (5, False)
+    a, b = _arrays(one), _arrays(many)
+    assert a.keys() == b.keys() and len(a) >= 15
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+        assert a[k].dtype == b[k].dtype, k
+    assert [many.column(i) for i in range(len(many))] == cols
+    assert many.add_many([]) == [] and len(many) == len(cols)
+
+
+def test_add_columns_in_one_call_gives_the_lp_of_one_call_each(grown: MasterLP) -> None:
+    cols = list(grown.pool)
+    one, many = MasterLP(grown.inst, 3), MasterLP(grown.inst, 3)
+    for c in cols:
+        one.add_columns([c])
+    assert many.add_columns([*cols, cols[4]]) == [*range(len(cols)), 4]
+    la, lb = one._h.getLp(), many._h.getLp()
+    assert la.num_col_ == lb.num_col_ == one._h.getNumCol()
+    for f in ("col_cost_", "col_lower_", "col_upper_"):
+        np.testing.assert_array_equal(getattr(la, f), getattr(lb, f))
+    ma, mb = la.a_matrix_, lb.a_matrix_
+    np.testing.assert_array_equal(ma.start_, mb.start_)
+    np.testing.assert_array_equal(ma.index_, mb.index_)
+    np.testing.assert_array_equal(ma.value_, mb.value_)
+    assert one._col_index == many._col_index
+    assert one.solve().objective == pytest.approx(grown.solve().objective, abs=1e-9)
+    assert many.solve().objective == pytest.approx(grown.solve().objective, abs=1e-9)
+
+
+def test_a_bad_column_in_a_batch_adds_none(grown: MasterLP) -> None:
+    cols = list(grown.pool)
+    m = MasterLP(grown.inst, 3)
+    n_lp = m._h.getNumCol()
+    bad = dataclasses.replace(cols[1], uav_class=1)
+    with pytest.raises(ValueError, match="class 1, master has 1"):
+        m.add_columns([cols[0], bad, cols[2]])
+    assert m.n_columns == 0 and m._h.getNumCol() == n_lp

@@ -136,3 +136,23 @@ def test_saved_basis_survives_a_node_purging_and_new_columns_and_rows() -> None:
     # priced at the node's duals may still improve on it by the LP tolerance
     assert again.iterations <= 5, again.iterations
     assert m.n_columns >= n_before
+
+
+def test_purged_columns_come_back_in_one_batch_with_new_ones() -> None:
+    cg = _converged(2)
+    m = cg.master
+    m.purge(5)
+    gone = [j for j in range(m.n_columns) if not m.contains(m.pool.column(j))]
+    assert len(gone) >= 3
+    n_lp, n_pool = m._h.getNumCol(), m.n_columns
+    back = [m.pool.column(j) for j in gone[:3]]
+    # a purged column twice in the batch comes back once
+    assert m.add_columns([back[0], *back, back[2]]) == [gone[0], *gone[:3], gone[2]]
+    assert m._h.getNumCol() == n_lp + 3 and m.n_columns == n_pool
+    assert sorted(m._col_index[j] for j in gone[:3]) == [n_lp, n_lp + 1, n_lp + 2]
+    for j, col in zip(gone[:3], back):
+        assert m.contains(col)
+        # the column is in the LP with all its coefficients
+        lp_col = m._col_index[j]
+        _, idx, val = m._h.getColEntries(lp_col)
+        assert dict(zip(idx.tolist(), val.tolist())) == m._entries(col)
