@@ -11,6 +11,10 @@ then a summary per variant (median, least and greatest J). Usage::
         --variant base --variant lns_step_share=None \\
         --out benchmarks/results/solve_variants.csv
 
+``--stats DIR`` (an existing folder) keeps each solve's per-iteration statistics there, one
+CSV per solve (``<variant>-r<round>.csv``; :meth:`decomp.result.Result.to_csv`): where the
+master LP, pricing and the rest took the time of each phase.
+
 A variant is ``base`` (the defaults) or comma-separated ``FIELD=VALUE`` of ``SolveParams``
 (``None``, ``true``/``false``, integers and floats are understood; e.g.
 ``lns_repair_s=5,lns_step_share=None``). An upper-case name is a numeric module constant of
@@ -26,6 +30,7 @@ import ast
 import contextlib
 import importlib
 import inspect
+import re
 import statistics
 import sys
 import time
@@ -112,6 +117,12 @@ def constants(values: dict[str, int | float]) -> Iterator[None]:
             setattr(module, k, v)
 
 
+def stats_name(spec: str) -> str:
+    """A file name for a variant's statistics: ``base``, or its settings with every
+    character other than letters, digits, ``.``, ``=`` and ``-`` as ``_``."""
+    return re.sub(r"[^A-Za-z0-9.=-]", "_", spec.strip()) or "base"
+
+
 def check_result(inst: instances.Instance, res: Result, spec: str) -> None:
     """The solve's plan, if any, passes the checker with the solve's own J."""
     if res.plan is not None:
@@ -123,15 +134,19 @@ def check_result(inst: instances.Instance, res: Result, spec: str) -> None:
 
 def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
         kwargs: dict[str, Any], round_: int,
-        consts: dict[str, int | float] | None = None) -> dict[str, object]:
+        consts: dict[str, int | float] | None = None,
+        stats: Path | None = None) -> dict[str, object]:
     """One solve of the variant (``consts``: :mod:`decomp.solve`'s constants for it); its
-    row."""
+    row. With ``stats``, the solve's per-iteration statistics go to
+    ``stats/<variant>-r<round>.csv`` (:meth:`Result.to_csv`)."""
     t = time.perf_counter()
     with constants(consts or {}):
         res = solve(inst, n, time_limit=time_limit if time_limit > 0 else None,
                     params=SolveParams(**kwargs))
     wall = time.perf_counter() - t
     check_result(inst, res, spec)
+    if stats is not None:
+        res.to_csv(stats / f"{stats_name(spec)}-r{round_}.csv")
     # the best plan of the phases before fix-and-reprice (it starts from it; a tree resumed
     # after it may add one): how much of J is fix-and-reprice's
     phases = [i for i in res.incumbents if i.source != "fix-and-reprice"]
@@ -163,11 +178,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--variant", action="append", required=True)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--stats", type=Path,
+                    help="a folder for each solve's per-iteration statistics (CSV)")
     a = ap.parse_args(argv)
     try:
         variants = [(v, *split_variant(v)) for v in a.variant]
         if a.repeat < 1 or a.uavs < 1 or not a.time >= 0:
             raise ValueError("--repeat and --uavs must be >= 1, --time >= 0")
+        if a.stats is not None and not a.stats.is_dir():
+            raise ValueError(f"--stats {a.stats}: not a folder")
         inst = instances.load(a.instance)
     except (ValueError, TypeError, instances.InputError) as exc:
         print(f"solve_variants: {exc}", file=sys.stderr)
@@ -176,7 +195,8 @@ def main(argv: list[str] | None = None) -> int:
     split = {spec: (kwargs, consts) for spec, kwargs, consts in variants}
     js = alternating_rounds(
         [spec for spec, _, _ in variants], a.repeat,
-        lambda spec, r: run(inst, a.uavs, a.time, spec, split[spec][0], r, split[spec][1]),
+        lambda spec, r: run(inst, a.uavs, a.time, spec, split[spec][0], r, split[spec][1],
+                            a.stats),
         a.out)
     for spec, values in js.items():
         if values:

@@ -96,6 +96,11 @@ class Iteration:
         The smoothing weight used.
     time_s
         Seconds since the solve started.
+    lp_s, pricing_s
+        Seconds of this iteration in the master LP's solve and in pricing (the rest is
+        adding columns, purging and bookkeeping).
+    simplex_iterations
+        The master LP's simplex iterations in this iteration.
     """
 
     iteration: int
@@ -108,6 +113,9 @@ class Iteration:
     pricing: str
     beta: float
     time_s: float
+    lp_s: float = 0.0
+    pricing_s: float = 0.0
+    simplex_iterations: int = 0
 
 
 @dataclass(frozen=True)
@@ -193,6 +201,7 @@ class ColumnGeneration:
         self.on_iteration: Callable[[Iteration], None] | None = None
         self._t0 = time.perf_counter()
         self._clock = clock or (lambda: time.perf_counter() - self._t0)
+        self._lp_s = self._pricing_s = 0.0        # of the current iteration
         self.cap = 1.0 + inst.tie_break
 
     # ------------------------------------------------------------------ pricing
@@ -210,6 +219,13 @@ class ColumnGeneration:
         return dataclasses.replace(duals, service=service)
 
     def _price(self, duals: Duals, exact: bool) -> list[PricingResult]:
+        t0 = time.perf_counter()
+        try:
+            return self._price_classes(duals, exact)
+        finally:
+            self._pricing_s += time.perf_counter() - t0
+
+    def _price_classes(self, duals: Duals, exact: bool) -> list[PricingResult]:
         return [self.pricer(self.inst, self._class_duals(duals, c), equipment_sets=sets,
                             uav_class=c, max_labels=None if exact else self.heuristic_labels)
                 for c, sets in enumerate(self.equipment_sets)]
@@ -238,7 +254,10 @@ class ColumnGeneration:
     # ------------------------------------------------------------------ one iteration
     def iterate(self, phase_name: str = "root") -> Outcome:
         """Solve the master, price, add columns (see the module doc)."""
+        t0 = time.perf_counter()
         sol = self.master.solve()
+        self._lp_s = time.perf_counter() - t0
+        self._pricing_s = 0.0
         if sol.status not in ("optimal", "infeasible_deliveries"):
             stats = self._record(phase_name, sol, 0, None, "none", 0.0)
             return Outcome(sol, 0, False, False, stats, failed=True)
@@ -357,7 +376,8 @@ class ColumnGeneration:
                 kind: str, beta: float) -> Iteration:
         lp = sol.objective if sol.status == "optimal" else None
         it = Iteration(len(self.stats) + 1, phase, self.master.n_columns, added, lp, lagr,
-                       self.upper_bound, kind, beta, self._clock())
+                       self.upper_bound, kind, beta, self._clock(), self._lp_s,
+                       self._pricing_s, int(sol.iterations))
         self.stats.append(it)
         if self.on_iteration is not None:
             self.on_iteration(it)

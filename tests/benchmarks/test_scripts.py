@@ -202,3 +202,25 @@ def test_fix_and_reprice_from_a_plan_writes_its_row_and_its_trace(tmp_path: Path
     assert {p["variant"] for p in points} == {"order=fewest_dependents"}
     with pytest.raises(ValueError, match="order=reverse"):
         lns_from_plan.parse_variant("order=reverse")
+
+
+def test_a_solve_writes_its_statistics_under_the_variants_file_name(tmp_path: Path) -> None:
+    assert solve_variants.stats_name("base") == "base"
+    assert solve_variants.stats_name(" lns_order=fewest_dependents, RESUME_MIN_S=2.5") == \
+        "lns_order=fewest_dependents__RESUME_MIN_S=2.5"
+    inst = instances.load("sf-micro")
+    row = solve_variants.run(inst, 2, 8.0, "lns_rounds=0", {"lns_rounds": 0}, 1, None, tmp_path)
+    (path,) = tmp_path.iterdir()
+    assert path.name == "lns_rounds=0-r1.csv"
+    with path.open() as f:
+        rows = list(csv.DictReader(f))
+    assert rows and {"phase", "lp_s", "pricing_s", "simplex_iterations"} <= rows[0].keys()
+    assert sum(float(r["lp_s"]) for r in rows) <= float(str(row["total_s"]))
+
+
+def test_a_stats_folder_that_is_not_one_is_exit_code_2(tmp_path: Path,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    assert solve_variants.main(["--instance", "sf-micro", "--uavs", "2", "--time", "5",
+                                "--variant", "base", "--stats", str(tmp_path / "no")]) == 2
+    err = capsys.readouterr().err
+    assert f"--stats {tmp_path / 'no'}: not a folder" in err and "Traceback" not in err

@@ -3,6 +3,7 @@ heuristic pricing converge to the same LP bound, and the bound part is exact at 
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import pytest
@@ -10,6 +11,7 @@ import pytest
 import instances
 from decomp.generation import ColumnGeneration
 from decomp.master import MasterLP
+from decomp.pricing.fast import price_fast
 from decomp.pricing.labeling import ALL_EQUIPMENT_SETS, price
 from tests.formulations.optima import SF_MICRO_OPTIMUM
 from tests.tiny import TINY, instance_doc
@@ -105,3 +107,26 @@ def test_reoptimise_ends_on_a_stall(values: list[float], stall: float | None,
     fake: Any = types.SimpleNamespace(iterate=iterate)
     sol = ColumnGeneration.reoptimise(fake, "lns", len(values), lambda: False, stall)
     assert len(seen) == iterations and sol is not None and sol.objective == values[iterations - 1]
+
+
+def test_iterations_record_their_lp_and_pricing_seconds() -> None:
+    inst = instances.load("sf-micro")
+    calls: list[float] = []
+
+    def slow_pricer(*args: Any, **kw: Any) -> Any:
+        time.sleep(0.02)            # a known floor under every pricing call
+        calls.append(0.02)
+        return price_fast(*args, **kw)
+
+    cg = _run(inst, 2, beta=0.5, pricer=slow_pricer)
+    frame = cg.stats[0].__dataclass_fields__
+    assert {"lp_s", "pricing_s", "simplex_iterations"} <= frame.keys()
+    prev = 0.0
+    for it in cg.stats:
+        assert it.lp_s > 0.0
+        # one pricing call per class per pricing: heuristic, then exact when it finds nothing
+        assert it.pricing_s >= 0.02 - 1e-9
+        assert it.time_s - prev >= it.lp_s + it.pricing_s - 1e-6
+        prev = it.time_s
+    assert sum(it.pricing_s for it in cg.stats) >= 0.02 * len(calls) - 1e-6
+    assert sum(it.simplex_iterations for it in cg.stats) > len(cg.stats)
