@@ -13,6 +13,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 
 import integer_replay  # noqa: E402
+import iteration_times  # noqa: E402
 import root_runs  # noqa: E402
 import solve_variants  # noqa: E402
 
@@ -224,3 +225,44 @@ def test_a_stats_folder_that_is_not_one_is_exit_code_2(tmp_path: Path,
                                 "--variant", "base", "--stats", str(tmp_path / "no")]) == 2
     err = capsys.readouterr().err
     assert f"--stats {tmp_path / 'no'}: not a folder" in err and "Traceback" not in err
+
+
+def test_phase_times_split_each_phase_into_lp_pricing_and_pauses(tmp_path: Path) -> None:
+    import pandas as pd
+
+    stats = pd.DataFrame({
+        "iteration": [1, 2, 3, 4, 5, 6], "phase": ["root"] * 3 + ["lns"] * 3,
+        "columns": [10, 20, 25, 30, 40, 41],
+        "pricing": ["heuristic", "heuristic", "exact", "heuristic", "heuristic", "exact"],
+        "time_s": [1.0, 2.0, 3.0, 10.0, 12.0, 12.6], "lp_s": [0.3, 0.3, 0.3, 0.1, 0.1, 0.1],
+        "pricing_s": [0.2, 0.2, 0.4, 0.1, 0.1, 0.1],
+        "simplex_iterations": [50, 30, 2, 8, 4, 1]})
+    t = iteration_times.phase_times(stats).set_index("phase")
+    assert list(t.index) == ["root", "lns"]
+    assert t.loc["root", "iterations"] == 3 and t.loc["root", "span_s"] == 2.0
+    assert t.loc["root", "lp_s"] == pytest.approx(0.9) and \
+        t.loc["root", "pricing_s"] == pytest.approx(0.8)
+    # root: pauses of 1 - 0.5 and 1 - 0.7 s, neither above 0.5 s
+    assert t.loc["root", "outside_n"] == 0 and t.loc["root", "rest_s"] == pytest.approx(0.8)
+    assert t.loc["root", "lp_ms"] == 300.0 and t.loc["root", "simplex"] == 40.0
+    # lns: a pause of 2 - 0.2 s outside the iterations, then 0.6 - 0.2 s of rest
+    assert t.loc["lns", "outside_n"] == 1 and t.loc["lns", "outside_s"] == pytest.approx(1.8)
+    assert t.loc["lns", "rest_s"] == pytest.approx(0.4) and t.loc["lns", "pool"] == 41
+    path = tmp_path / "base-r0.csv"
+    stats.to_csv(path, index=False)
+    out = tmp_path / "t" / "times.csv"
+    assert iteration_times.main([str(path), "--out", str(out)]) == 0
+    written = pd.read_csv(out)
+    assert list(written["solve"]) == [f"{tmp_path.name}/base-r0"] * 2
+    assert list(written["outside_s"]) == [0.0, 1.8]
+
+
+def test_statistics_without_the_timing_columns_are_exit_code_2(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "old.csv"
+    path.write_text("iteration,phase,columns,pricing,time_s\n1,root,3,exact,0.5\n")
+    assert iteration_times.main([str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "old.csv: no column lp_s, pricing_s, simplex_iterations" in err
+    assert iteration_times.main([str(path), "--pause", "0"]) == 2
+    assert "--pause 0.0: must be > 0" in capsys.readouterr().err
