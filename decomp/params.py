@@ -247,11 +247,13 @@ class SolveParams:
         The order fix-and-reprice's single passes free the UAVs in
         (:func:`decomp.lns.uav_order`): ``index``, ``most_dependents`` (first the UAV without
         whose service the most (window, zone) pairs would fall below θ) or
-        ``fewest_dependents``. It matters where a pass does not end in its share (sf-large
-        with 15 UAVs); from six start plans there ``fewest_dependents`` ended higher on four,
-        and in four whole 300 s solves each at median J 0.4572 against 0.4249 (one-sided
-        p 0.057), not significantly either way, and unmeasured on the other cases
-        (docs/benchmarks.md, "Fix-and-reprice on sf-large 15", "The caps repeated").
+        ``fewest_dependents`` (the default). It matters where fix-and-reprice's time holds
+        few passes (sf-large; sf-small at 30 s). In whole 300 s solves ``fewest_dependents``
+        ended at a higher median J than ``index`` with every sf-large fleet: 15 UAVs 0.4572
+        against 0.4249 (four runs each, one-sided p 0.057), 10 UAVs 0.3066 against 0.2950
+        (three, 9 of 9 pairs), 5 UAVs 0.0915 against 0.0790 (three). On sf-small at 30 s (one
+        to three steps) it was ahead with 9 UAVs, level with 6 and behind with 3 (0.0824
+        against 0.0973); docs/benchmarks.md, "The order of the UAVs in every case".
     lns_second_search
         On a machine with at least two cores, search each fix-and-reprice integer master a
         second time at once, in a child process with another seed
@@ -383,7 +385,7 @@ class SolveParams:
     lns_zero_level: float | None = 0.1
     lns_stall: float | None = None
     lns_near: int = 0
-    lns_order: str = "index"
+    lns_order: str = "fewest_dependents"
     lns_second_search: bool = False
     lns_repair_s: float = 10.0
     lns_step_share: float | None = 0.1
