@@ -353,7 +353,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         progress while the search goes on); the search does not wait for anything it does.
     order
         The order a single pass frees the UAVs in (:func:`uav_order`), fixed at the start of
-        each pass from the plan it starts from.
+        each pass from the plan it starts from. ``index`` here; :func:`decomp.solve.solve`
+        passes ``SolveParams.lns_order``, ``fewest_dependents`` by default.
 
     Returns
     -------
