@@ -322,17 +322,20 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
 
 def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
         sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
-    # sf-micro with 2 UAVs: its tree nodes take about 0.4 s (the first about 2 s). Without
-    # the dive there is no prediction, so the tree starts; after three nodes its pace is far
-    # below bp_min_nodes and it stops between nodes (the concurrent master is asked for its
-    # plan so far); the plan and the bound stay valid, and fix-and-reprice gets the rest
+    # sf-micro with 2 UAVs: its tree nodes take 0.05-0.4 s (the first 1-2 s). Without the
+    # dive there is no prediction, so the tree starts; once it has three nodes and a tenth of
+    # its share, its pace is far below bp_min_nodes and it stops between nodes (the
+    # concurrent master is asked for its plan so far); the plan and the bound stay valid, and
+    # fix-and-reprice gets the rest. How many nodes fit in that tenth depends on the
+    # machine's speed: three on a slow one, six on 2026-12-24's
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
         res = solve(sf_micro, 2, time_limit=20,
                     params=dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6,
                                                bp_resume=False))
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["bp_skipped"] == 0 and res.counts["bp_paced"] == 1
-    assert res.counts["bp_nodes"] == 3 and res.timings["lns"] > 0
+    assert res.counts["bp_nodes"] >= 3 and res.counts["bp_open"] > 0
+    assert not res.counts["bp_complete"] and res.timings["lns"] > 0
     assert res.counts["bp_resumed"] == 0       # time was left, but bp_resume is off
     assert any(r.getMessage().startswith("branch-and-price stopped:") for r in caplog.records)
     assert res.timings["total"] < 20.5
@@ -341,7 +344,8 @@ def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
 def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
         sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
     # the same tree judged on its bound instead of its pace: asked to close a million times
-    # the gap in its share, it stops after three nodes; asked for nothing (0), it runs on
+    # the gap in its share, it stops at its first check (three nodes and a tenth of its
+    # share); asked for nothing (0), it runs on past that
     def run(progress: float, **kw: Any) -> Result:
         return solve(sf_micro, 2, time_limit=20,
                      params=dataclasses.replace(FAST, dive=False, bp_min_nodes=None,
@@ -352,11 +356,12 @@ def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
         res = run(1e6)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["bp_stalled"] == 1 and res.counts["bp_paced"] == 0
-    assert res.counts["bp_nodes"] == 3 and res.timings["lns"] > 0
+    assert res.counts["bp_nodes"] >= 3 and res.timings["lns"] > 0
     assert any("lowered the bound" in r.getMessage() for r in caplog.records)
     ran = run(0.0, lns_rounds=0)       # (only the tree is looked at)
     _valid(ran, sf_micro, SF_MICRO_OPTIMUM[2])
-    assert ran.counts["bp_stalled"] == 0 and ran.counts["bp_nodes"] > 3
+    assert ran.counts["bp_stalled"] == 0
+    assert ran.counts["bp_nodes"] > res.counts["bp_nodes"]
 
 
 def test_a_stopped_tree_resumes_when_fix_and_reprice_is_done(
