@@ -711,12 +711,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     parser = _parser()
     a = parser.parse_args(argv)
+    # the package's log goes to this call's stderr, for this call only: a caller's own
+    # handlers are left alone, and main() called again (or from tests) does not write to a
+    # stream an earlier call was given
+    own: logging.Handler | None = None
     if not log.handlers:
-        h = logging.StreamHandler(sys.stderr)
-        h.setFormatter(logging.Formatter("%(message)s"))
-        log.addHandler(h)
+        own = logging.StreamHandler(sys.stderr)
+        own.setFormatter(logging.Formatter("%(message)s"))
+        log.addHandler(own)
+    level = log.level
     log.setLevel(logging.DEBUG if a.verbose > 1 else logging.INFO if a.verbose else
                  logging.WARNING)
+    try:
+        return _run(a)
+    finally:
+        if own is not None:
+            log.removeHandler(own)
+        log.setLevel(level)
+
+
+def _run(a: argparse.Namespace) -> int:
+    """The command of ``a``; its exit code (bad input: 2, with one message)."""
     commands = {"generate": _cmd_generate, "info": _cmd_info, "check": _cmd_check,
                 "plot": _cmd_plot, "export": _cmd_export, "experiment": _cmd_experiment,
                 "model": _cmd_model,

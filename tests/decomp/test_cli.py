@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 import os
 import shutil
 import subprocess
@@ -426,3 +427,17 @@ def test_cg_params_gap_is_the_integer_gap_unless_param_says_otherwise() -> None:
     assert gap("--gap", "0.01") == 0.01
     assert gap("--gap", "0.01", "--param", "integer_gap=0.001") == 0.001
     assert gap("--param", "integer_gap=0.002") == 0.002
+
+
+def test_the_log_goes_to_each_calls_stderr_and_main_leaves_no_handler(
+        hover: tuple[Path, Path], capsys: pytest.CaptureFixture[str]) -> None:
+    log = logging.getLogger("uavdecomp")
+    before = (list(log.handlers), log.level)
+    args = ["-v", "solve", str(hover[0]), "--uavs", "1", "--time-limit", "10"]
+    code, _, err = _run(args, capsys)
+    assert code == 0 and "cg " in err          # the progress lines, on this call's stderr
+    assert (list(log.handlers), log.level) == before
+    # a second call writes to its own stderr (the first call's capture is gone)
+    code, _, err = _run(args, capsys)
+    assert code == 0 and "cg " in err
+    assert (list(log.handlers), log.level) == before
