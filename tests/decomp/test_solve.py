@@ -327,11 +327,12 @@ def test_a_tree_slower_than_its_share_needs_stops_for_fix_and_reprice(
     # its share, its pace is far below bp_min_nodes and it stops between nodes (the
     # concurrent master is asked for its plan so far); the plan and the bound stay valid, and
     # fix-and-reprice gets the rest. How many nodes fit in that tenth depends on the
-    # machine's speed: three on a slow one, six on 2026-12-24's
+    # machine's speed (3-10 on 2026-12-24), so the tree has no node limit here: FAST's ten
+    # nodes could end it before the check
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
         res = solve(sf_micro, 2, time_limit=20,
                     params=dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6,
-                                               bp_resume=False))
+                                               bp_resume=False, bp_node_limit=None))
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["bp_skipped"] == 0 and res.counts["bp_paced"] == 1
     assert res.counts["bp_nodes"] >= 3 and res.counts["bp_open"] > 0
@@ -345,12 +346,12 @@ def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
         sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
     # the same tree judged on its bound instead of its pace: asked to close a million times
     # the gap in its share, it stops at its first check (three nodes and a tenth of its
-    # share); asked for nothing (0), it runs on past that
+    # share); asked for nothing (0), it runs on past that (no node limit: as above)
     def run(progress: float, **kw: Any) -> Result:
         return solve(sf_micro, 2, time_limit=20,
                      params=dataclasses.replace(FAST, dive=False, bp_min_nodes=None,
                                                 bp_min_progress=progress, bp_resume=False,
-                                                **kw))
+                                                bp_node_limit=None, **kw))
 
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
         res = run(1e6)
