@@ -220,15 +220,11 @@ class ColumnGeneration:
 
     def _price(self, duals: Duals, exact: bool) -> list[PricingResult]:
         t0 = time.perf_counter()
-        try:
-            return self._price_classes(duals, exact)
-        finally:
-            self._pricing_s += time.perf_counter() - t0
-
-    def _price_classes(self, duals: Duals, exact: bool) -> list[PricingResult]:
-        return [self.pricer(self.inst, self._class_duals(duals, c), equipment_sets=sets,
-                            uav_class=c, max_labels=None if exact else self.heuristic_labels)
-                for c, sets in enumerate(self.equipment_sets)]
+        res = [self.pricer(self.inst, self._class_duals(duals, c), equipment_sets=sets,
+                           uav_class=c, max_labels=None if exact else self.heuristic_labels)
+               for c, sets in enumerate(self.equipment_sets)]
+        self._pricing_s += time.perf_counter() - t0
+        return res
 
     def _improving(self, results: list[PricingResult], duals: Duals) -> list[Column]:
         """Columns improving at ``duals`` that are not in the pool yet (a pool column can price

@@ -259,7 +259,7 @@ def uav_order(inst: Instance, plan: Plan, how: str = "index") -> list[int]:
     ``most_dependents`` or ``fewest_dependents`` (by :func:`dependents`; ties by index).
 
     The order matters where a pass does not end in its time share: on sf-large with 15 UAVs a
-    300 s solve has time for 9-19 steps.
+    300 s solve has time for 6-11 steps.
     """
     _check_order(how)
     if how == "index":
