@@ -147,10 +147,13 @@ def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner:
              deadline: Callable[[], bool], near: int = 0,
              stall: float | None = None) -> Request | None:
     """Re-price the UAVs ``free`` of ``plan`` against the others fixed in the master (module
-    doc, steps 1-2); the integer master's request, or None when the re-optimisation did not
-    end. Besides the positive columns of the restricted master, up to ``near`` more paths of
-    the pool join the candidates: those of highest reduced cost at its duals; ``stall`` ends
-    the re-optimisation on a stall (:meth:`ColumnGeneration.reoptimise`)."""
+    doc, steps 1-2); the integer master's request, or None when the restricted master has
+    no optimum. Besides the positive columns of the restricted master, up to ``near`` more
+    paths of the pool join the candidates: those of highest reduced cost at its duals;
+    ``stall`` ends the re-optimisation on a stall (:meth:`ColumnGeneration.reoptimise`).
+    When ``deadline`` ends the re-optimisation, the request has the columns found so far:
+    the integer master still improves on the plan with them (its hint), where a request
+    given up left the time to the end of the solve idle."""
     master = cg.master
     others = plan_columns(inst=cg.inst, plan=plan, skip=free)
     idx = master.add_columns(others)
@@ -165,7 +168,7 @@ def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner:
         sol = cg.reoptimise("lns", max_inner, deadline, stall)
     finally:
         master.clear_lower()
-    if sol is None or sol.status != "optimal" or deadline():
+    if sol is None or sol.status != "optimal":
         return None
     fixed = set(idx)
     cand = {path_key(master.pool.sorties[j]): master.pool.sorties[j]
@@ -300,11 +303,14 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         integer master, returning a checked plan and its J, or ``(None, None)``; with ``lift``
         it is also passed ``floor=(level, LIFT_WEIGHT)`` (:func:`formulations.repair.repair`).
     deadline
-        True when the time share is used.
+        True when the time share of the re-pricings is used: no step starts after it, and a
+        re-pricing it ends midway gives the integer master the columns it has found
+        (``solve_paths`` is to keep within the time its caller has left after the share;
+        a pipelined pass, whose integer master would start only after waiting for the
+        last one, drops it).
     remaining
-        Seconds left in the share: a step is not started when the previous one took longer
-        (one step is a column generation and an integer master per UAV, neither cut short
-        midway).
+        Seconds left for the steps: a step is not started when the previous one took longer
+        (one step is a column generation and an integer master per UAV).
     first_step
         The time expected of the first step (e.g. the integer master's).
     rounds
@@ -516,7 +522,7 @@ class _Passes:
                 request = self.request(base, (d,))
                 collect()
                 if request is None or self.deadline():
-                    continue
+                    continue       # (its integer master would start after the wait)
                 rebased = rebase(request, base, self.plan, (d,))
                 if rebased is None:        # the step before changed this UAV's sorties: again
                     rebased = self.request(self.plan, (d,))
@@ -532,11 +538,12 @@ class _Passes:
 
     def one_step(self, group: tuple[int, ...], lifting: bool) -> tuple[float, float] | None:
         """Free the UAVs ``group`` of the current plan and take the integer master's plan
-        (with a second search through ``launch``); the gains, or None when the re-pricing did
-        not end or the deadline came."""
+        (with a second search through ``launch``); the gains, or None when the restricted
+        master had no optimum (a re-pricing the deadline ended midway still gives its
+        columns: :func:`_request`)."""
         t_step = time.perf_counter()
         request = self.request(self.plan, group)
-        if request is None or self.deadline():
+        if request is None:
             return None
         self.tried += 1
         level = theta = score = 0.0

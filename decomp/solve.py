@@ -559,8 +559,8 @@ class _Solve:
             # took (capped at its step's limit): when it would not start, its time is the
             # integer master's too, not idle at the end (6 s of 60 on sf-small)
             if self.skip_bp and not self.bp_to_lns and (
-                    p.lns_rounds == 0 or tl - p.min_integer_s - end_int
-                    < min(self.step_s, end_int - self.elapsed())):
+                    p.lns_rounds == 0
+                    or tl - end_int < min(self.step_s, end_int - self.elapsed())):
                 end_int = tl - p.min_integer_s
             limit = max(p.min_integer_s, end_int - self.elapsed())
             if p.integer_max_s is not None:
@@ -852,7 +852,7 @@ class _Solve:
         if again:
             # (at least one step's time: the deferred restarts get what a resume would not)
             if not (self.deferred and end is not None
-                    and end - p.min_integer_s - self.elapsed() >= self.step_s):
+                    and end - self.elapsed() >= self.step_s):
                 return False
             self.deferred = False
             if round(self.best_rep.objective, 9) not in self.lns_starts:
@@ -943,8 +943,7 @@ class _Solve:
             new_plan, new_j, info = improve(
                 self.cg, start, start_j, solve_paths,
                 deadline=lns_deadline, rounds=p.lns_rounds,
-                remaining=None if end is None
-                else lambda: end - p.min_integer_s - self.elapsed(),
+                remaining=None if end is None else lambda: end - self.elapsed(),
                 first_step=min(step_s, self.timings.get("integer", 0.0)),
                 launch=Launched if two else None, pairs=p.lns_pairs, lift=p.lns_lift,
                 near=p.lns_near, ahead=Ahead if pipe else None,

@@ -9,7 +9,10 @@ from typing import Any
 import pytest
 
 import instances
+from decomp.generation import ColumnGeneration
 from decomp.lns import ORDERS, dependents, improve, plan_columns, rebase, round_robin, uav_order
+from decomp.master import MasterLP
+from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
 from formulations.check import check
 from formulations.plan import Plan, Sortie, plan_from_dict
 from formulations.repair import repair
@@ -85,6 +88,31 @@ def test_nothing_is_tried_past_the_deadline() -> None:
     plan, j, info = improve(cg, start, 0.0, _solve_paths(inst, 2), deadline=lambda: False,
                             remaining=lambda: 1.0, first_step=5.0)
     assert plan is start and info["tried"] == 0
+
+
+def test_a_repricing_the_deadline_ends_midway_still_goes_to_the_integer_master() -> None:
+    # tiny-relay from the camera UAV alone (J = 0), on a master with no columns yet: freeing
+    # UAV 0 takes three re-pricing iterations (two that add columns, one that converges).
+    # A deadline after the first still hands its one candidate to the integer master, which
+    # reaches the optimum with its relay candidates; before, the step was given up, and the
+    # time to the end of the solve stayed idle (2.5-5.3 s of sf-small's 30 s)
+    inst = instances.parse(instance_doc("tiny-relay"))
+    start = _camera_alone(inst)
+    cg = ColumnGeneration(inst, MasterLP(inst, 2), [list(ALL_EQUIPMENT_SETS)], beta=0.0)
+    calls: list[int] = []
+    solve = _solve_paths(inst, 2)
+
+    def solve_paths(cands: list[Sortie], *args: Any) -> tuple[Plan | None, float | None]:
+        calls.append(len(cands))
+        return solve(cands, *args)
+
+    plan, j, info = improve(cg, start, 0.0, solve_paths, deadline=lambda: len(cg.stats) >= 1,
+                            pairs=False)
+    assert len(cg.stats) == 1 and cg.stats[0].new_columns > 0     # cut short, not converged
+    assert calls == [1] and info == {"tried": 1, "improved": 1}
+    assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
+    assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
+    assert cg.master.lower_bounds == {}
 
 
 class _Later:

@@ -232,6 +232,32 @@ def test_fix_and_reprice_steps_get_a_share_of_the_time_limit(
             SolveParams(bp_plan_backoff=bad_backoff)
 
 
+def test_fix_and_reprice_counts_its_time_to_the_limit(monkeypatch: pytest.MonkeyPatch) -> None:
+    # tiny-relay with 2 UAVs at 30 s, no tree: fix-and-reprice starts a step when the time to
+    # the limit holds the last step; its re-pricings stop min_integer_s before the limit, so
+    # that the integer master of a re-pricing cut short has that much. Before, the steps
+    # also held back min_integer_s, which then stayed idle (2.5-5.3 s of sf-small's 30 s)
+    import time
+
+    seen: list[tuple[float, bool, float]] = []
+    real = SOLVE_MODULE.improve
+
+    def improve(*a: Any, **kw: Any) -> Any:
+        seen.append((kw["remaining"](), kw["deadline"](), time.perf_counter()))
+        return real(*a, **kw)
+
+    monkeypatch.setattr(SOLVE_MODULE, "improve", improve)
+    inst = instances.parse(instance_doc("tiny-relay"))
+    params = dataclasses.replace(FAST, branching=False, concurrent=False)
+    t0 = time.perf_counter()
+    res = solve(inst, 2, time_limit=30, params=params)
+    _valid(res, inst, TINY["tiny-relay"][1][2][2])
+    assert len(seen) == 1
+    left, past, at = seen[0]
+    assert left == pytest.approx(30.0 - (at - t0), abs=0.3) and not past
+    assert res.timings["total"] < 30.5
+
+
 def test_the_dive_and_the_integer_master_keep_to_their_caps(
         sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
     # sf-micro with 2 UAVs in 30 s: the dive's share would end at 10.5 s and the integer
