@@ -80,6 +80,11 @@ LIFT_WEIGHT = 0.1
 #: A plan whose θ is at most this is on the plateau at zero (``improve(zero_level=…)``).
 ZERO_THETA = 1e-9
 
+#: A step whose re-pricing leaves less than this many seconds of ``improve``'s ``remaining``
+#: gives up: its integer master would end past the time the steps have (a re-pricing
+#: iteration that starts just before the deadline can end after the limit).
+MIN_SEARCH_S = 0.5
+
 
 def plan_columns(inst: Instance, plan: Plan,
                  skip: int | Collection[int] | None = None) -> list[Column]:
@@ -151,9 +156,10 @@ def _request(cg: ColumnGeneration, plan: Plan, free: tuple[int, ...], max_inner:
     no optimum. Besides the positive columns of the restricted master, up to ``near`` more
     paths of the pool join the candidates: those of highest reduced cost at its duals;
     ``stall`` ends the re-optimisation on a stall (:meth:`ColumnGeneration.reoptimise`).
-    When ``deadline`` ends the re-optimisation, the request has the columns found so far:
-    the integer master still improves on the plan with them (its hint), where a request
-    given up left the time to the end of the solve idle."""
+    When ``deadline`` ends the re-optimisation, the request has the positive columns of its
+    last master solve (not those of the last pricing): the integer master cannot do worse
+    than the plan with them (its hint), where a request given up left the time to the end
+    of the solve idle."""
     master = cg.master
     others = plan_columns(inst=cg.inst, plan=plan, skip=free)
     idx = master.add_columns(others)
@@ -304,10 +310,10 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         it is also passed ``floor=(level, LIFT_WEIGHT)`` (:func:`formulations.repair.repair`).
     deadline
         True when the time share of the re-pricings is used: no step starts after it, and a
-        re-pricing it ends midway gives the integer master the columns it has found
-        (``solve_paths`` is to keep within the time its caller has left after the share;
-        a pipelined pass, whose integer master would start only after waiting for the
-        last one, drops it).
+        re-pricing it ends midway still goes to the integer master, so ``solve_paths`` may
+        be called after it and must keep to the time its caller has left (unless less than
+        :data:`MIN_SEARCH_S` of ``remaining`` is left; a pipelined pass drops such a
+        re-pricing instead).
     remaining
         Seconds left for the steps: a step is not started when the previous one took longer
         (one step is a column generation and an integer master per UAV).
@@ -447,7 +453,7 @@ class _Passes:
         return {**out, "lifted": self.lifted}
 
     def short_of_time(self) -> bool:
-        """Less time left in the share than the last step took."""
+        """Less time left than the last step took."""
         return self.remaining is not None and self.remaining() < self.step
 
     def on_zero(self) -> bool:
@@ -522,7 +528,7 @@ class _Passes:
                 request = self.request(base, (d,))
                 collect()
                 if request is None or self.deadline():
-                    continue       # (its integer master would start after the wait)
+                    continue       # (not measured pipelined: dropped, as before)
                 rebased = rebase(request, base, self.plan, (d,))
                 if rebased is None:        # the step before changed this UAV's sorties: again
                     rebased = self.request(self.plan, (d,))
@@ -539,11 +545,12 @@ class _Passes:
     def one_step(self, group: tuple[int, ...], lifting: bool) -> tuple[float, float] | None:
         """Free the UAVs ``group`` of the current plan and take the integer master's plan
         (with a second search through ``launch``); the gains, or None when the restricted
-        master had no optimum (a re-pricing the deadline ended midway still gives its
-        columns: :func:`_request`)."""
+        master had no optimum or the re-pricing left less than :data:`MIN_SEARCH_S` (a
+        re-pricing the deadline ended midway still gives its columns: :func:`_request`)."""
         t_step = time.perf_counter()
         request = self.request(self.plan, group)
-        if request is None:
+        if request is None or (self.remaining is not None
+                               and self.remaining() < MIN_SEARCH_S):
             return None
         self.tried += 1
         level = theta = score = 0.0
@@ -611,5 +618,6 @@ class _Passes:
                     return True                   # no pairs to try: done
 
 
-__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "ORDERS", "ZERO_THETA", "Outcome", "Pending", "Request",
-           "dependents", "improve", "plan_columns", "rebase", "round_robin", "uav_order"]
+__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "MIN_SEARCH_S", "ORDERS", "ZERO_THETA", "Outcome",
+           "Pending", "Request", "dependents", "improve", "plan_columns", "rebase",
+           "round_robin", "uav_order"]

@@ -559,7 +559,7 @@ class _Solve:
             # took (capped at its step's limit): when it would not start, its time is the
             # integer master's too, not idle at the end (6 s of 60 on sf-small)
             if self.skip_bp and not self.bp_to_lns and (
-                    p.lns_rounds == 0
+                    p.lns_rounds == 0 or tl - end_int < p.min_integer_s
                     or tl - end_int < min(self.step_s, end_int - self.elapsed())):
                 end_int = tl - p.min_integer_s
             limit = max(p.min_integer_s, end_int - self.elapsed())
@@ -852,7 +852,7 @@ class _Solve:
         if again:
             # (at least one step's time: the deferred restarts get what a resume would not)
             if not (self.deferred and end is not None
-                    and end - self.elapsed() >= self.step_s):
+                    and end - self.elapsed() >= max(self.step_s, p.min_integer_s)):
                 return False
             self.deferred = False
             if round(self.best_rep.objective, 9) not in self.lns_starts:

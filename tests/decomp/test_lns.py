@@ -10,7 +10,16 @@ import pytest
 
 import instances
 from decomp.generation import ColumnGeneration
-from decomp.lns import ORDERS, dependents, improve, plan_columns, rebase, round_robin, uav_order
+from decomp.lns import (
+    MIN_SEARCH_S,
+    ORDERS,
+    dependents,
+    improve,
+    plan_columns,
+    rebase,
+    round_robin,
+    uav_order,
+)
 from decomp.master import MasterLP
 from decomp.pricing.labeling import ALL_EQUIPMENT_SETS
 from formulations.check import check
@@ -113,6 +122,15 @@ def test_a_repricing_the_deadline_ends_midway_still_goes_to_the_integer_master()
     assert j == pytest.approx(RELAY_OPTIMUM, abs=1e-6)
     assert check(inst, plan).objective == pytest.approx(j, abs=1e-9)
     assert cg.master.lower_bounds == {}
+    # a re-pricing that leaves less than MIN_SEARCH_S of the steps' time gives up: its
+    # integer master would end past it
+    cg = ColumnGeneration(inst, MasterLP(inst, 2), [list(ALL_EQUIPMENT_SETS)], beta=0.0)
+    calls.clear()
+    plan, j, info = improve(cg, start, 0.0, solve_paths, deadline=lambda: len(cg.stats) >= 1,
+                            remaining=lambda: 10.0 if not cg.stats else MIN_SEARCH_S / 2,
+                            pairs=False)
+    assert len(cg.stats) == 1 and calls == [] and info == {"tried": 0, "improved": 0}
+    assert plan is start and cg.master.lower_bounds == {}
 
 
 class _Later:
@@ -161,7 +179,7 @@ def test_round_robin_lists_every_pair_in_disjoint_rounds() -> None:
 
 def test_a_pair_of_uavs_moves_a_plan_no_single_uav_can(monkeypatch: pytest.MonkeyPatch) -> None:
     # tiny-relay, 2 UAVs, from the camera-only plan: with both UAVs free the pair step alone
-    # reaches the optimum. Single steps are made to fail (their re-pricing "does not end"), so
+    # reaches the optimum. Single steps are made to fail (their re-pricing gives no request), so
     # the gain must come from the pair: tried 2 singles (no request), then the pair
     import decomp.lns as lns
 
@@ -227,7 +245,7 @@ def test_a_uavs_dependents_are_the_pairs_that_fall_without_its_service() -> None
 def test_a_single_pass_frees_the_uavs_in_the_order_asked(
         monkeypatch: pytest.MonkeyPatch, order: str, pipelined: bool) -> None:
     # tiny-relay's optimum (UAV 0 has 3 dependents, UAV 1 none) and the same plan with the
-    # UAVs swapped (UAV 1 has the 3); every re-pricing is made to "not end", so one single
+    # UAVs swapped (UAV 1 has the 3); every re-pricing is made to give no request, so one single
     # pass (and no pair: pairs=False) shows the order of the steps, in the plain and in the
     # pipelined pass alike
     import decomp.lns as lns

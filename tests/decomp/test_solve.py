@@ -254,7 +254,9 @@ def test_fix_and_reprice_counts_its_time_to_the_limit(monkeypatch: pytest.Monkey
     _valid(res, inst, TINY["tiny-relay"][1][2][2])
     assert len(seen) == 1
     left, past, at = seen[0]
-    assert left == pytest.approx(30.0 - (at - t0), abs=0.3) and not past
+    # (the solve's clock starts after the pricing kernels' compilation)
+    assert left == pytest.approx(30.0 - (at - t0) + res.timings["compile"], abs=0.3)
+    assert not past
     assert res.timings["total"] < 30.5
 
 
