@@ -253,8 +253,9 @@ class SolveParams:
         against 0.4249 (four runs each, one-sided p 0.057), 10 UAVs 0.3066 against 0.2950
         (three, 9 of 9 pairs), 5 UAVs 0.0915 against 0.0790 (three). On sf-small at 30 s (one
         to three steps) it was ahead with 9 UAVs, level with 6 and behind with 3 (0.0824
-        against 0.0973; since fix-and-reprice uses the time to the limit, ahead: 0.1056 in 5
-        of 7 runs against 0.0973); docs/benchmarks.md, "The order of the UAVs in every case"
+        against 0.0973; since fix-and-reprice uses the time to the limit, ahead at the median:
+        0.1056 in 5 of 7 runs against 0.0973 in 3, behind in two of three alternating pairs);
+        docs/benchmarks.md, "The order of the UAVs in every case"
         and "Fix-and-reprice to the time limit".
     lns_second_search
         On a machine with at least two cores, search each fix-and-reprice integer master a

@@ -104,7 +104,7 @@ def test_a_repricing_the_deadline_ends_midway_still_goes_to_the_integer_master()
     # UAV 0 takes three re-pricing iterations (two that add columns, one that converges).
     # A deadline after the first still hands its one candidate to the integer master, which
     # reaches the optimum with its relay candidates; before, the step was given up, and the
-    # time to the end of the solve stayed idle (2.5-5.3 s of sf-small's 30 s)
+    # time to the end of the solve stayed idle (4.2 s of sf-small's 30 s at the median)
     inst = instances.parse(instance_doc("tiny-relay"))
     start = _camera_alone(inst)
     cg = ColumnGeneration(inst, MasterLP(inst, 2), [list(ALL_EQUIPMENT_SETS)], beta=0.0)

@@ -236,7 +236,7 @@ def test_fix_and_reprice_counts_its_time_to_the_limit(monkeypatch: pytest.Monkey
     # tiny-relay with 2 UAVs at 30 s, no tree: fix-and-reprice starts a step when the time to
     # the limit holds the last step; its re-pricings stop min_integer_s before the limit, so
     # that the integer master of a re-pricing cut short has that much. Before, the steps
-    # also held back min_integer_s, which then stayed idle (2.5-5.3 s of sf-small's 30 s)
+    # also held back min_integer_s, which then stayed idle (4.2 s of sf-small's 30 s at the median)
     import time
 
     seen: list[tuple[float, bool, float]] = []
