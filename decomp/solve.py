@@ -556,11 +556,12 @@ class _Solve:
                                      p.bp_share if self.skip_bp and not self.bp_to_lns
                                      else 0.0)
             # fix-and-reprice does not start a UAV in less time than the integer master
-            # took (capped at its step's limit): when it would not start, its time is the
-            # integer master's too, not idle at the end (6 s of 60 on sf-small)
+            # took (capped at its step's limit), nor in less than min_integer_s (where its
+            # re-pricings end): when it would not start, its time is the integer master's
+            # too, not idle at the end (6 s of 60 on sf-small)
             if self.skip_bp and not self.bp_to_lns and (
-                    p.lns_rounds == 0 or tl - end_int < p.min_integer_s
-                    or tl - end_int < min(self.step_s, end_int - self.elapsed())):
+                    p.lns_rounds == 0 or tl - end_int
+                    < max(p.min_integer_s, min(self.step_s, end_int - self.elapsed()))):
                 end_int = tl - p.min_integer_s
             limit = max(p.min_integer_s, end_int - self.elapsed())
             if p.integer_max_s is not None:
