@@ -644,7 +644,7 @@ def _cmd_solve(a: argparse.Namespace) -> int:
         status = {"no_plan": "no_plan"}.get(r.status, r.status)
         message = r.message or ("the gap is proven against the column generation and "
                                 "branch-and-price bound; optimal only when it closes")
-        nodes = 0
+        nodes = r.counts.get("bp_nodes", 0)     # branch-and-price's (0 when it did not run)
         extra = {"cg": r.summary()}
         if a.stats:
             r.to_csv(a.stats)

@@ -329,6 +329,9 @@ def test_solve_cg_branching_switch_and_node_limit(
     assert out[None]["status"] == "optimal"
     assert out[None]["objective"] == pytest.approx(J_SPLIT, abs=1e-9)
     assert out[None]["cg"]["counts"]["bp_nodes"] >= 3
+    # the result's and the summary line's node count are the tree's
+    assert out[None]["nodes"] == out[None]["cg"]["counts"]["bp_nodes"]
+    assert out["--no-branching"]["nodes"] == 0
     code, _, err = _run(["solve", str(ipath), "--uavs", "1", "--node-limit", "-1"], capsys)
     assert code == 2 and "--node-limit" in err
 
