@@ -195,9 +195,10 @@ class SolveParams:
     bp_resume
         A tree stopped for its pace or progress, or at the end of its share, goes on from its
         open nodes when fix-and-reprice ends with at least :data:`decomp.solve.RESUME_MIN_S`
-        left (its
-        neighbourhoods found nothing more: 77 s of 300 were left on sf-small with 3 UAVs, and
-        11 s of 60 on sf-micro with 2 after a tree that had used its whole share).
+        left, or time for :data:`decomp.solve.RESUME_MIN_NODES` nodes at the tree's pace when
+        that is less (its neighbourhoods found nothing more: 77 s of 300 were left on
+        sf-small with 3 UAVs, and 11 s of 60 on sf-micro with 2 after a tree that had used
+        its whole share).
     node_repair_s
         Time limit of the integer master at each branch-and-price node.
     bp_warm_children

@@ -53,7 +53,7 @@ from .branching import BranchAndPrice, TreeResult
 from .dive import DiveResult, dive
 from .fleet import POLICIES, Fleet, as_fixed, both_class_size, plan_sorties, policy_setup
 from .generation import ColumnGeneration, Iteration, Pricer, default_pricer
-from .lns import LIFT_WEIGHT, ZERO_THETA, Outcome, improve
+from .lns import LIFT_WEIGHT, MIN_SEARCH_S, ZERO_THETA, Outcome, improve
 from .master import MasterLP
 from .params import SolveParams
 from .result import GAP_CLOSED, Incumbent, Result
@@ -83,8 +83,14 @@ LNS_MIN_UAVS = 3
 #: SCIP parameters of fix-and-reprice's second search of each integer master (another seed).
 LNS_SECOND_PARAMS: dict[str, Any] = {"randomization/randomseedshift": 1}
 
-#: A tree stopped for fix-and-reprice resumes when that leaves at least this many seconds.
+#: A tree stopped for fix-and-reprice resumes when that leaves at least this many seconds,
+#: or time for :data:`RESUME_MIN_NODES` nodes at the tree's pace so far when that is less.
 RESUME_MIN_S = 10.0
+
+#: Nodes at the tree's pace that are worth resuming it for: on sf-micro with 2 UAVs a node
+#: takes about 0.13 s, and 9.6 s of 60 were left idle below RESUME_MIN_S; on sf-small and
+#: sf-large a node takes seconds, and RESUME_MIN_S decides.
+RESUME_MIN_NODES = 20
 
 
 def _rens(nodes: int | None) -> dict[str, Any]:
@@ -676,7 +682,7 @@ class _Solve:
         p = self.p
         cands = _distinct_paths(self.master.pool.sorties, pos)
         inc, inc_cls = plan_sorties(self.best_plan, self.fleet)
-        lim = min(p.node_repair_s, max(0.5, self.bp_end - self.elapsed()))
+        lim = min(p.node_repair_s, max(MIN_SEARCH_S, self.bp_end - self.elapsed()))
         r = repair(self.inst, self.n, cands + inc, hint=inc, hint_classes=inc_cls,
                    time_limit=lim, relay_columns=p.relay_columns, method="cg",
                    policy=self.policy, classes=self.fleet.classes, relay=p.integer_relay)
@@ -786,22 +792,34 @@ class _Solve:
     def resume_tree(self) -> None:
         """Fix-and-reprice ended with time left (no neighbourhood improved J any more): a tree
         stopped for its pace or progress, or at its share's end, goes on from its open nodes,
-        its bound still valid (a node limit is the tree's in all: it stays)."""
-        p, tl = self.p, self.time_limit
-        if not (self.tree_resumes() and tl is not None and not self.interrupted
-                and self.bound is not None
-                and tl - p.min_integer_s - self.elapsed() >= RESUME_MIN_S
-                and not self.closed()):
+        its bound still valid (a node limit is the tree's in all: it stays). It resumes when
+        the time left holds :data:`RESUME_MIN_S`, or :data:`RESUME_MIN_NODES` nodes at its
+        pace so far, and runs nearly to the limit (to ``min_integer_s`` before it when
+        restarts of fix-and-reprice wait for it)."""
+        p, tl, tree = self.p, self.time_limit, self.tree
+        if not (self.tree_resumes() and tl is not None and tree is not None
+                and not self.interrupted and self.bound is not None and not self.closed()):
+            return
+        # the end: before deferred restarts, their integer master's min_integer_s; else the
+        # limit, less what the tree may run past its end (checked between its column
+        # generation iterations): the half second of a node's integer master and two
+        # iterations at the tree's pace so far (~0.01 s on sf-micro, seconds on sf-large),
+        # at most min_integer_s
+        branch_s = self.timings.get("branch", 0.0)
+        it_s = branch_s / max(1, sum(it.phase == "node" for it in self.cg.stats))
+        end = tl - (p.min_integer_s if self.deferred
+                    else min(p.min_integer_s, MIN_SEARCH_S + 2 * it_s))
+        pace = branch_s / max(1, tree.nodes)
+        if end - self.elapsed() < min(RESUME_MIN_S, RESUME_MIN_NODES * pace):
             return
         self.resumed = True
         if self.slow is None:
             self.slow = "share"      # (the pace and progress checks are for the tree's share)
         t_re = self.elapsed()
-        self.bp_end = tl - p.min_integer_s
+        self.bp_end = end
         log.info("branch-and-price resumed: %.0f s left after fix-and-reprice",
                  self.bp_end - t_re)
-        level = p.bp_min_progress
-        branch_s = self.timings.get("branch", 0.0)    # the tree's time before it resumes
+        level = p.bp_min_progress      # (branch_s: the tree's time before it resumes)
         stalled = False
 
         def deadline() -> bool:

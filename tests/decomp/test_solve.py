@@ -423,24 +423,41 @@ def test_a_tree_that_used_its_share_resumes_when_fix_and_reprice_is_done(
         monkeypatch: pytest.MonkeyPatch) -> None:
     # a tree neither paced nor judged on progress runs to the end of its share (a tenth of
     # the 24 s, after the LP's, the dive's and the integer master's: 14.4 s); one pass of
-    # fix-and-reprice over the two UAVs (1 s masters) ends with more than RESUME_MIN_S
-    # (1 s here) left of the 7.6 s, and the tree goes on (before, only a paced or stalled
-    # tree did: on sf-micro with 2 UAVs at 60 s, 11 s were left idle)
+    # fix-and-reprice over the two UAVs (1 s masters) ends with time for more than
+    # RESUME_MIN_NODES nodes (one here) at the tree's pace (about 0.1-0.4 s a node) left of
+    # the 7.6 s, though less than RESUME_MIN_S (made huge here), and the tree goes on to
+    # half a second before the limit (before, only a paced or stalled tree did: on sf-micro
+    # with 2 UAVs at 60 s, 11 s were left idle; then a tree resumed only with RESUME_MIN_S,
+    # 10 s, left, and stopped min_integer_s before the limit: 11.6 s were idle)
     # (restarts of fix-and-reprice wait: without bp_min_progress, until the tree ends)
-    monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_S", 1.0)
+    monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_S", 1e9)
+    monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_NODES", 1)
     params = dataclasses.replace(FAST, bp_node_limit=None, bp_min_nodes=None,
                                  bp_min_progress=None, bp_share=0.1, lns_rounds=1,
                                  lns_pairs=False, lns_repair_s=1.0)
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
         res = solve(sf_micro, 2, time_limit=24, params=params)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
-    assert res.counts["bp_resumed"] == 1 and res.timings["total"] < 24.5
+    assert res.counts["bp_resumed"] == 1 and 23.0 < res.timings["total"] < 24.5
     assert res.counts["bp_paced"] == 0 and res.counts["bp_stalled"] == 0
     found = _tree_lines(caplog)
     assert [line[3] for line in found] == ["time_limit", "time_limit"]
     (first, _, first_tree, _), (nodes, _, tree, _) = found
     assert nodes == res.counts["bp_nodes"] > first
     assert SF_MICRO_OPTIMUM[2] - 1e-6 <= tree <= first_tree + 1e-9
+
+
+def test_a_tree_does_not_resume_for_fewer_nodes_than_worth_it(
+        sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the solve above, with neither RESUME_MIN_S nor RESUME_MIN_NODES nodes' time left
+    monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_S", 1e9)
+    monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_NODES", 10**9)
+    params = dataclasses.replace(FAST, bp_node_limit=None, bp_min_nodes=None,
+                                 bp_min_progress=None, bp_share=0.1, lns_rounds=1,
+                                 lns_pairs=False, lns_repair_s=1.0)
+    res = solve(sf_micro, 2, time_limit=24, params=params)
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert res.counts["bp_resumed"] == 0 and res.counts["bp_nodes"] > 0
 
 
 def test_restarts_wait_for_the_resumed_tree_until_its_bound_falls_too_slowly(
