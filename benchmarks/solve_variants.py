@@ -19,7 +19,9 @@ A variant is ``base`` (the defaults) or comma-separated ``FIELD=VALUE`` of ``Sol
 (``None``, ``true``/``false``, integers and floats are understood; e.g.
 ``lns_repair_s=5,lns_step_share=None``). An upper-case name is a numeric module constant of
 :mod:`decomp.solve` instead, set for that variant's solves only (e.g. ``RESUME_MIN_S=20``: a
-rule's threshold measured before it becomes a default). ``--time 0`` solves without a time
+rule's threshold measured before it becomes a default), and ``MODULE.NAME`` one of another
+module of :mod:`decomp` (e.g. ``lns.SHORT_STEP_SEARCH_S=1e9``); a constant that a module
+imports from another is set where it is defined. ``--time 0`` solves without a time
 limit (each phase's own limits then hold, e.g. ``bp_time_limit`` for the tree).
 """
 
@@ -48,11 +50,11 @@ from decomp.solve import SolveParams, solve
 from formulations.check import check
 
 
-def solve_constants() -> dict[str, int | float]:
-    """The numeric upper-case constants that :mod:`decomp.solve` defines itself (an imported
-    one, such as ``GAP_CLOSED``, is read elsewhere too: setting it there alone would split
-    the package's idea of it), with their values."""
-    module = importlib.import_module("decomp.solve")
+def solve_constants(name: str = "solve") -> dict[str, int | float]:
+    """The numeric upper-case constants that :mod:`decomp.solve` (or ``decomp.<name>``)
+    defines itself (an imported one, such as ``GAP_CLOSED``, is read elsewhere too: setting
+    it there alone would split the package's idea of it), with their values."""
+    module = importlib.import_module(f"decomp.{name}")
     tree = ast.parse(Path(inspect.getsourcefile(module) or "").read_text())
     names = {t.id for node in tree.body if isinstance(node, ast.Assign | ast.AnnAssign)
              for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
@@ -68,21 +70,24 @@ def split_variant(spec: str) -> tuple[dict[str, Any], dict[str, int | float]]:
     if spec.strip() == "base":
         return {}, {}
     fields, consts = [], {}
-    own = solve_constants()
     for part in spec.split(","):
         name, eq, value = (t.strip() for t in part.partition("="))
-        if not (name.isupper() and eq):
+        mod, _, const = name.rpartition(".")
+        if not (const.isupper() and eq):
             fields.append(part)
             continue
-        if name not in own:
-            raise ValueError(f"variant {spec!r}: {name} is not a numeric constant of "
-                             f"decomp.solve (those: {', '.join(sorted(own))})")
         try:
-            consts[name] = type(own[name])(value)
+            own = solve_constants(mod or "solve")
+        except ImportError:
+            raise ValueError(f"variant {spec!r}: decomp.{mod} is not a module") from None
+        if const not in own:
+            raise ValueError(f"variant {spec!r}: {const} is not a numeric constant of "
+                             f"decomp.{mod or 'solve'} (those: {', '.join(sorted(own))})")
+        try:
+            consts[name] = type(own[const])(value)
         except ValueError:
-            raise ValueError(f"variant {spec!r}: {name}={value!r} is not "
-                             f"{'an integer' if isinstance(own[name], int) else 'a number'}") \
-                from None
+            kind = "an integer" if isinstance(own[const], int) else "a number"
+            raise ValueError(f"variant {spec!r}: {name}={value!r} is not {kind}") from None
     if not fields:
         return {}, consts
     try:
@@ -105,16 +110,20 @@ def parse_variant(spec: str) -> dict[str, Any]:
 
 @contextlib.contextmanager
 def constants(values: dict[str, int | float]) -> Iterator[None]:
-    """:mod:`decomp.solve`'s constants set to ``values`` inside the block, restored after."""
-    module = importlib.import_module("decomp.solve")
-    saved = {k: getattr(module, k) for k in values}
+    """:mod:`decomp.solve`'s constants (``NAME``) and other modules' (``lns.NAME``: of
+    :mod:`decomp.lns`) set to ``values`` inside the block, restored after."""
+    where = {}
+    for k in values:
+        mod, _, const = k.rpartition(".")
+        where[k] = (importlib.import_module(f"decomp.{mod or 'solve'}"), const)
+    saved = {k: getattr(m, c) for k, (m, c) in where.items()}
     try:
         for k, v in values.items():
-            setattr(module, k, v)
+            setattr(*where[k], v)
         yield
     finally:
         for k, v in saved.items():
-            setattr(module, k, v)
+            setattr(*where[k], v)
 
 
 def stats_name(spec: str) -> str:

@@ -31,6 +31,9 @@ def test_a_variant_splits_into_solve_params_fields_and_module_constants() -> Non
     assert kwargs == {"lns_rounds": 3} and consts == {"LNS_MIN_UAVS": 4, "RESUME_MIN_S": 20.0}
     assert type(consts["LNS_MIN_UAVS"]) is int and type(consts["RESUME_MIN_S"]) is float
     assert solve_variants.split_variant("RESUME_MIN_S=5") == ({}, {"RESUME_MIN_S": 5.0})
+    # another module's constant, by its module's name within decomp
+    assert solve_variants.split_variant("lns.SHORT_STEP_SEARCH_S=3") == (
+        {}, {"lns.SHORT_STEP_SEARCH_S": 3.0})
 
 
 @pytest.mark.parametrize(("spec", "says"), [
@@ -40,6 +43,9 @@ def test_a_variant_splits_into_solve_params_fields_and_module_constants() -> Non
     ("LNS_MIN_UAVS=2.5", "LNS_MIN_UAVS='2.5' is not an integer"),
     ("RESUME_MIN_S=soon", "RESUME_MIN_S='soon' is not a number"),
     ("no_such_field=1", "no_such_field"),
+    ("lns.MIN_GAIN=x", "lns.MIN_GAIN='x' is not a number"),
+    ("lns.LIFT=1", "LIFT is not a numeric constant of decomp.lns"),
+    ("nowhere.X=1", "decomp.nowhere is not a module"),
 ])
 def test_a_bad_variant_names_its_part(spec: str, says: str) -> None:
     with pytest.raises(ValueError, match=f"variant '{spec}'") as err:
@@ -61,6 +67,12 @@ def test_constants_are_set_inside_the_block_and_restored_after_it() -> None:
     with pytest.raises(RuntimeError), solve_variants.constants({"RESUME_MIN_S": 1.0}):
         raise RuntimeError("a solve failed")
     assert SOLVE_MODULE.RESUME_MIN_S == before
+    lns = importlib.import_module("decomp.lns")
+    short = lns.SHORT_STEP_SEARCH_S
+    with solve_variants.constants({"lns.SHORT_STEP_SEARCH_S": short + 2.0,
+                                   "RESUME_MIN_S": 3.0}):
+        assert lns.SHORT_STEP_SEARCH_S == short + 2.0 and SOLVE_MODULE.RESUME_MIN_S == 3.0
+    assert lns.SHORT_STEP_SEARCH_S == short and SOLVE_MODULE.RESUME_MIN_S == before
 
 
 def test_append_row_writes_one_header_and_refuses_other_columns(tmp_path: Path) -> None:

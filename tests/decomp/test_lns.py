@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import time
 import types
 from typing import Any
 
@@ -97,6 +98,29 @@ def test_nothing_is_tried_past_the_deadline() -> None:
     plan, j, info = improve(cg, start, 0.0, _solve_paths(inst, 2), deadline=lambda: False,
                             remaining=lambda: 1.0, first_step=5.0)
     assert plan is start and info["tried"] == 0
+
+
+@pytest.mark.parametrize("short_s, tried", [(0.2, 2), (10.0, 1)])
+def test_a_step_starts_when_the_time_holds_its_repricing_and_a_short_search(
+        monkeypatch: pytest.MonkeyPatch, short_s: float, tried: int) -> None:
+    # each integer master takes 1 s, each re-pricing a few ms, and 0.6 s are left: the
+    # second UAV's step starts (with 0.6 s, not the 1 s the last step took) when its
+    # re-pricing and SHORT_STEP_SEARCH_S fit in them, and not when they do not
+    inst = instances.parse(instance_doc("tiny-relay"))
+    start = _camera_alone(inst)
+    cg = converged_root(inst, 2)
+    solve = _solve_paths(inst, 2)
+    import decomp.lns as lns
+
+    monkeypatch.setattr(lns, "SHORT_STEP_SEARCH_S", short_s)
+
+    def slow(*args: Any, **kw: Any) -> tuple[Plan | None, float | None]:
+        time.sleep(1.0)
+        return solve(*args, **kw)
+
+    _, _, info = improve(cg, start, 0.0, slow, deadline=lambda: False, pairs=False,
+                         remaining=lambda: 0.6)
+    assert info["tried"] == tried
 
 
 def test_a_repricing_the_deadline_ends_midway_still_goes_to_the_integer_master() -> None:
