@@ -85,12 +85,12 @@ ZERO_THETA = 1e-9
 #: iteration that starts just before the deadline can end after the limit).
 MIN_SEARCH_S = 0.5
 
-#: A step starts when ``remaining`` holds the last step, or the last step's re-pricing and
-#: this many seconds of integer master when that is less: the seconds a step of the usual
-#: length would not fit in were idle at the end (2-3.5 s of 30 on sf-small with 9 UAVs,
-#: 10.8 s of 300 on sf-large with 15), and a shorter step's integer master still starts
-#: from the current plan, so it cannot lower J.
-SHORT_STEP_SEARCH_S = 1.0
+#: A step starts when ``remaining`` holds the last step or, when that is more, this many
+#: seconds: the seconds a step of the usual length would not fit in were idle at the end
+#: (2-3.5 s of 30 on sf-small with 9 UAVs, 10.8 s of 300 on sf-large with 15). A shorter
+#: step's re-pricing is cut short by ``improve``'s deadline and still goes to its integer
+#: master, which starts from the current plan, so the step cannot lower J.
+MIN_STEP_S = 1.5
 
 
 def plan_columns(inst: Instance, plan: Plan,
@@ -323,8 +323,8 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         re-pricing instead).
     remaining
         Seconds left for the steps: a step is not started when the previous one took longer
-        and its re-pricing with :data:`SHORT_STEP_SEARCH_S` of integer master does not fit
-        either (one step is a column generation and an integer master per UAV).
+        and less than :data:`MIN_STEP_S` is left (one step is a column generation and an
+        integer master per UAV).
     first_step
         The time expected of the first step (e.g. the integer master's).
     rounds
@@ -446,7 +446,6 @@ class _Passes:
     improved: int = 0
     lifted: int = 0
     restarted: int = 0
-    reprice_s: float | None = None     # seconds the last step's re-pricing took
     best_plan: Plan = field(init=False)
     best: float = field(init=False)
 
@@ -462,13 +461,9 @@ class _Passes:
         return {**out, "lifted": self.lifted}
 
     def short_of_time(self) -> bool:
-        """Less time left than the last step took (before the first, the one expected), and
-        than its re-pricing and :data:`SHORT_STEP_SEARCH_S`."""
-        if self.remaining is None:
-            return False
-        need = self.step if self.reprice_s is None else \
-            min(self.step, self.reprice_s + SHORT_STEP_SEARCH_S)
-        return self.remaining() < need
+        """Less time left than the last step took (before the first, the one expected) and
+        than :data:`MIN_STEP_S`."""
+        return self.remaining is not None and self.remaining() < min(self.step, MIN_STEP_S)
 
     def on_zero(self) -> bool:
         return self.zero_level is not None and _levels(self.inst, self.plan)[1] <= ZERO_THETA
@@ -539,9 +534,7 @@ class _Passes:
                     stopped = True
                     break
                 base = self.plan
-                t_req = time.perf_counter()
                 request = self.request(base, (d,))
-                self.reprice_s = time.perf_counter() - t_req
                 collect()
                 if request is None or self.deadline():
                     continue       # (not measured pipelined: dropped, as before)
@@ -565,7 +558,6 @@ class _Passes:
         re-pricing the deadline ended midway still gives its columns: :func:`_request`)."""
         t_step = time.perf_counter()
         request = self.request(self.plan, group)
-        self.reprice_s = time.perf_counter() - t_step
         if request is None or (self.remaining is not None
                                and self.remaining() < MIN_SEARCH_S):
             return None
@@ -635,6 +627,6 @@ class _Passes:
                     return True                   # no pairs to try: done
 
 
-__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "MIN_SEARCH_S", "ORDERS", "SHORT_STEP_SEARCH_S",
+__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "MIN_SEARCH_S", "ORDERS", "MIN_STEP_S",
            "ZERO_THETA", "Outcome", "Pending", "Request", "dependents", "improve",
            "plan_columns", "rebase", "round_robin", "uav_order"]

@@ -32,8 +32,8 @@ def test_a_variant_splits_into_solve_params_fields_and_module_constants() -> Non
     assert type(consts["LNS_MIN_UAVS"]) is int and type(consts["RESUME_MIN_S"]) is float
     assert solve_variants.split_variant("RESUME_MIN_S=5") == ({}, {"RESUME_MIN_S": 5.0})
     # another module's constant, by its module's name within decomp
-    assert solve_variants.split_variant("lns.SHORT_STEP_SEARCH_S=3") == (
-        {}, {"lns.SHORT_STEP_SEARCH_S": 3.0})
+    assert solve_variants.split_variant("lns.MIN_STEP_S=3") == (
+        {}, {"lns.MIN_STEP_S": 3.0})
 
 
 @pytest.mark.parametrize(("spec", "says"), [
@@ -68,11 +68,10 @@ def test_constants_are_set_inside_the_block_and_restored_after_it() -> None:
         raise RuntimeError("a solve failed")
     assert SOLVE_MODULE.RESUME_MIN_S == before
     lns = importlib.import_module("decomp.lns")
-    short = lns.SHORT_STEP_SEARCH_S
-    with solve_variants.constants({"lns.SHORT_STEP_SEARCH_S": short + 2.0,
-                                   "RESUME_MIN_S": 3.0}):
-        assert lns.SHORT_STEP_SEARCH_S == short + 2.0 and SOLVE_MODULE.RESUME_MIN_S == 3.0
-    assert lns.SHORT_STEP_SEARCH_S == short and SOLVE_MODULE.RESUME_MIN_S == before
+    short = lns.MIN_STEP_S
+    with solve_variants.constants({"lns.MIN_STEP_S": short + 2.0, "RESUME_MIN_S": 3.0}):
+        assert lns.MIN_STEP_S == short + 2.0 and SOLVE_MODULE.RESUME_MIN_S == 3.0
+    assert lns.MIN_STEP_S == short and SOLVE_MODULE.RESUME_MIN_S == before
 
 
 def test_append_row_writes_one_header_and_refuses_other_columns(tmp_path: Path) -> None:

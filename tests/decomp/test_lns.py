@@ -100,19 +100,19 @@ def test_nothing_is_tried_past_the_deadline() -> None:
     assert plan is start and info["tried"] == 0
 
 
-@pytest.mark.parametrize("short_s, tried", [(0.2, 2), (10.0, 1)])
-def test_a_step_starts_when_the_time_holds_its_repricing_and_a_short_search(
-        monkeypatch: pytest.MonkeyPatch, short_s: float, tried: int) -> None:
-    # each integer master takes 1 s, each re-pricing a few ms, and 0.6 s are left: the
-    # second UAV's step starts (with 0.6 s, not the 1 s the last step took) when its
-    # re-pricing and SHORT_STEP_SEARCH_S fit in them, and not when they do not
+@pytest.mark.parametrize("min_step_s, tried", [(0.2, 2), (10.0, 1)])
+def test_a_step_starts_with_less_time_than_the_last_one_took_when_it_holds_min_step_s(
+        monkeypatch: pytest.MonkeyPatch, min_step_s: float, tried: int) -> None:
+    # each integer master takes 1 s and 0.6 s are left: the second UAV's step starts (with
+    # 0.6 s, not the 1 s the last step took) when MIN_STEP_S fits in them, and not when
+    # neither does
     inst = instances.parse(instance_doc("tiny-relay"))
     start = _camera_alone(inst)
     cg = converged_root(inst, 2)
     solve = _solve_paths(inst, 2)
     import decomp.lns as lns
 
-    monkeypatch.setattr(lns, "SHORT_STEP_SEARCH_S", short_s)
+    monkeypatch.setattr(lns, "MIN_STEP_S", min_step_s)
 
     def slow(*args: Any, **kw: Any) -> tuple[Plan | None, float | None]:
         time.sleep(1.0)
