@@ -84,6 +84,14 @@ class SolveParams:
         (None: each runs to its share's end). On sf-small with 9 UAVs at 300 s the integer
         master found its last plan at 64 s of its 160 s, and fix-and-reprice was still
         improving J when the time ran out.
+    integer_yields
+        With a concurrent integer master and a time limit: the in-process integer master
+        stops once the concurrent one has ended (before it or during its search) with a plan
+        above every plan before it and above the in-process master's own so far (SCIP's
+        objective, which is at least its plan's J), and the phases after it start from that
+        plan with the time left (``repair(stop_when=…)``). On sf-small with 3 UAVs at 30 s
+        the concurrent master found its plan (J 0.0579) 4-7 s into its search and ended at
+        21.6 s, while the in-process master searched to 21.4 s for 0.0491.
     integer_zero_level
         While the best plan so far has θ = 0 (no plan has served every (window, zone) pair
         yet), the in-process integer master (and its twin, which searches the same MILP; not
@@ -361,6 +369,7 @@ class SolveParams:
     integer_time_limit: float = 60.0
     min_integer_s: float = 2.0
     integer_stall_s: float | None = 30.0
+    integer_yields: bool = True
     integer_zero_level: float | None = None
     integer_gap: float | None = None
     integer_node_limit: int | None = None

@@ -577,6 +577,7 @@ class _Solve:
                  len(cand), "all" if lp_paths is None else len(lp_paths), limit)
         kwargs = dict(hint=hint, hint_classes=hint_cls, time_limit=limit,
                       rounding_lp_paths=lp_paths, **self.int_kwargs)
+        stop_when = self.yielding() if p.integer_yields else None
         floor = self.zero_floor()
         if floor is not None:
             kwargs["floor"] = floor
@@ -585,7 +586,7 @@ class _Solve:
         twin = self.start_twin(cand + greedy_sorties, kwargs)
         try:
             res = repair(self.inst, self.n, cand + greedy_sorties,
-                         params=self.scip_params or None, **kwargs)
+                         params=self.scip_params or None, stop_when=stop_when, **kwargs)
         except KeyboardInterrupt:  # pragma: no cover - SCIP normally catches SIGINT itself
             self.interrupted, res = True, None
         if res is not None:
@@ -613,6 +614,32 @@ class _Solve:
                      "-" if res.objective is None else f"{res.objective:.6f}", res.n_paths,
                      self.timings["integer"])
         self.take_background(0.0, poll=True)
+
+    def yielding(self) -> Callable[[float | None], bool] | None:
+        """The in-process integer master's ``stop_when`` (:attr:`SolveParams.integer_yields`):
+        True once the concurrent master has ended (its plan is then taken, if it was not
+        before) with the incumbent, and that plan's J is above the in-process master's
+        objective so far. None without a concurrent master or a time limit (without one,
+        the concurrent master's plan is taken after the tree only: :meth:`take_background`).
+        """
+        bg = self.bg
+        if bg is None or self.time_limit is None:
+            return None
+
+        def stop_when(best: float | None) -> bool:
+            if not bg.collected:
+                if not bg.done():
+                    return False
+                self.take_background(0.0)
+            bj = self.best_j()
+            yielded = self.source == "concurrent-integer-master" and bj is not None and \
+                (best is None or bj > best + 1e-9)
+            if yielded:
+                log.info("integer master: stopped for the concurrent master's plan (J %.6f "
+                         "against %s), %.1f s", bj, "-" if best is None else f"{best:.6f}",
+                         self.elapsed())
+            return yielded
+        return stop_when
 
     def zero_floor(self) -> tuple[float, float] | None:
         """The integer master's ``floor`` while the best plan has θ = 0

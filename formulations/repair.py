@@ -50,7 +50,7 @@ from __future__ import annotations
 
 import time
 from collections import defaultdict
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -177,7 +177,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            rounding_fallback: Mapping[tuple[object, ...], float] | None = None,
            rounding_lp_paths: Collection[tuple[object, ...]] | None = None,
            stall_s: float | None = None,
-           floor: tuple[float, float] | None = None) -> RepairResult:
+           floor: tuple[float, float] | None = None,
+           stop_when: Callable[[float | None], bool] | None = None) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -251,6 +252,12 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     stall_s
         Stop SCIP's search once it has a plan and has not improved it for this many seconds
         (:class:`formulations.scip.StallWatch`; the status is then ``stalled``). None: never.
+    stop_when
+        Asked now and then during SCIP's search of the selection (every
+        :data:`formulations.scip.STOP_POLL_S` seconds) with its best objective so far (None
+        without a plan); True stops the search, as a stall would (the status is then
+        ``stopped``; the plan is the best found, completed). E.g. a plan better than it found
+        arrived from another search. Not asked in the completion.
     floor
         ``(level, weight)``: the MILP maximises ``J + weight · mean_p min(σ_p, level)`` over
         the (window, zone) pairs ``p`` with demand instead of J, so that among plans of one θ
@@ -283,7 +290,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     rm = build_model(inst, n_uavs, cls, cand, policy=policy, optimistic=optimistic, hint=hint,
                      hint_classes=hint_classes, floor=floor, time_limit=time_limit, gap=gap,
                      verbose=verbose, stall_s=stall_s,
-                     aggressive_heuristics=aggressive_heuristics, params=params)
+                     aggressive_heuristics=aggressive_heuristics, params=params,
+                     stop_when=stop_when)
     m, x, watch, hint_x = rm.m, rm.x, rm.watch, rm.hint_x
     rm.add_hint()
     held = 0.0 if not optimistic or time_limit is None else min(10.0, 0.1 * float(time_limit))
@@ -336,7 +344,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         m.optimize()
     status = str(m.getStatus())
     if watch is not None and watch.fired and status == "userinterrupt":   # (of the last solve)
-        status = "stalled"
+        status = watch.reason
     # SCIP catches SIGINT itself: a Ctrl-C ends its solve, and no KeyboardInterrupt follows,
     # so the caller is told (meta["interrupted"]) and must stop as after one
     user_stop = status == "userinterrupt"

@@ -11,7 +11,7 @@ and rows is SCIP's order, so it is kept as it was when the model was one functio
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -208,14 +208,16 @@ def build_model(inst: Instance, n_uavs: int, cls: list[Class], cand: Candidates,
                 hint_classes: Sequence[int] | None, floor: tuple[float, float] | None,
                 time_limit: float | None, gap: float | None, verbose: bool,
                 stall_s: float | None, aggressive_heuristics: bool,
-                params: dict[str, Any] | None) -> RepairModel:
+                params: dict[str, Any] | None,
+                stop_when: Callable[[float | None], bool] | None = None) -> RepairModel:
     """The repair MILP over ``cand`` (module doc), with the hint's ``x`` recorded (not yet
     given to SCIP: :meth:`RepairModel.add_hint`)."""
     from pyscipopt import Model
 
     m = Model(f"integer-master-{inst.name}-{n_uavs}")
     configure(m, verbose=verbose, time_limit=time_limit, gap=gap)
-    watch = None if stall_s is None else StallWatch(m, stall_s)
+    watch = None if stall_s is None and stop_when is None else \
+        StallWatch(m, stall_s, stop_when)
     if aggressive_heuristics:
         from pyscipopt import SCIP_PARAMSETTING
         m.setHeuristics(SCIP_PARAMSETTING.AGGRESSIVE)

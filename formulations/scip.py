@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
+
+#: Seconds between two questions of :class:`StallWatch`'s ``stop_when``.
+STOP_POLL_S = 0.2
 
 
 def configure(model: Any, *, verbose: bool = False, time_limit: float | None = None,
@@ -33,27 +36,34 @@ def configure(model: Any, *, verbose: bool = False, time_limit: float | None = N
 class StallWatch:
     """Interrupts a pyscipopt ``model``'s solves once its incumbent has not improved for
     ``stall_s`` seconds (checked at new incumbents, solved LPs and solved nodes; measured from
-    the start of each solve).
+    the start of each solve), or once ``stop_when`` says so.
 
     A search that has a plan and stopped finding better ones gives its time back to the
-    caller; a solve without a plan is never interrupted. :attr:`fired` tells whether it
-    interrupted the last solve (SCIP's status is then ``userinterrupt``, as on Ctrl-C).
+    caller; a solve without a plan is never interrupted for a stall. ``stop_when`` is asked,
+    at most every :data:`STOP_POLL_S` seconds, with SCIP's best objective so far (None
+    without a plan): e.g. whether a better plan has arrived from elsewhere.
+    :attr:`fired` tells whether it interrupted the last solve (SCIP's status is then
+    ``userinterrupt``, as on Ctrl-C) and :attr:`reason` why: ``stalled`` or ``stopped``.
     """
 
-    def __init__(self, model: Any, stall_s: float) -> None:
+    def __init__(self, model: Any, stall_s: float | None,
+                 stop_when: Callable[[float | None], bool] | None = None) -> None:
         from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
 
         events = SCIP_EVENTTYPE.BESTSOLFOUND | SCIP_EVENTTYPE.LPSOLVED | \
             SCIP_EVENTTYPE.NODESOLVED
         best = SCIP_EVENTTYPE.BESTSOLFOUND
         watch = self
-        self.stall_s = float(stall_s)
+        self.stall_s = None if stall_s is None else float(stall_s)
+        self.stop_when = stop_when
         self.fired = False
-        self._last = time.perf_counter()
+        self.reason = ""
+        self._last = self._polled = time.perf_counter()
 
         class _Handler(Eventhdlr):
             def eventinit(self) -> None:
-                watch.fired, watch._last = False, time.perf_counter()
+                watch.fired, watch.reason = False, ""
+                watch._last = watch._polled = time.perf_counter()
                 self.model.catchEvent(events, self)
 
             def eventexit(self) -> None:
@@ -63,9 +73,18 @@ class StallWatch:
                 now = time.perf_counter()
                 if event.getType() == best:
                     watch._last = now
-                elif not watch.fired and now - watch._last > watch.stall_s and \
-                        self.model.getNSols() > 0:
-                    watch.fired = True
+                    return
+                if watch.fired:
+                    return
+                has_plan = self.model.getNSols() > 0
+                if watch.stall_s is not None and has_plan and now - watch._last > watch.stall_s:
+                    watch.fired, watch.reason = True, "stalled"
+                elif watch.stop_when is not None and now - watch._polled >= STOP_POLL_S:
+                    watch._polled = now
+                    if watch.stop_when(float(self.model.getPrimalbound()) if has_plan
+                                       else None):
+                        watch.fired, watch.reason = True, "stopped"
+                if watch.fired:
                     self.model.interruptSolve()
 
         model.includeEventhdlr(_Handler(), "uavdecomp_stall", "stop a search that stalls")

@@ -24,6 +24,7 @@ from formulations.plan import UavClass
 from formulations.policy import parse_classes
 from instances import InputError
 from tests.formulations.optima import (
+    SF_MICRO_2_OPTIMAL_SORTIES,
     SF_MICRO_FIXED_OPTIMUM,
     SF_MICRO_FULL_OPTIMUM,
     SF_MICRO_OPTIMUM,
@@ -1145,3 +1146,76 @@ def test_fix_and_reprice_improvements_become_the_incumbent_as_they_come(
     assert res.source == "fix-and-reprice"
     assert res.message is not None and "interrupted" in res.message
     assert res.plan is not None and check(inst, res.plan).feasible
+
+
+class _Ready:
+    """A concurrent integer master that has the plan of sf-micro's optimal sorties (2 UAVs)
+    and says it has ended once ``ready()`` does."""
+
+    def __init__(self, inst: instances.Instance, n: int, sorties: Any, *,
+                 ready: Any, **kw: Any) -> None:
+        from formulations.plan import Sortie
+        from formulations.repair import repair
+
+        best = [Sortie(*t) for t in SF_MICRO_2_OPTIMAL_SORTIES]
+        self.res = repair(inst, n, best, required=best, time_limit=30, method="cg",
+                          policy=kw["policy"])
+        self.ready, self.collected, self.interrupted = ready, False, False
+        self.wall_s, self.error = 0.1, None
+
+    def done(self) -> bool:
+        return bool(self.ready())
+
+    def result(self, timeout: float | None = 0.0) -> Any:
+        if not self.done():
+            return None
+        self.collected = True
+        return self.res
+
+    def interrupt(self) -> None:
+        pass
+
+    def cancel(self) -> None:
+        pass
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
+@pytest.mark.parametrize("yields", [True, False])
+def test_the_integer_master_stops_when_the_concurrent_master_ends_with_a_better_plan(
+        sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch, yields: bool) -> None:
+    # the concurrent master ends while the in-process integer master searches (it finds
+    # 0.314170 on sf-micro with 2 UAVs), with the optimum: the in-process master stops for
+    # it (its selection "stopped", in far less than its 20 s), and the solve has that plan;
+    # with integer_yields off it searches on
+    started: list[bool] = []
+    real = SOLVE_MODULE.repair
+    runs: list[Any] = []
+
+    def in_process(*a: Any, **kw: Any) -> Any:
+        if "stop_when" in kw:        # (the in-process integer master's call)
+            started.append(True)
+            runs.append(real(*a, **kw))
+            return runs[-1]
+        return real(*a, **kw)
+
+    import formulations.scip as scip
+
+    monkeypatch.setattr(scip, "STOP_POLL_S", 0.0)    # (asked at SCIP's first LP already)
+    monkeypatch.setattr(SOLVE_MODULE, "repair", in_process)
+    monkeypatch.setattr(SOLVE_MODULE, "BackgroundRepair",
+                        lambda *a, **kw: _Ready(*a, ready=lambda: bool(started), **kw))
+    params = dataclasses.replace(FAST, branching=False, lns_rounds=0, dive=False,
+                                 integer_stall_s=None, integer_yields=yields,
+                                 integer_max_s=8.0)
+    res = solve(sf_micro, 2, time_limit=60, params=params)
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert res.objective == pytest.approx(SF_MICRO_OPTIMUM[2], abs=1e-6)
+    assert res.source == "concurrent-integer-master"
+    assert len(runs) == 1
+    status = runs[0].meta.get("selection_status", runs[0].status)
+    if yields:
+        assert status == "stopped" and res.timings["integer"] < 4.0
+        assert runs[0].objective is not None and res.objective is not None
+        assert runs[0].objective < res.objective - 1e-6
+    else:
+        assert status != "stopped"

@@ -9,6 +9,8 @@ All values are J (MODEL.md 4), proven optimal by SCIP (gap 0), on the bundled ``
 
 from __future__ import annotations
 
+from typing import Any
+
 from formulations.plan import UavClass
 
 #: Content hash of the bundled sf-micro these values belong to.
@@ -21,6 +23,16 @@ SF_MICRO_OPTIMUM: dict[int, float] = {
     2: 0.3467952576843096,
     3: 0.5662157496078986,
 }
+
+#: The sorties of an optimal plan of sf-micro with 2 UAVs under ``flexible`` (J =
+#: SF_MICRO_OPTIMUM[2]), as (start depot, start epoch, end depot, end epoch, path,
+#: equipment, items, serves); from ``uavdecomp solve sf-micro --uavs 2 --method compact
+#: --plan P`` (9.3 s, 595 nodes). The first is not in the root pool of the column generation.
+SF_MICRO_2_OPTIMAL_SORTIES: list[tuple[Any, ...]] = [
+    (0, 0, 0, 6, (1, 3, 1, 3, 2), ("radio", "camera"), (1,), ((1, 5),)),
+    (0, 6, 0, 8, (2,), ("radio", "camera"), (2,), ((2, 7),)),
+    (0, 0, 0, 8, (2, 4, 2, 2, 3, 1, 1), ("radio", "camera"), (0,), ((0, 2),)),
+]
 
 #: The paper's ``fixed`` thirds for 3 UAVs: one radio-only, one camera-only, one radio+camera
 #: UAV (every class may do every mission). NB: sf-micro has s(monitoring) = 2 > 0, so the

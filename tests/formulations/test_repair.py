@@ -80,6 +80,32 @@ def test_a_stalled_search_returns_its_checked_plan() -> None:
     assert repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15).status == "optimal"
 
 
+def test_a_search_stop_when_ends_returns_its_checked_plan(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # the same search, stopped by stop_when at its first question (asked with SCIP's plan
+    # so far: the optimum here), in the optimistic selection: the selection's status is
+    # "stopped", not Ctrl-C's, and the completion still makes the checked plan
+    import formulations.scip as scip
+
+    monkeypatch.setattr(scip, "STOP_POLL_S", 0.0)
+    inst = instances.parse(instance_doc("tiny-relay2"))
+    pool = lp_bound(inst, 2, time_limit=15).master
+    assert pool is not None
+    asked: list[float | None] = []
+
+    def stop_when(best: float | None) -> bool:
+        asked.append(best)
+        return True
+
+    res = repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15, relay="optimistic",
+                 stop_when=stop_when)
+    assert asked and res.meta["selection_status"] == "stopped"
+    assert "interrupted" not in res.meta and res.plan is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible and rep.objective == pytest.approx(res.objective, abs=1e-9)
+    assert res.objective == pytest.approx(TINY["tiny-relay2"][1][2][2], abs=1e-9)
+
+
 # ------------------------------------------------------------------ optimistic selection
 @pytest.mark.parametrize(("name", "uavs"), CASES)
 def test_optimistic_selection_is_completed_exactly(name: str, uavs: int) -> None:

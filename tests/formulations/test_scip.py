@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import random
 
+import pytest
 from pyscipopt import Model, quicksum
 
 from formulations.scip import StallWatch
@@ -47,3 +48,44 @@ def test_a_search_without_a_plan_is_never_stopped() -> None:
     watch = StallWatch(m, 0.0)
     m.optimize()
     assert not watch.fired and str(m.getStatus()) == "infeasible"
+
+
+def test_stop_when_stops_the_search_with_its_best_objective_so_far(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # asked every STOP_POLL_S (0 here) with SCIP's best objective (None before a plan);
+    # True at the fifth question ends the search as a stall would, for its own reason
+    import formulations.scip as scip
+
+    asked: list[float | None] = []
+
+    def stop_when(best: float | None) -> bool:
+        asked.append(best)
+        return len(asked) >= 5
+
+    monkeypatch.setattr(scip, "STOP_POLL_S", 0.0)
+    m = _knapsack()
+    watch = StallWatch(m, None, stop_when)
+    m.optimize()
+    assert watch.fired and watch.reason == "stopped" and len(asked) == 5
+    assert str(m.getStatus()) == "userinterrupt" and m.getNNodes() < 1000
+    got = [b for b in asked if b is not None]
+    assert got == sorted(got) and got[-1] <= m.getObjVal() + 1e-9
+
+
+def test_a_search_that_stop_when_lets_go_on_is_not_stopped(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import formulations.scip as scip
+
+    monkeypatch.setattr(scip, "STOP_POLL_S", 0.0)
+    m = _knapsack()
+    m.setParam("limits/nodes", 200)
+    asked: list[float | None] = []
+
+    def stop_when(best: float | None) -> bool:
+        asked.append(best)
+        return False
+
+    watch = StallWatch(m, None, stop_when)
+    m.optimize()
+    assert not watch.fired and watch.reason == "" and str(m.getStatus()) == "nodelimit"
+    assert asked
