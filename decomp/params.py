@@ -84,6 +84,13 @@ class SolveParams:
         (None: each runs to its share's end). On sf-small with 9 UAVs at 300 s the integer
         master found its last plan at 64 s of its 160 s, and fix-and-reprice was still
         improving J when the time ran out.
+    integer_stall_share
+        The stall is at most this share of the time limit (None: ``integer_stall_s``
+        alone): 3 s at 30 s, and ``integer_stall_s`` from 300 s on. On sf-small with 3 UAVs
+        at 30 s the concurrent master found its plan 4-7 s into its search and searched on
+        to its limit; with 3 s it ended there, and the in-process master stopped for it
+        (:attr:`integer_yields`) or stalled itself, so that fix-and-reprice started at
+        14.6-17.8 s instead of 20.8 s (docs/benchmarks.md).
     integer_yields
         With a concurrent integer master and a time limit: the in-process integer master
         stops once the concurrent one has ended (before it or during its search) with a plan
@@ -369,6 +376,7 @@ class SolveParams:
     integer_time_limit: float = 60.0
     min_integer_s: float = 2.0
     integer_stall_s: float | None = 30.0
+    integer_stall_share: float | None = 0.1
     integer_yields: bool = True
     integer_zero_level: float | None = None
     integer_gap: float | None = None
@@ -446,6 +454,8 @@ class SolveParams:
             raise ValueError("lns_near must be >= 0")
         if self.lns_restarts < 0:
             raise ValueError("lns_restarts must be >= 0")
+        if self.integer_stall_share is not None and not self.integer_stall_share > 0:
+            raise ValueError("integer_stall_share must be > 0 or None")
         if not self.lns_repair_s > 0:
             raise ValueError("lns_repair_s must be > 0")
         if self.lns_step_share is not None and not 0 < self.lns_step_share <= 1:

@@ -404,13 +404,22 @@ class _Solve:
             method="cg", policy=self.policy, classes=self.fleet.classes,
             relay=p.integer_relay, rounding=p.integer_rounding,
             rounding_max_free=p.integer_rounding_free, rounding_fallback=self.root_paths,
-            stall_s=None if self.time_limit is None else p.integer_stall_s)
+            stall_s=self.stall_s())
         # SCIP parameters of the integer master and of the concurrent one
         limits = {} if p.integer_node_limit is None else {"limits/nodes": p.integer_node_limit}
         self.scip_params = {**limits, **_rens(p.integer_rens_nodes)}
         self.bg_params = {**CONCURRENT_PARAMS, **limits, **_rens(p.concurrent_rens_nodes)}
         self.twin_params = {**TWIN_PARAMS, **limits, **_rens(p.integer_rens_nodes)}
         return None
+
+    def stall_s(self) -> float | None:
+        """The integer masters' stall (:attr:`SolveParams.integer_stall_s`, at most
+        ``integer_stall_share`` of the time limit); None without a time limit."""
+        p, tl = self.p, self.time_limit
+        if tl is None or p.integer_stall_s is None:
+            return None
+        return p.integer_stall_s if p.integer_stall_share is None else \
+            min(p.integer_stall_s, p.integer_stall_share * tl)
 
     def usable(self) -> bool:
         """The later phases can run: no Ctrl-C, and the master is past phase one."""

@@ -32,6 +32,7 @@ def test_each_kind_of_field_is_parsed_by_its_type() -> None:
     ("branching=maybe", "param branching", "expected true or false, got 'maybe'"),
     ("beta=1", "param", "beta must be in [0, 1), got 1.0"),
     ("lp_share=nan", "param", "lp_share must be a number, not nan"),
+    ("integer_stall_share=0", "param", "integer_stall_share must be > 0 or None"),
 ])
 def test_bad_items_name_the_field_and_the_reason(item: str, field: str, reason: str) -> None:
     with pytest.raises(InputError) as exc:

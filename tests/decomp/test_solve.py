@@ -1219,3 +1219,28 @@ def test_the_integer_master_stops_when_the_concurrent_master_ends_with_a_better_
         assert runs[0].objective < res.objective - 1e-6
     else:
         assert status != "stopped"
+
+
+@pytest.mark.parametrize(("time_limit", "share", "stall"), [
+    (20.0, 0.1, 2.0), (20.0, None, 30.0), (600.0, 0.1, 30.0), (None, 0.1, None)])
+def test_the_integer_masters_stall_is_a_share_of_the_time_limit(
+        monkeypatch: pytest.MonkeyPatch, time_limit: float | None, share: float | None,
+        stall: float | None) -> None:
+    # tiny-split (its root gap keeps the integer master in the solve): the in-process
+    # integer master's stall is integer_stall_s (30 s) capped at integer_stall_share of the
+    # time limit, and none without a time limit
+    from tests.decomp.test_branching import _split_doc
+
+    inst = instances.parse(_split_doc())
+    real, stalls = SOLVE_MODULE.repair, []
+
+    def recording(*a: Any, **kw: Any) -> Any:
+        if "stop_when" in kw:        # (the in-process integer master's call)
+            stalls.append(kw["stall_s"])
+        return real(*a, **kw)
+
+    monkeypatch.setattr(SOLVE_MODULE, "repair", recording)
+    res = solve(inst, 1, time_limit=time_limit,
+                params=dataclasses.replace(FAST, integer_stall_share=share, branching=False,
+                                           lns_rounds=0, concurrent=False))
+    assert res.plan is not None and stalls == [stall]
