@@ -111,19 +111,25 @@ def parse_variant(spec: str) -> dict[str, Any]:
 @contextlib.contextmanager
 def constants(values: dict[str, int | float]) -> Iterator[None]:
     """:mod:`decomp.solve`'s constants (``NAME``) and other modules' (``lns.NAME``: of
-    :mod:`decomp.lns`) set to ``values`` inside the block, restored after."""
-    where = {}
-    for k in values:
+    :mod:`decomp.lns`) set to ``values`` inside the block, restored after; also in every
+    loaded module of :mod:`decomp` that imported the same object (``decomp.solve`` imports
+    ``MIN_SEARCH_S`` from ``decomp.lns``), so that the package keeps one value of it."""
+    where: list[tuple[Any, str, Any]] = []           # (module, name, the value to set)
+    for k, v in values.items():
         mod, _, const = k.rpartition(".")
-        where[k] = (importlib.import_module(f"decomp.{mod or 'solve'}"), const)
-    saved = {k: getattr(m, c) for k, (m, c) in where.items()}
+        home = importlib.import_module(f"decomp.{mod or 'solve'}")
+        old = getattr(home, const)
+        where += [(m, const, v) for name, m in list(sys.modules.items())
+                  if (name == "decomp" or name.startswith("decomp.")) and m is not None
+                  and getattr(m, const, None) is old]
+    saved = [(m, const, getattr(m, const)) for m, const, _ in where]
     try:
-        for k, v in values.items():
-            setattr(*where[k], v)
+        for m, const, v in where:
+            setattr(m, const, v)
         yield
     finally:
-        for k, v in saved.items():
-            setattr(*where[k], v)
+        for m, const, v in saved:
+            setattr(m, const, v)
 
 
 def stats_name(spec: str) -> str:

@@ -89,7 +89,9 @@ MIN_SEARCH_S = 0.5
 #: seconds: the seconds a step of the usual length would not fit in were idle at the end
 #: (2-3.5 s of 30 on sf-small with 9 UAVs, 10.8 s of 300 on sf-large with 15). A shorter
 #: step's re-pricing is cut short by ``improve``'s deadline and still goes to its integer
-#: master, which starts from the current plan, so the step cannot lower J.
+#: master, which starts from the current plan, so the step cannot lower J. Under
+#: :func:`decomp.solve.solve` that deadline (``min_integer_s``, 2 s, before the limit) comes
+#: first: steps start until it.
 MIN_STEP_S = 1.5
 
 

@@ -450,21 +450,24 @@ class _Solve:
             log.info("concurrent integer master: %d root paths in another process, %.0f s",
                      len(root_cand), bg_limit)
 
-    def take_background(self, timeout: float | None, poll: bool = False) -> None:
-        """The concurrent integer master's plan, if it has ended (waiting ``timeout`` s).
-        Polls between phases only with a time limit: without one, its plan is taken at one
-        point (after the tree), so that the result does not depend on the machine's speed."""
+    def take_background(self, timeout: float | None, poll: bool = False
+                        ) -> RepairResult | None:
+        """The concurrent integer master's plan, if it has ended (waiting ``timeout`` s);
+        its result when it was collected now. Polls between phases only with a time limit:
+        without one, its plan is taken at one point (after the tree), so that the result
+        does not depend on the machine's speed."""
         bg = self.bg
         if bg is None or bg.collected or (poll and self.time_limit is None):
-            return
+            return None
         r = bg.result(timeout)
         if not bg.collected:
-            return
+            return None
         if r is None:
             (log.info if bg.interrupted else log.warning)("%s", bg.error)
-            return
+            return None
         self.offer_child(r, "concurrent integer master", "concurrent-integer-master",
                          "concurrent", bg.wall_s)
+        return r
 
     def offer_child(self, r: RepairResult, name: str, source: str, event: str,
                     wall_s: float | None) -> None:
@@ -639,7 +642,12 @@ class _Solve:
             if not bg.collected:
                 if not bg.done():
                     return False
-                self.take_background(0.0)
+                r = self.take_background(0.0)
+                if bg.interrupted or (r is not None and r.meta.get("interrupted")):
+                    # nothing but a Ctrl-C stops the concurrent master while this one
+                    # searches: it reached this process too, and SCIP may not have seen it
+                    self.interrupted = True
+                    return True
             bj = self.best_j()
             yielded = self.source == "concurrent-integer-master" and bj is not None and \
                 (best is None or bj > best + 1e-9)
@@ -716,6 +724,8 @@ class _Solve:
     def try_plan(self, pos: Sequence[int]) -> float | None:
         """A tree node's integer master over its LP's positive paths and the incumbent's."""
         p = self.p
+        if self.elapsed() >= self.bp_end:
+            return None          # (the tree ends at its next check: no search past its end)
         cands = _distinct_paths(self.master.pool.sorties, pos)
         inc, inc_cls = plan_sorties(self.best_plan, self.fleet)
         lim = min(p.node_repair_s, max(MIN_SEARCH_S, self.bp_end - self.elapsed()))

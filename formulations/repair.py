@@ -80,9 +80,10 @@ from .rounding import Rounding, restore_bounds, restrict_to_rounding
 
 EPS = 1e-9
 
-#: Seconds the exact completion of an optimistic selection gets after a Ctrl-C ended the
-#: selection (it starts from the selection, which SCIP completes at once): enough to return
-#: the plan found so far, short enough that an interrupt ends the call promptly.
+#: Seconds the exact completion of an optimistic selection gets after a Ctrl-C (or
+#: ``stop_when``) ended the selection (it starts from the selection, which SCIP completes at
+#: once): enough to return the plan found so far, short enough that an interrupt ends the
+#: call promptly.
 INTERRUPT_COMPLETION_S = 2.0
 
 @dataclass
@@ -342,6 +343,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         if time_limit is not None:
             m.setParam("limits/time", left())
         m.optimize()
+    if watch is not None and watch.error is not None:
+        raise watch.error                 # (raised in stop_when, inside SCIP's search)
     status = str(m.getStatus())
     if watch is not None and watch.fired and status == "userinterrupt":   # (of the last solve)
         status = watch.reason
@@ -370,7 +373,9 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
         rest = None if time_limit is None else \
             max(0.25 * float(time_limit), float(time_limit) - (time.perf_counter() - t0))
-        if user_stop:
+        if user_stop or status == "stopped":
+            # (after stop_when, e.g. a better plan from elsewhere, the completion only
+            # makes this selection's plan: it gets as little time as after a Ctrl-C)
             rest = INTERRUPT_COMPLETION_S if rest is None else min(rest, INTERRUPT_COMPLETION_S)
         # the relays the optimistic selection did not need: the relay candidates of the whole
         # pool, so that a spare UAV can still close a multi-hop chain (those of the chosen

@@ -44,6 +44,8 @@ class StallWatch:
     without a plan): e.g. whether a better plan has arrived from elsewhere.
     :attr:`fired` tells whether it interrupted the last solve (SCIP's status is then
     ``userinterrupt``, as on Ctrl-C) and :attr:`reason` why: ``stalled`` or ``stopped``.
+    An exception ``stop_when`` raises stops the search too and is kept in :attr:`error`
+    for the caller to raise after it (SCIP would turn it into an unspecified error).
     """
 
     def __init__(self, model: Any, stall_s: float | None,
@@ -58,6 +60,7 @@ class StallWatch:
         self.stop_when = stop_when
         self.fired = False
         self.reason = ""
+        self.error: BaseException | None = None
         self._last = self._polled = time.perf_counter()
 
         class _Handler(Eventhdlr):
@@ -81,8 +84,12 @@ class StallWatch:
                     watch.fired, watch.reason = True, "stalled"
                 elif watch.stop_when is not None and now - watch._polled >= STOP_POLL_S:
                     watch._polled = now
-                    if watch.stop_when(float(self.model.getPrimalbound()) if has_plan
-                                       else None):
+                    try:
+                        stop = watch.stop_when(float(self.model.getPrimalbound())
+                                               if has_plan else None)
+                    except BaseException as e:  # noqa: BLE001  (SCIP would swallow it)
+                        watch.error, stop = e, True
+                    if stop:
                         watch.fired, watch.reason = True, "stopped"
                 if watch.fired:
                     self.model.interruptSolve()

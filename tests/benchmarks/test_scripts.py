@@ -68,6 +68,11 @@ def test_constants_are_set_inside_the_block_and_restored_after_it() -> None:
         raise RuntimeError("a solve failed")
     assert SOLVE_MODULE.RESUME_MIN_S == before
     lns = importlib.import_module("decomp.lns")
+    # a constant decomp.solve imports from decomp.lns is set in both, and restored in both
+    search = lns.MIN_SEARCH_S
+    with solve_variants.constants({"lns.MIN_SEARCH_S": search + 1.0}):
+        assert lns.MIN_SEARCH_S == SOLVE_MODULE.MIN_SEARCH_S == search + 1.0
+    assert lns.MIN_SEARCH_S == SOLVE_MODULE.MIN_SEARCH_S == search
     short = lns.MIN_STEP_S
     with solve_variants.constants({"lns.MIN_STEP_S": short + 2.0, "RESUME_MIN_S": 3.0}):
         assert lns.MIN_STEP_S == short + 2.0 and SOLVE_MODULE.RESUME_MIN_S == 3.0

@@ -1153,13 +1153,16 @@ class _Ready:
     and says it has ended once ``ready()`` does."""
 
     def __init__(self, inst: instances.Instance, n: int, sorties: Any, *,
-                 ready: Any, **kw: Any) -> None:
+                 ready: Any, ctrl_c: bool = False, **kw: Any) -> None:
         from formulations.plan import Sortie
         from formulations.repair import repair
 
         best = [Sortie(*t) for t in SF_MICRO_2_OPTIMAL_SORTIES]
         self.res = repair(inst, n, best, required=best, time_limit=30, method="cg",
                           policy=kw["policy"])
+        if ctrl_c:          # what a child that Ctrl-C ended with a plan returns
+            self.res = dataclasses.replace(self.res, meta={**self.res.meta,
+                                                           "interrupted": True})
         self.ready, self.collected, self.interrupted = ready, False, False
         self.wall_s, self.error = 0.1, None
 
@@ -1244,3 +1247,32 @@ def test_the_integer_masters_stall_is_a_share_of_the_time_limit(
                 params=dataclasses.replace(FAST, integer_stall_share=share, branching=False,
                                            lns_rounds=0, concurrent=False))
     assert res.plan is not None and stalls == [stall]
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
+def test_a_concurrent_master_ended_by_ctrl_c_ends_the_solve_with_its_plan(
+        sf_micro: instances.Instance, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the concurrent master reports a Ctrl-C (with its plan, the optimum) while the in-process
+    # master searches: the Ctrl-C reached the solve too, so it stops there with the best plan
+    # so far, as after a Ctrl-C of its own (no tree, no fix-and-reprice after it)
+    import formulations.scip as scip
+
+    started: list[bool] = []
+    real = SOLVE_MODULE.repair
+
+    def in_process(*a: Any, **kw: Any) -> Any:
+        if "stop_when" in kw:
+            started.append(True)
+        return real(*a, **kw)
+
+    monkeypatch.setattr(scip, "STOP_POLL_S", 0.0)
+    monkeypatch.setattr(SOLVE_MODULE, "repair", in_process)
+    monkeypatch.setattr(SOLVE_MODULE, "BackgroundRepair",
+                        lambda *a, **kw: _Ready(*a, ready=lambda: bool(started), ctrl_c=True,
+                                                **kw))
+    res = solve(sf_micro, 2, time_limit=60, params=dataclasses.replace(
+        FAST, dive=False, integer_stall_s=None, integer_max_s=8.0))
+    _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
+    assert res.objective == pytest.approx(SF_MICRO_OPTIMUM[2], abs=1e-6)
+    assert "interrupted" in res.message and res.counts["lns_tried"] == 0
+    assert "bp_nodes" not in res.counts

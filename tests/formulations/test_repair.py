@@ -106,6 +106,22 @@ def test_a_search_stop_when_ends_returns_its_checked_plan(
     assert res.objective == pytest.approx(TINY["tiny-relay2"][1][2][2], abs=1e-9)
 
 
+def test_an_error_in_stop_when_is_raised_by_repair(monkeypatch: pytest.MonkeyPatch) -> None:
+    import formulations.scip as scip
+
+    monkeypatch.setattr(scip, "STOP_POLL_S", 0.0)
+    inst = instances.parse(instance_doc("tiny-relay2"))
+    pool = lp_bound(inst, 2, time_limit=15).master
+    assert pool is not None
+
+    def stop_when(best: float | None) -> bool:
+        raise ValueError("no such plan")
+
+    with pytest.raises(ValueError, match="no such plan"):
+        repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15, relay="optimistic",
+               stop_when=stop_when)
+
+
 # ------------------------------------------------------------------ optimistic selection
 @pytest.mark.parametrize(("name", "uavs"), CASES)
 def test_optimistic_selection_is_completed_exactly(name: str, uavs: int) -> None:

@@ -89,3 +89,20 @@ def test_a_search_that_stop_when_lets_go_on_is_not_stopped(
     m.optimize()
     assert not watch.fired and watch.reason == "" and str(m.getStatus()) == "nodelimit"
     assert asked
+
+
+def test_an_error_in_stop_when_stops_the_search_and_is_kept(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # (SCIP turns an exception in an event handler into an unspecified error)
+    import formulations.scip as scip
+
+    monkeypatch.setattr(scip, "STOP_POLL_S", 0.0)
+
+    def stop_when(best: float | None) -> bool:
+        raise ValueError("the concurrent master's result could not be read")
+
+    m = _knapsack()
+    watch = StallWatch(m, None, stop_when)
+    m.optimize()
+    assert watch.fired and isinstance(watch.error, ValueError)
+    assert str(m.getStatus()) == "userinterrupt"
