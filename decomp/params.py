@@ -88,9 +88,10 @@ class SolveParams:
         The stall is at most this share of the time limit (None: ``integer_stall_s``
         alone): 3 s at 30 s, and ``integer_stall_s`` from 300 s on. On sf-small with 3 UAVs
         at 30 s the concurrent master found its plan 4-7 s into its search and searched on
-        to its limit; with 3 s it ended there, and the in-process master stopped for it
-        (:attr:`integer_yields`) or stalled itself, so that fix-and-reprice started at
-        14.6-17.8 s instead of 20.8 s (docs/benchmarks.md).
+        to its limit, and so did the in-process master; with 3 s the in-process master
+        stalled after 3.8-5.9 s in 3 of 8 runs and fix-and-reprice started at 14.6-16.6 s
+        instead of 21.4 s (median J 0.1066 against 0.1056 in 8 runs each; level on sf-small
+        6 and 9; docs/benchmarks.md, "Seconds left idle").
     integer_yields
         With a concurrent integer master and a time limit: the in-process integer master
         stops once the concurrent one has ended (before it or during its search) with a plan
@@ -98,7 +99,10 @@ class SolveParams:
         objective, which is at least its plan's J), and the phases after it start from that
         plan with the time left (``repair(stop_when=…)``). On sf-small with 3 UAVs at 30 s
         the concurrent master found its plan (J 0.0579) 4-7 s into its search and ended at
-        21.6 s, while the in-process master searched to 21.4 s for 0.0491.
+        21.6 s, while the in-process master searched to 21.4 s for 0.0491. Cautious, as
+        SCIP's objective under the optimistic offload is above its plan's J: it did not fire
+        on sf-small; on sf-large with 10 UAVs at 300 s it stopped the in-process master 3-8
+        s early in three runs, J level (median 0.2928 against 0.2929 without it).
     integer_zero_level
         While the best plan so far has θ = 0 (no plan has served every (window, zone) pair
         yet), the in-process integer master (and its twin, which searches the same MILP; not
