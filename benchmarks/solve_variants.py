@@ -20,8 +20,8 @@ A variant is ``base`` (the defaults) or comma-separated ``FIELD=VALUE`` of ``Sol
 ``lns_repair_s=5,lns_step_share=None``). An upper-case name is a numeric module constant of
 :mod:`decomp.solve` instead, set for that variant's solves only (e.g. ``RESUME_MIN_S=20``: a
 rule's threshold measured before it becomes a default), and ``MODULE.NAME`` one of another
-module of :mod:`decomp` (e.g. ``lns.MIN_STEP_S=1e9``); a constant that a module
-imports from another is set where it is defined. ``--time 0`` solves without a time
+module of :mod:`decomp` (e.g. ``lns.MIN_STEP_S=1e9``); a constant that another module
+imports is set there too. ``--time 0`` solves without a time
 limit (each phase's own limits then hold, e.g. ``bp_time_limit`` for the tree).
 """
 

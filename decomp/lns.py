@@ -629,6 +629,6 @@ class _Passes:
                     return True                   # no pairs to try: done
 
 
-__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "MIN_SEARCH_S", "ORDERS", "MIN_STEP_S",
+__all__ = ["LIFT_WEIGHT", "MIN_GAIN", "MIN_SEARCH_S", "MIN_STEP_S", "ORDERS",
            "ZERO_THETA", "Outcome", "Pending", "Request", "dependents", "improve",
            "plan_columns", "rebase", "round_robin", "uav_order"]

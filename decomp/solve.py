@@ -589,7 +589,7 @@ class _Solve:
                  len(cand), "all" if lp_paths is None else len(lp_paths), limit)
         kwargs = dict(hint=hint, hint_classes=hint_cls, time_limit=limit,
                       rounding_lp_paths=lp_paths, **self.int_kwargs)
-        stop_when = self.yielding() if p.integer_yields else None
+        stop_when = self.yielding()
         floor = self.zero_floor()
         if floor is not None:
             kwargs["floor"] = floor
@@ -631,11 +631,12 @@ class _Solve:
         """The in-process integer master's ``stop_when`` (:attr:`SolveParams.integer_yields`):
         True once the concurrent master has ended (its plan is then taken, if it was not
         before) with the incumbent, and that plan's J is above the in-process master's
-        objective so far. None without a concurrent master or a time limit (without one,
-        the concurrent master's plan is taken after the tree only: :meth:`take_background`).
+        objective so far. None with ``integer_yields`` off, or without a concurrent master
+        or a time limit (without one, the concurrent master's plan is taken after the tree
+        only: :meth:`take_background`).
         """
         bg = self.bg
-        if bg is None or self.time_limit is None:
+        if not self.p.integer_yields or bg is None or self.time_limit is None:
             return None
 
         def stop_when(best: float | None) -> bool:
