@@ -216,8 +216,12 @@ def build_model(inst: Instance, n_uavs: int, cls: list[Class], cand: Candidates,
 
     m = Model(f"integer-master-{inst.name}-{n_uavs}")
     configure(m, verbose=verbose, time_limit=time_limit, gap=gap)
+    # a plan with θ = 0 is what a search holds before its first real plan: the stall's
+    # clock starts at the first plan that may have θ > 0 (on sf-small with 3 UAVs at 30 s the
+    # concurrent master held J = 0.00025 for its 3 s stall and stopped, where it had found
+    # J = 0.058 14-20 s into its search)
     watch = None if stall_s is None and stop_when is None else \
-        StallWatch(m, stall_s, stop_when)
+        StallWatch(m, stall_s, stop_when, stall_above=zero_theta_objective(inst, floor))
     if aggressive_heuristics:
         from pyscipopt import SCIP_PARAMSETTING
         m.setHeuristics(SCIP_PARAMSETTING.AGGRESSIVE)
@@ -233,6 +237,13 @@ def build_model(inst: Instance, n_uavs: int, cls: list[Class], cand: Candidates,
     if hint:
         _record_hint(rm, hint, hint_classes)
     return rm
+
+
+def zero_theta_objective(inst: Instance, floor: tuple[float, float] | None) -> float:
+    """The largest objective a plan with θ = 0 can have in the MILP (:func:`_add_objective`):
+    the tie-break ``ε_tb`` (``Σ y`` is at most the needs) plus the floor's lift, at most
+    ``level · weight``."""
+    return float(inst.tie_break) + (0.0 if floor is None else float(floor[0]) * float(floor[1]))
 
 
 def _add_fleet(inst: Instance, rm: RepairModel, policy: str) -> None:
@@ -445,4 +456,5 @@ def _record_hint(rm: RepairModel, hint: Sequence[Sortie],
 
 
 __all__ = ["DEFAULT_PARAMS", "Candidates", "Class", "RepairModel", "build_model", "candidates",
-           "classes_of", "covers", "path_key", "relay_sorties"]
+           "classes_of", "covers", "path_key", "relay_sorties",
+           "zero_theta_objective"]

@@ -39,7 +39,10 @@ class StallWatch:
     the start of each solve), or once ``stop_when`` says so.
 
     A search that has a plan and stopped finding better ones gives its time back to the
-    caller; a solve without a plan is never interrupted for a stall. ``stop_when`` is asked,
+    caller; a solve without a plan is never interrupted for a stall, nor one whose plans all
+    have an objective of at most ``stall_above`` (the stall's clock starts at the first plan
+    above it): e.g. plans that may serve nothing of the objective's main term, which a search
+    can hold for seconds before it finds its first real plan. ``stop_when`` is asked,
     at most every :data:`STOP_POLL_S` seconds, with SCIP's best objective so far (None
     without a plan): e.g. whether a better plan has arrived from elsewhere.
     :attr:`fired` tells whether it interrupted the last solve (SCIP's status is then
@@ -49,7 +52,8 @@ class StallWatch:
     """
 
     def __init__(self, model: Any, stall_s: float | None,
-                 stop_when: Callable[[float | None], bool] | None = None) -> None:
+                 stop_when: Callable[[float | None], bool] | None = None,
+                 stall_above: float | None = None) -> None:
         from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
 
         events = SCIP_EVENTTYPE.BESTSOLFOUND | SCIP_EVENTTYPE.LPSOLVED | \
@@ -58,6 +62,7 @@ class StallWatch:
         watch = self
         self.stall_s = None if stall_s is None else float(stall_s)
         self.stop_when = stop_when
+        self.stall_above = stall_above
         self.fired = False
         self.reason = ""
         self.error: BaseException | None = None
@@ -80,7 +85,9 @@ class StallWatch:
                 if watch.fired:
                     return
                 has_plan = self.model.getNSols() > 0
-                if watch.stall_s is not None and has_plan and now - watch._last > watch.stall_s:
+                stalling = has_plan and (watch.stall_above is None or
+                                         float(self.model.getPrimalbound()) > watch.stall_above)
+                if watch.stall_s is not None and stalling and now - watch._last > watch.stall_s:
                     watch.fired, watch.reason = True, "stalled"
                 elif watch.stop_when is not None and now - watch._polled >= STOP_POLL_S:
                     watch._polled = now

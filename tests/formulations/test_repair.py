@@ -66,9 +66,13 @@ def test_sf_micro_three_uavs_is_feasible() -> None:
           f"{res.wall_time_s:.1f} s, {res.n_paths} paths)")
 
 
-def test_a_stalled_search_returns_its_checked_plan() -> None:
+def test_a_stalled_search_returns_its_checked_plan(monkeypatch: pytest.MonkeyPatch) -> None:
     # tiny-relay2 with 2 UAVs: SCIP's first plan is the optimum J = 0 (no relay chain fits), and
-    # with stall_s = 0 the search stops at the next event after it
+    # with stall_s = 0 the search stops at the next event after it, once plans with θ = 0 count
+    # for the stall (they do not: the next test)
+    import formulations.repair_model as repair_model
+
+    monkeypatch.setattr(repair_model, "zero_theta_objective", lambda inst, floor: None)
     inst = instances.parse(instance_doc("tiny-relay2"))
     pool = lp_bound(inst, 2, time_limit=15).master
     assert pool is not None
@@ -78,6 +82,27 @@ def test_a_stalled_search_returns_its_checked_plan() -> None:
     assert rep.feasible and rep.objective == pytest.approx(res.objective, abs=1e-9)
     assert res.objective == pytest.approx(TINY["tiny-relay2"][1][2][2], abs=1e-9)
     assert repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15).status == "optimal"
+
+
+def test_a_search_holding_a_plan_with_theta_zero_does_not_stall() -> None:
+    # the same search: its only plans have θ = 0, so the stall's clock never starts and SCIP
+    # proves the optimum
+    inst = instances.parse(instance_doc("tiny-relay2"))
+    pool = lp_bound(inst, 2, time_limit=15).master
+    assert pool is not None
+    res = repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15, stall_s=0.0)
+    assert res.status == "optimal" and res.plan is not None
+    assert check(inst, res.plan).feasible
+    assert res.objective == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_largest_objective_with_theta_zero_is_the_tie_break_and_the_lift() -> None:
+    # θ = 0 leaves the tie-break ε_tb·Σ y / needs ≤ ε_tb and the floor's lift ≤ level·weight
+    from formulations.repair_model import zero_theta_objective
+
+    inst = instances.load("sf-micro")
+    assert zero_theta_objective(inst, None) == pytest.approx(inst.tie_break, abs=0.0)
+    assert zero_theta_objective(inst, (0.5, 0.1)) == pytest.approx(inst.tie_break + 0.05)
 
 
 def test_a_search_stop_when_ends_returns_its_checked_plan(

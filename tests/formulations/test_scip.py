@@ -50,6 +50,23 @@ def test_a_search_without_a_plan_is_never_stopped() -> None:
     assert not watch.fired and str(m.getStatus()) == "infeasible"
 
 
+def test_plans_at_most_stall_above_do_not_start_the_stall() -> None:
+    # every plan of the knapsack has an objective below 1e12: no stall, the node limit ends it
+    m = _knapsack()
+    m.setParam("limits/nodes", 200)
+    watch = StallWatch(m, 0.0, stall_above=1e12)
+    m.optimize()
+    assert not watch.fired and str(m.getStatus()) == "nodelimit"
+
+
+def test_a_plan_above_stall_above_starts_the_stall() -> None:
+    m = _knapsack()
+    watch = StallWatch(m, 0.0, stall_above=0.0)
+    m.optimize()
+    assert watch.fired and watch.reason == "stalled" and m.getNSols() >= 1
+    assert m.getPrimalbound() > 0.0
+
+
 def test_stop_when_stops_the_search_with_its_best_objective_so_far(
         monkeypatch: pytest.MonkeyPatch) -> None:
     # asked every STOP_POLL_S (0 here) with SCIP's best objective (None before a plan);
