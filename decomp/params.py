@@ -81,11 +81,12 @@ class SolveParams:
         With a ``time_limit``, the integer master and the concurrent one stop once SCIP has
         a plan and has not improved it for this many seconds
         (:class:`formulations.scip.StallWatch`); the time goes to the phases after them
-        (None: each runs to its share's end). Plans that may have θ = 0 (an objective of at
-        most ε_tb, plus the floor's lift) do not start the stall's clock: SCIP can hold one
-        for seconds before its first plan with θ > 0. On sf-small with 9 UAVs at 300 s the integer
+        (None: each runs to its share's end). On sf-small with 9 UAVs at 300 s the integer
         master found its last plan at 64 s of its 160 s, and fix-and-reprice was still
-        improving J when the time ran out.
+        improving J when the time ran out. Plans that may have θ = 0 (an objective of at
+        most ε_tb, plus the floor's lift) do not start the stall's clock: SCIP can hold one
+        for seconds before its first plan with θ > 0 (on sf-small with 3 UAVs at 30 s it
+        stalled on J = 0.00025 in two of eight runs before this rule).
     integer_stall_share
         The stall is at most this share of the time limit (None: ``integer_stall_s``
         alone): 3 s at 30 s, and ``integer_stall_s`` from 300 s on. On sf-small with 3 UAVs

@@ -253,6 +253,10 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     stall_s
         Stop SCIP's search once it has a plan and has not improved it for this many seconds
         (:class:`formulations.scip.StallWatch`; the status is then ``stalled``). None: never.
+        Plans that may have θ = 0 (an objective of at most
+        :func:`formulations.repair_model.zero_theta_objective`) do not start the clock, in
+        the optimistic selection and in its exact completion alike: a completion whose plans
+        all have θ = 0 runs to its time limit or its optimum.
     stop_when
         Asked now and then during SCIP's search of the selection (every
         :data:`formulations.scip.STOP_POLL_S` seconds) with its best objective so far (None

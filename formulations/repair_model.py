@@ -25,6 +25,11 @@ from .scip import StallWatch, configure
 #: SCIP parameters of the repair MILP (``params`` overrides them).
 DEFAULT_PARAMS: dict[str, Any] = {"separating/maxrounds": 0, "separating/maxroundsroot": 5}
 
+#: Added to :func:`zero_theta_objective` for the stall: SCIP's objective of a plan with θ = 0
+#: carries round-off (6.9e-18 with ε_tb = 0 on tiny-relay2, which then stalled), and with the
+#: feasibility tolerance 1e-7 θ itself can be about 1e-7 with nothing served.
+ZERO_OBJECTIVE_TOL = 1e-6
+
 #: A class of the MILP: its name (``fixed``), its exact equipment (None: any), its missions
 #: and its size.
 Class = tuple[str | None, tuple[str, ...] | None, set[str], int]
@@ -217,11 +222,13 @@ def build_model(inst: Instance, n_uavs: int, cls: list[Class], cand: Candidates,
     m = Model(f"integer-master-{inst.name}-{n_uavs}")
     configure(m, verbose=verbose, time_limit=time_limit, gap=gap)
     # a plan with θ = 0 is what a search holds before its first real plan: the stall's
-    # clock starts at the first plan that may have θ > 0 (on sf-small with 3 UAVs at 30 s the
-    # concurrent master held J = 0.00025 for its 3 s stall and stopped, where it had found
-    # J = 0.058 14-20 s into its search)
+    # clock starts at the first plan that cannot have θ = 0 (on sf-small with 3 UAVs at 30 s
+    # the concurrent master held J = 0.00025 for its 3 s stall and stopped; now its first plan
+    # with θ > 0, J = 0.058, reaches the solve 16-21 s into it)
+    zero = zero_theta_objective(inst, floor)
     watch = None if stall_s is None and stop_when is None else \
-        StallWatch(m, stall_s, stop_when, stall_above=zero_theta_objective(inst, floor))
+        StallWatch(m, stall_s, stop_when,
+                   stall_above=None if zero is None else zero + ZERO_OBJECTIVE_TOL)
     if aggressive_heuristics:
         from pyscipopt import SCIP_PARAMSETTING
         m.setHeuristics(SCIP_PARAMSETTING.AGGRESSIVE)
@@ -239,10 +246,12 @@ def build_model(inst: Instance, n_uavs: int, cls: list[Class], cand: Candidates,
     return rm
 
 
-def zero_theta_objective(inst: Instance, floor: tuple[float, float] | None) -> float:
+def zero_theta_objective(inst: Instance, floor: tuple[float, float] | None) -> float | None:
     """The largest objective a plan with θ = 0 can have in the MILP (:func:`_add_objective`):
     the tie-break ``ε_tb`` (``Σ y`` is at most the needs) plus the floor's lift, at most
-    ``level · weight``."""
+    ``level · weight``. None when no window has demand (θ is then 1 in every plan)."""
+    if not np.any(np.asarray(inst.window_demand) > 0):
+        return None
     return float(inst.tie_break) + (0.0 if floor is None else float(floor[0]) * float(floor[1]))
 
 

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import time
+import types
 
+import numpy as np
 import pytest
 
 import instances
@@ -96,13 +98,56 @@ def test_a_search_holding_a_plan_with_theta_zero_does_not_stall() -> None:
     assert res.objective == pytest.approx(0.0, abs=1e-9)
 
 
-def test_the_largest_objective_with_theta_zero_is_the_tie_break_and_the_lift() -> None:
-    # θ = 0 leaves the tie-break ε_tb·Σ y / needs ≤ ε_tb and the floor's lift ≤ level·weight
+def test_a_search_at_theta_zero_does_not_stall_without_a_tie_break() -> None:
+    # with ε_tb = 0 a plan with θ = 0 has objective 0 up to SCIP's round-off, which must not
+    # count as a plan above it
+    doc = instance_doc("tiny-relay2")
+    doc.setdefault("objective", {})["tie_break"] = 0.0
+    inst = instances.parse(doc)
+    pool = lp_bound(inst, 2, time_limit=15).master
+    assert pool is not None
+    res = repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15, stall_s=0.0)
+    assert res.status == "optimal" and res.objective == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("relay", ["exact", "optimistic"])
+def test_no_plan_with_theta_zero_has_more_than_zero_theta_objective(relay: str) -> None:
+    # tiny-hover, 1 UAV, floor (0.5, 0.1): with θ fixed at 0 the MILP's best objective is
+    # the tie-break of the served work (0.0005 of ε_tb = 0.001) and the whole lift 0.05, just
+    # under ε_tb + level · weight = 0.051
+    from formulations.repair_model import (
+        build_model,
+        candidates,
+        classes_of,
+        zero_theta_objective,
+    )
+
+    inst = instances.parse(instance_doc("tiny-hover"))
+    master = lp_bound(inst, 1).master
+    assert master is not None
+    cls = classes_of("flexible", None, 1)
+    cand = candidates(inst, cls, [c.sortie for c in master.columns], (), (), None, True,
+                      "flexible")
+    floor = (0.5, 0.1)
+    rm = build_model(inst, 1, cls, cand, policy="flexible", optimistic=relay == "optimistic",
+                     hint=(), hint_classes=None, floor=floor, time_limit=20, gap=None,
+                     verbose=False, stall_s=None, aggressive_heuristics=False, params=None)
+    theta = next(v for v in rm.m.getVars() if v.name == "theta")
+    rm.m.chgVarUb(theta, 0.0)
+    rm.m.optimize()
+    assert str(rm.m.getStatus()) == "optimal"
+    limit = zero_theta_objective(inst, floor)
+    assert limit is not None and limit == pytest.approx(inst.tie_break + 0.05)
+    assert 0.05 < rm.m.getObjVal() <= limit + 1e-9
+    assert zero_theta_objective(inst, None) == pytest.approx(inst.tie_break, abs=0.0)
+
+
+def test_without_window_demand_no_plan_has_theta_zero() -> None:
     from formulations.repair_model import zero_theta_objective
 
-    inst = instances.load("sf-micro")
-    assert zero_theta_objective(inst, None) == pytest.approx(inst.tie_break, abs=0.0)
-    assert zero_theta_objective(inst, (0.5, 0.1)) == pytest.approx(inst.tie_break + 0.05)
+    # (θ's lower bound is then 1: _add_objective) -- only the two fields it reads
+    inst = types.SimpleNamespace(window_demand=np.zeros((3, 2, 1)), tie_break=1e-3)
+    assert zero_theta_objective(inst, (0.5, 0.1)) is None  # type: ignore[arg-type]
 
 
 def test_a_search_stop_when_ends_returns_its_checked_plan(

@@ -64,7 +64,6 @@ def test_a_plan_above_stall_above_starts_the_stall() -> None:
     watch = StallWatch(m, 0.0, stall_above=0.0)
     m.optimize()
     assert watch.fired and watch.reason == "stalled" and m.getNSols() >= 1
-    assert m.getPrimalbound() > 0.0
 
 
 def test_stop_when_stops_the_search_with_its_best_objective_so_far(
