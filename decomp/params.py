@@ -342,6 +342,13 @@ class SolveParams:
         results (0.3646-0.3949 against 0.4084 and 0.4268); with 10 UAVs (207 root paths) the
         result was better (0.2409 against 0.1363), as on sf-small (84-125; single runs,
         docs/benchmarks.md).
+    concurrent_first_theta
+        When the start plan of the concurrent integer master has θ = 0, its search ends at
+        its first plan with θ > 0 (:func:`formulations.repair.repair` ``stop_above``), which
+        is completed and goes on to the solve at once instead of after the stall. On
+        sf-large with 5 UAVs at 300 s it found its first such plan (J 0.0518) 74 s into its
+        search and held it for the 30 s stall, while fix-and-reprice, which took it from
+        there, gained about 0.01 per 13 s step.
     integer_twin
         With ``concurrent`` on and no concurrent integer master started (too many root paths,
         ``concurrent_max_paths``), a second search of the in-process integer master's own
@@ -422,6 +429,7 @@ class SolveParams:
     lns_restarts: int = 0
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
+    concurrent_first_theta: bool = True
     integer_twin: bool = True
     pricing_threads: int | None = None
     log_every_s: float = 1.0

@@ -46,6 +46,7 @@ from formulations.heuristic import heuristic
 from formulations.insertion import SETTINGS
 from formulations.plan import Plan, Sortie, UavClass, UavSchedule
 from formulations.repair import RepairResult, path_key, repair
+from formulations.repair_model import ZERO_OBJECTIVE_TOL, zero_theta_objective
 from formulations.route_graph import RouteGraph
 from instances import InputError, Instance
 
@@ -441,14 +442,25 @@ class _Solve:
                      len(root_cand), p.concurrent_max_paths)
         elif bg_limit >= p.min_integer_s:
             start_sorties, start_cls = plan_sorties(self.best_plan, self.fleet)
+            first = self.first_theta()
             self.bg = BackgroundRepair(self.inst, self.n, root_cand + start_sorties,
                                        hint=start_sorties, hint_classes=start_cls,
-                                       time_limit=bg_limit,
+                                       time_limit=bg_limit, stop_above=first,
                                        **{**self.int_kwargs, "verbose": False,
                                           "params": self.bg_params})
             self.children.add(self.bg)
-            log.info("concurrent integer master: %d root paths in another process, %.0f s",
-                     len(root_cand), bg_limit)
+            log.info("concurrent integer master: %d root paths in another process, %.0f s%s",
+                     len(root_cand), bg_limit,
+                     "" if first is None else ", until its first plan with θ > 0")
+
+    def first_theta(self) -> float | None:
+        """The concurrent master's ``stop_above`` (:attr:`SolveParams.concurrent_first_theta`):
+        the most a plan with θ = 0 can score, while the best plan has θ = 0; else None."""
+        rep = self.best_rep
+        if not self.p.concurrent_first_theta or rep is None or rep.theta > ZERO_THETA:
+            return None
+        zero = zero_theta_objective(self.inst, None)
+        return None if zero is None else zero + ZERO_OBJECTIVE_TOL
 
     def take_background(self, timeout: float | None, poll: bool = False
                         ) -> RepairResult | None:

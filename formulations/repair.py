@@ -179,7 +179,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            rounding_lp_paths: Collection[tuple[object, ...]] | None = None,
            stall_s: float | None = None,
            floor: tuple[float, float] | None = None,
-           stop_when: Callable[[float | None], bool] | None = None) -> RepairResult:
+           stop_when: Callable[[float | None], bool] | None = None,
+           stop_above: float | None = None) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -263,6 +264,11 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         without a plan); True stops the search, as a stall would (the status is then
         ``stopped``; the plan is the best found, completed). E.g. a plan better than it found
         arrived from another search. Not asked in the completion.
+    stop_above
+        Stop the search at its first plan whose objective is above this (the status is then
+        ``reached``; the completion gets its usual time). E.g. ``zero_theta_objective``
+        when the caller's best plan has θ = 0: its first plan with θ > 0 goes on at once.
+        Not used in the completion.
     floor
         ``(level, weight)``: the MILP maximises ``J + weight · mean_p min(σ_p, level)`` over
         the (window, zone) pairs ``p`` with demand instead of J, so that among plans of one θ
@@ -296,7 +302,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                      hint_classes=hint_classes, floor=floor, time_limit=time_limit, gap=gap,
                      verbose=verbose, stall_s=stall_s,
                      aggressive_heuristics=aggressive_heuristics, params=params,
-                     stop_when=stop_when)
+                     stop_when=stop_when, stop_above=stop_above)
     m, x, watch, hint_x = rm.m, rm.x, rm.watch, rm.hint_x
     rm.add_hint()
     held = 0.0 if not optimistic or time_limit is None else min(10.0, 0.1 * float(time_limit))

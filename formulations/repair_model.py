@@ -214,7 +214,8 @@ def build_model(inst: Instance, n_uavs: int, cls: list[Class], cand: Candidates,
                 time_limit: float | None, gap: float | None, verbose: bool,
                 stall_s: float | None, aggressive_heuristics: bool,
                 params: dict[str, Any] | None,
-                stop_when: Callable[[float | None], bool] | None = None) -> RepairModel:
+                stop_when: Callable[[float | None], bool] | None = None,
+                stop_above: float | None = None) -> RepairModel:
     """The repair MILP over ``cand`` (module doc), with the hint's ``x`` recorded (not yet
     given to SCIP: :meth:`RepairModel.add_hint`)."""
     from pyscipopt import Model
@@ -226,9 +227,10 @@ def build_model(inst: Instance, n_uavs: int, cls: list[Class], cand: Candidates,
     # the concurrent master held J = 0.00025 for its 3 s stall and stopped; now its first plan
     # with θ > 0, J = 0.058, reaches the solve 16-21 s into it)
     zero = zero_theta_objective(inst, floor)
-    watch = None if stall_s is None and stop_when is None else \
+    watch = None if stall_s is None and stop_when is None and stop_above is None else \
         StallWatch(m, stall_s, stop_when,
-                   stall_above=None if zero is None else zero + ZERO_OBJECTIVE_TOL)
+                   stall_above=None if zero is None else zero + ZERO_OBJECTIVE_TOL,
+                   stop_above=stop_above)
     if aggressive_heuristics:
         from pyscipopt import SCIP_PARAMSETTING
         m.setHeuristics(SCIP_PARAMSETTING.AGGRESSIVE)

@@ -45,15 +45,19 @@ class StallWatch:
     can hold for seconds before it finds its first real plan. ``stop_when`` is asked,
     at most every :data:`STOP_POLL_S` seconds, with SCIP's best objective so far (None
     without a plan): e.g. whether a better plan has arrived from elsewhere.
+    With ``stop_above`` it also interrupts the search at its first plan whose objective is
+    above it (reason ``reached``): e.g. the first plan with θ > 0 when the caller has none.
     :attr:`fired` tells whether it interrupted the last solve (SCIP's status is then
-    ``userinterrupt``, as on Ctrl-C) and :attr:`reason` why: ``stalled`` or ``stopped``.
+    ``userinterrupt``, as on Ctrl-C) and :attr:`reason` why: ``stalled``, ``stopped`` or
+    ``reached``.
     An exception ``stop_when`` raises stops the search too and is kept in :attr:`error`
     for the caller to raise after it (SCIP would turn it into an unspecified error).
     """
 
     def __init__(self, model: Any, stall_s: float | None,
                  stop_when: Callable[[float | None], bool] | None = None,
-                 stall_above: float | None = None) -> None:
+                 stall_above: float | None = None,
+                 stop_above: float | None = None) -> None:
         from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
 
         events = SCIP_EVENTTYPE.BESTSOLFOUND | SCIP_EVENTTYPE.LPSOLVED | \
@@ -63,6 +67,7 @@ class StallWatch:
         self.stall_s = None if stall_s is None else float(stall_s)
         self.stop_when = stop_when
         self.stall_above = stall_above
+        self.stop_above = stop_above
         self.fired = False
         self.reason = ""
         self.error: BaseException | None = None
@@ -79,10 +84,14 @@ class StallWatch:
 
             def eventexec(self, event: Any) -> None:
                 now = time.perf_counter()
+                if watch.fired:
+                    return
                 if event.getType() == best:
                     watch._last = now
-                    return
-                if watch.fired:
+                    if watch.stop_above is not None and \
+                            float(self.model.getPrimalbound()) > watch.stop_above:
+                        watch.fired, watch.reason = True, "reached"
+                        self.model.interruptSolve()
                     return
                 has_plan = self.model.getNSols() > 0
                 stalling = has_plan and (watch.stall_above is None or

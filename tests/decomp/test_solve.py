@@ -534,6 +534,47 @@ def test_the_concurrent_integer_master_plans_when_the_integer_master_cannot(
     assert alone.source == "greedy" and alone.objective == pytest.approx(0.0, abs=1e-12)
 
 
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
+@pytest.mark.parametrize("first_theta", [True, False])
+def test_a_concurrent_master_from_theta_zero_ends_at_its_first_plan_with_theta_above_zero(
+        monkeypatch: pytest.MonkeyPatch, first_theta: bool) -> None:
+    # tiny-relay with 2 UAVs: the start plan has θ = 0, so the concurrent master is asked to
+    # stop at its first plan above ε_tb (+ the round-off margin); its plan, checked, is the
+    # optimum 0.25025 here either way. sf-micro's start plans have θ > 0: no stop there
+    from formulations.background import BackgroundRepair
+    from formulations.repair import RepairResult
+    from formulations.repair_model import ZERO_OBJECTIVE_TOL
+
+    asked: list[float | None] = []
+
+    def recording(*a: Any, **kw: Any) -> BackgroundRepair:
+        asked.append(kw.get("stop_above"))
+        return BackgroundRepair(*a, **kw)
+
+    monkeypatch.setattr(SOLVE_MODULE, "BackgroundRepair", recording)
+    monkeypatch.setattr(SOLVE_MODULE, "repair",
+                        lambda *a, **k: RepairResult("infeasible", None, None, 0.0, 0))
+    inst = instances.parse(instance_doc("tiny-relay"))
+    optimum = TINY["tiny-relay"][1][2][2]
+    params = dataclasses.replace(FAST, branching=False, lns_rounds=0,
+                                 concurrent_first_theta=first_theta)
+    res = solve(inst, 2, time_limit=30, params=params)
+    _valid(res, inst, optimum)
+    assert res.source == "concurrent-integer-master"
+    assert res.objective == pytest.approx(optimum, abs=1e-6)
+    if first_theta:
+        assert asked == [pytest.approx(inst.tie_break + ZERO_OBJECTIVE_TOL, abs=1e-15)]
+    else:
+        assert asked == [None]
+    monkeypatch.undo()
+    monkeypatch.setattr(SOLVE_MODULE, "BackgroundRepair", recording)
+    asked.clear()
+    micro = instances.load("sf-micro")
+    solve(micro, 2, time_limit=8, params=dataclasses.replace(FAST, branching=False,
+                                                             lns_rounds=0, dive=False))
+    assert asked == [None]
+
+
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the twin needs two cores")
 @pytest.mark.parametrize("time_limit", [None, 30.0])
 def test_the_integer_masters_twin_plans_when_no_concurrent_master_runs(

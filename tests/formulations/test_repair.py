@@ -150,6 +150,23 @@ def test_without_window_demand_no_plan_has_theta_zero() -> None:
     assert zero_theta_objective(inst, (0.5, 0.1)) is None  # type: ignore[arg-type]
 
 
+def test_repair_stop_above_completes_the_first_plan_above_it() -> None:
+    # sf-micro with 2 UAVs over its root paths, no hint: the optimistic selection's first plan
+    # with θ > 0 ends the search (status "reached"), and the completion, with its usual time,
+    # returns it checked
+    from formulations.repair_model import ZERO_OBJECTIVE_TOL
+
+    inst = instances.load("sf-micro")
+    master = lp_bound(inst, 2, time_limit=30).master
+    assert master is not None
+    res = repair(inst, 2, [c.sortie for c in master.columns], time_limit=60,
+                 relay="optimistic", stop_above=inst.tie_break + ZERO_OBJECTIVE_TOL)
+    assert res.meta["selection_status"] == "reached" and res.plan is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible and rep.objective == pytest.approx(res.objective, abs=1e-9)
+    assert res.meta["selection_objective"] > inst.tie_break
+
+
 def test_a_search_stop_when_ends_returns_its_checked_plan(
         monkeypatch: pytest.MonkeyPatch) -> None:
     # the same search, stopped by stop_when at its first question (asked with SCIP's plan

@@ -66,6 +66,23 @@ def test_a_plan_above_stall_above_starts_the_stall() -> None:
     assert watch.fired and watch.reason == "stalled" and m.getNSols() >= 1
 
 
+def test_stop_above_ends_the_search_at_its_first_plan_above_it() -> None:
+    # the knapsack's plans are worth millions: its first one above 1 ends the search at once
+    m = _knapsack()
+    watch = StallWatch(m, None, stop_above=1.0)
+    m.optimize()
+    assert watch.fired and watch.reason == "reached" and str(m.getStatus()) == "userinterrupt"
+    assert m.getPrimalbound() > 1.0 and m.getNNodes() < 1000
+
+
+def test_stop_above_no_plan_reaches_lets_the_search_go_on() -> None:
+    m = _knapsack()
+    m.setParam("limits/nodes", 200)
+    watch = StallWatch(m, None, stop_above=1e12)
+    m.optimize()
+    assert not watch.fired and str(m.getStatus()) == "nodelimit"
+
+
 def test_stop_when_stops_the_search_with_its_best_objective_so_far(
         monkeypatch: pytest.MonkeyPatch) -> None:
     # asked every STOP_POLL_S (0 here) with SCIP's best objective (None before a plan);
