@@ -343,12 +343,13 @@ class SolveParams:
         result was better (0.2409 against 0.1363), as on sf-small (84-125; single runs,
         docs/benchmarks.md).
     concurrent_first_theta
-        When the start plan of the concurrent integer master has θ = 0, its search ends at
-        its first plan with θ > 0 (:func:`formulations.repair.repair` ``stop_above``), which
-        is completed and goes on to the solve at once instead of after the stall. On
-        sf-large with 5 UAVs at 300 s it found its first such plan (J 0.0518) 74 s into its
-        search and held it for the 30 s stall, while fix-and-reprice, which took it from
-        there, gained about 0.01 per 13 s step.
+        With a time limit, when the start plan of the concurrent integer master has θ = 0,
+        its search ends at its first selection that cannot have θ = 0
+        (:func:`formulations.repair.repair` ``stop_above``), which is completed and taken
+        at the solve's next poll instead of after the stall. On sf-large with 5 UAVs at
+        300 s it found its first such plan (J 0.0518) 74 s into its search and held it for
+        the 30 s stall, while fix-and-reprice, which took it from there, gained about 0.01
+        per 13 s step (docs/benchmarks.md, "A concurrent master from θ = 0").
     integer_twin
         With ``concurrent`` on and no concurrent integer master started (too many root paths,
         ``concurrent_max_paths``), a second search of the in-process integer master's own

@@ -455,11 +455,13 @@ class _Solve:
 
     def first_theta(self) -> float | None:
         """The concurrent master's ``stop_above`` (:attr:`SolveParams.concurrent_first_theta`):
-        the most a plan with θ = 0 can score, while the best plan has θ = 0; else None."""
+        the most a plan with θ = 0 can score, while the best plan has θ = 0; else None, and
+        None without a time limit (its plan is then taken after the tree only)."""
         rep = self.best_rep
-        if not self.p.concurrent_first_theta or rep is None or rep.theta > ZERO_THETA:
+        if not self.p.concurrent_first_theta or self.time_limit is None or rep is None \
+                or rep.theta > ZERO_THETA:
             return None
-        zero = zero_theta_objective(self.inst, None)
+        zero = zero_theta_objective(self.inst, self.int_kwargs.get("floor"))
         return None if zero is None else zero + ZERO_OBJECTIVE_TOL
 
     def take_background(self, timeout: float | None, poll: bool = False

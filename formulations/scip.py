@@ -88,8 +88,10 @@ class StallWatch:
                     return
                 if event.getType() == best:
                     watch._last = now
-                    if watch.stop_above is not None and \
-                            float(self.model.getPrimalbound()) > watch.stop_above:
+                    # (the new plan's own objective: at this event SCIP 10 has not yet
+                    # updated its primal bound, which is the previous plan's)
+                    if watch.stop_above is not None and float(self.model.getSolObjVal(
+                            self.model.getBestSol())) > watch.stop_above:
                         watch.fired, watch.reason = True, "reached"
                         self.model.interruptSolve()
                     return

@@ -537,7 +537,8 @@ def test_the_concurrent_integer_master_plans_when_the_integer_master_cannot(
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
 @pytest.mark.parametrize("first_theta", [True, False])
 def test_a_concurrent_master_from_theta_zero_ends_at_its_first_plan_with_theta_above_zero(
-        monkeypatch: pytest.MonkeyPatch, first_theta: bool) -> None:
+        monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture,
+        first_theta: bool) -> None:
     # tiny-relay with 2 UAVs: the start plan has θ = 0, so the concurrent master is asked to
     # stop at its first plan above ε_tb (+ the round-off margin); its plan, checked, is the
     # optimum 0.25025 here either way. sf-micro's start plans have θ > 0: no stop there
@@ -558,21 +559,32 @@ def test_a_concurrent_master_from_theta_zero_ends_at_its_first_plan_with_theta_a
     optimum = TINY["tiny-relay"][1][2][2]
     params = dataclasses.replace(FAST, branching=False, lns_rounds=0,
                                  concurrent_first_theta=first_theta)
-    res = solve(inst, 2, time_limit=30, params=params)
+    with caplog.at_level(logging.INFO, logger="uavdecomp"):
+        res = solve(inst, 2, time_limit=30, params=params)
     _valid(res, inst, optimum)
     assert res.source == "concurrent-integer-master"
     assert res.objective == pytest.approx(optimum, abs=1e-6)
+    said = [r.getMessage() for r in caplog.records
+            if r.getMessage().startswith("concurrent integer master:")]
     if first_theta:
         assert asked == [pytest.approx(inst.tie_break + ZERO_OBJECTIVE_TOL, abs=1e-15)]
+        # (here the selection is solved to its optimum before any stop: test_repair has
+        # the stop itself)
+        assert "until its first plan with θ > 0" in said[0]
     else:
-        assert asked == [None]
+        assert asked == [None] and "until" not in said[0]
+    # without a time limit its plan is taken after the tree only: no stop
+    asked.clear()
+    solve(inst, 2, params=params)
+    assert asked == [None]
+    # sf-micro's start plans have θ > 0: no stop there (if the master starts at all)
     monkeypatch.undo()
     monkeypatch.setattr(SOLVE_MODULE, "BackgroundRepair", recording)
     asked.clear()
     micro = instances.load("sf-micro")
     solve(micro, 2, time_limit=8, params=dataclasses.replace(FAST, branching=False,
                                                              lns_rounds=0, dive=False))
-    assert asked == [None]
+    assert all(a is None for a in asked)
 
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the twin needs two cores")

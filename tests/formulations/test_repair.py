@@ -150,12 +150,16 @@ def test_without_window_demand_no_plan_has_theta_zero() -> None:
     assert zero_theta_objective(inst, (0.5, 0.1)) is None  # type: ignore[arg-type]
 
 
-def test_repair_stop_above_completes_the_first_plan_above_it() -> None:
+def test_repair_stop_above_completes_the_first_plan_above_it(
+        monkeypatch: pytest.MonkeyPatch) -> None:
     # sf-micro with 2 UAVs over its root paths, no hint: the optimistic selection's first plan
     # with θ > 0 ends the search (status "reached"), and the completion, with its usual time,
     # returns it checked
+    import formulations.repair as repair_module
     from formulations.repair_model import ZERO_OBJECTIVE_TOL
 
+    # (a completion capped as after a Ctrl-C or stop_when would get no time at all here)
+    monkeypatch.setattr(repair_module, "INTERRUPT_COMPLETION_S", 0.0)
     inst = instances.load("sf-micro")
     master = lp_bound(inst, 2, time_limit=30).master
     assert master is not None

@@ -69,10 +69,26 @@ def test_a_plan_above_stall_above_starts_the_stall() -> None:
 def test_stop_above_ends_the_search_at_its_first_plan_above_it() -> None:
     # the knapsack's plans are worth millions: its first one above 1 ends the search at once
     m = _knapsack()
+    m.setParam("limits/nodes", 1000)
     watch = StallWatch(m, None, stop_above=1.0)
     m.optimize()
     assert watch.fired and watch.reason == "reached" and str(m.getStatus()) == "userinterrupt"
     assert m.getPrimalbound() > 1.0 and m.getNNodes() < 1000
+
+
+def test_stop_above_is_judged_on_the_new_plan_itself() -> None:
+    # the best plan within 50 nodes, b, is the search's last: with stop_above just under b
+    # the search must stop at it (at its event SCIP's primal bound is still the previous
+    # plan's, which would let the search run on to the node limit)
+    m = _knapsack()
+    m.setParam("limits/nodes", 50)
+    m.optimize()
+    b = m.getPrimalbound()
+    m2 = _knapsack()
+    m2.setParam("limits/nodes", 50)
+    watch = StallWatch(m2, None, stop_above=b - 0.5)
+    m2.optimize()
+    assert watch.fired and watch.reason == "reached" and m2.getPrimalbound() == b
 
 
 def test_stop_above_no_plan_reaches_lets_the_search_go_on() -> None:
