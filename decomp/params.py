@@ -349,7 +349,11 @@ class SolveParams:
         at the solve's next poll instead of after the stall. On sf-large with 5 UAVs at
         300 s it found its first such plan (J 0.0518) 74 s into its search and held it for
         the 30 s stall, while fix-and-reprice, which took it from there, gained about 0.01
-        per 13 s step (docs/benchmarks.md, "A concurrent master from θ = 0").
+        per 13 s step. Off by default: whole solves did not show a gain (sf-small with 3 UAVs
+        at 30 s, median J 0.1076 against 0.1066 in four runs each; sf-large with 5 at 300 s,
+        0.0928 in one run against 0.0915), and the first selection that cannot have θ = 0
+        can still complete to θ = 0, which leaves the second core idle (docs/benchmarks.md,
+        "A concurrent master from θ = 0").
     integer_twin
         With ``concurrent`` on and no concurrent integer master started (too many root paths,
         ``concurrent_max_paths``), a second search of the in-process integer master's own
@@ -430,7 +434,7 @@ class SolveParams:
     lns_restarts: int = 0
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
-    concurrent_first_theta: bool = True
+    concurrent_first_theta: bool = False
     integer_twin: bool = True
     pricing_threads: int | None = None
     log_every_s: float = 1.0
