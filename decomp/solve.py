@@ -46,7 +46,7 @@ from formulations.heuristic import heuristic
 from formulations.insertion import SETTINGS
 from formulations.plan import Plan, Sortie, UavClass, UavSchedule
 from formulations.repair import RepairResult, path_key, repair
-from formulations.repair_model import ZERO_OBJECTIVE_TOL, zero_theta_objective
+from formulations.repair_model import theta_zero_threshold
 from formulations.route_graph import RouteGraph
 from instances import InputError, Instance
 
@@ -461,8 +461,7 @@ class _Solve:
         if not self.p.concurrent_first_theta or self.time_limit is None or rep is None \
                 or rep.theta > ZERO_THETA:
             return None
-        zero = zero_theta_objective(self.inst, self.int_kwargs.get("floor"))
-        return None if zero is None else zero + ZERO_OBJECTIVE_TOL
+        return theta_zero_threshold(self.inst, self.int_kwargs.get("floor"))
 
     def take_background(self, timeout: float | None, poll: bool = False
                         ) -> RepairResult | None:

@@ -268,10 +268,10 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         Stop the search at its first plan whose MILP objective (the selection's, under the
         optimistic relay: the floor's lift included) is above this; the status is then
         ``reached`` (``meta["selection_status"]`` under the optimistic relay) and the
-        completion gets its usual time. E.g. ``zero_theta_objective(inst, floor) +
-        ZERO_OBJECTIVE_TOL`` when the caller's best plan has θ = 0: the first selection
-        that cannot have θ = 0 goes on at once (its completion, with the exact relay, can
-        still have θ = 0). Not used in the completion.
+        completion gets its usual time. E.g.
+        :func:`formulations.repair_model.theta_zero_threshold` when the caller's best plan
+        has θ = 0: the first selection that cannot have θ = 0 goes on at once (its
+        completion, with the exact relay, can still have θ = 0). Not used in the completion.
     floor
         ``(level, weight)``: the MILP maximises ``J + weight · mean_p min(σ_p, level)`` over
         the (window, zone) pairs ``p`` with demand instead of J, so that among plans of one θ

@@ -226,10 +226,8 @@ def build_model(inst: Instance, n_uavs: int, cls: list[Class], cand: Candidates,
     # clock starts at the first plan that cannot have θ = 0 (on sf-small with 3 UAVs at 30 s
     # the concurrent master held J = 0.00025 for its 3 s stall and stopped; now its first plan
     # with θ > 0, J = 0.058, reaches the solve 16-21 s into it)
-    zero = zero_theta_objective(inst, floor)
     watch = None if stall_s is None and stop_when is None and stop_above is None else \
-        StallWatch(m, stall_s, stop_when,
-                   stall_above=None if zero is None else zero + ZERO_OBJECTIVE_TOL,
+        StallWatch(m, stall_s, stop_when, stall_above=theta_zero_threshold(inst, floor),
                    stop_above=stop_above)
     if aggressive_heuristics:
         from pyscipopt import SCIP_PARAMSETTING
@@ -255,6 +253,13 @@ def zero_theta_objective(inst: Instance, floor: tuple[float, float] | None) -> f
     if not np.any(np.asarray(inst.window_demand) > 0):
         return None
     return float(inst.tie_break) + (0.0 if floor is None else float(floor[0]) * float(floor[1]))
+
+
+def theta_zero_threshold(inst: Instance, floor: tuple[float, float] | None) -> float | None:
+    """:func:`zero_theta_objective` plus :data:`ZERO_OBJECTIVE_TOL`: a MILP objective above
+    it is a plan with θ > 0 (None when every plan has θ = 1)."""
+    zero = zero_theta_objective(inst, floor)
+    return None if zero is None else zero + ZERO_OBJECTIVE_TOL
 
 
 def _add_fleet(inst: Instance, rm: RepairModel, policy: str) -> None:
@@ -467,5 +472,5 @@ def _record_hint(rm: RepairModel, hint: Sequence[Sortie],
 
 
 __all__ = ["DEFAULT_PARAMS", "Candidates", "Class", "RepairModel", "build_model", "candidates",
-           "classes_of", "covers", "path_key", "relay_sorties",
+           "classes_of", "covers", "path_key", "relay_sorties", "theta_zero_threshold",
            "zero_theta_objective"]

@@ -86,28 +86,22 @@ def test_a_stalled_search_returns_its_checked_plan(monkeypatch: pytest.MonkeyPat
     assert repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15).status == "optimal"
 
 
-def test_a_search_holding_a_plan_with_theta_zero_does_not_stall() -> None:
+@pytest.mark.parametrize("tie_break", [None, 0.0])
+def test_a_search_holding_a_plan_with_theta_zero_does_not_stall(
+        tie_break: float | None) -> None:
     # the same search: its only plans have θ = 0, so the stall's clock never starts and SCIP
-    # proves the optimum
-    inst = instances.parse(instance_doc("tiny-relay2"))
+    # proves the optimum; also with ε_tb = 0, where a plan with θ = 0 has objective 0 up to
+    # SCIP's round-off, which must not count as a plan above it
+    doc = instance_doc("tiny-relay2")
+    if tie_break is not None:
+        doc.setdefault("objective", {})["tie_break"] = tie_break
+    inst = instances.parse(doc)
     pool = lp_bound(inst, 2, time_limit=15).master
     assert pool is not None
     res = repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15, stall_s=0.0)
     assert res.status == "optimal" and res.plan is not None
     assert check(inst, res.plan).feasible
     assert res.objective == pytest.approx(0.0, abs=1e-9)
-
-
-def test_a_search_at_theta_zero_does_not_stall_without_a_tie_break() -> None:
-    # with ε_tb = 0 a plan with θ = 0 has objective 0 up to SCIP's round-off, which must not
-    # count as a plan above it
-    doc = instance_doc("tiny-relay2")
-    doc.setdefault("objective", {})["tie_break"] = 0.0
-    inst = instances.parse(doc)
-    pool = lp_bound(inst, 2, time_limit=15).master
-    assert pool is not None
-    res = repair(inst, 2, [c.sortie for c in pool.columns], time_limit=15, stall_s=0.0)
-    assert res.status == "optimal" and res.objective == pytest.approx(0.0, abs=1e-9)
 
 
 @pytest.mark.parametrize("relay", ["exact", "optimistic"])
