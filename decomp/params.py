@@ -344,16 +344,17 @@ class SolveParams:
         docs/benchmarks.md).
     concurrent_first_theta
         With a time limit, when the start plan of the concurrent integer master has θ = 0,
-        its search ends at its first selection that cannot have θ = 0
-        (:func:`formulations.repair.repair` ``stop_above``), which is completed and taken
-        at the solve's next poll instead of after the stall. On sf-large with 5 UAVs at
-        300 s it found its first such plan (J 0.0518) 74 s into its search and held it for
-        the 30 s stall, while fix-and-reprice, which took it from there, gained about 0.01
-        per 13 s step. Off by default: whole solves did not show a gain (sf-small with 3 UAVs
-        at 30 s, median J 0.1076 against 0.1066 in four runs each; sf-large with 5 at 300 s,
-        0.0928 in one run against 0.0915), and the first selection that cannot have θ = 0
-        can still complete to θ = 0, which leaves the second core idle (docs/benchmarks.md,
-        "A concurrent master from θ = 0").
+        its search ends at its first selection that cannot have θ = 0 whose exact
+        completion has θ > 0 too (:func:`formulations.repair.repair` ``stop_above``: a
+        selection that completes to θ = 0 lets the search resume), and its plan is taken at
+        the solve's next poll instead of after the stall. On sf-large with 5 UAVs at 300 s
+        it found its first such plan (J 0.0518) 74 s into its search and held it for the
+        30 s stall, while fix-and-reprice, which took it from there, gained about 0.01 per
+        13 s step. Off by default: whole solves did not show a gain. On sf-small with 3 UAVs
+        at 30 s the median J was 0.0950 against 0.1066 (six runs each); on sf-large with 5
+        at 300 s, 0.0839 against 0.0915 (one run each). The concurrent master's search is
+        cut short and the second core then idles (docs/benchmarks.md, "A concurrent master
+        from θ = 0" and "The concurrent master's first completed plan with θ > 0").
     integer_twin
         With ``concurrent`` on and no concurrent integer master started (too many root paths,
         ``concurrent_max_paths``), a second search of the in-process integer master's own

@@ -85,6 +85,9 @@ EPS = 1e-9
 #: once): enough to return the plan found so far, short enough that an interrupt ends the
 #: call promptly.
 INTERRUPT_COMPLETION_S = 2.0
+#: seconds a completion after a resumed search needs at least (it is skipped with less)
+MIN_RESUMED_COMPLETION_S = 0.1
+
 
 @dataclass
 class RepairResult:
@@ -267,11 +270,15 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     stop_above
         Stop the search at its first plan whose MILP objective (the selection's, under the
         optimistic relay: the floor's lift included) is above this; the status is then
-        ``reached`` (``meta["selection_status"]`` under the optimistic relay) and the
-        completion gets its usual time. E.g.
+        ``reached`` (``meta["selection_status"]`` under the optimistic relay). E.g.
         :func:`formulations.repair_model.theta_zero_threshold` when the caller's best plan
-        has θ = 0: the first selection that cannot have θ = 0 goes on at once (its
-        completion, with the exact relay, can still have θ = 0). Not used in the completion.
+        has θ = 0: the first plan that cannot have θ = 0 goes on at once. Under the
+        optimistic relay with a time limit, the completion of such a selection gets the time
+        held back for it, and when its MILP objective is not above ``stop_above`` (the exact
+        relay cannot carry what the optimistic one did: θ = 0 again) SCIP's search of the
+        selection resumes where it stopped, to its next plan above it, and so on until a
+        completion is above it or the time is out; the best completed plan is returned
+        (``meta["completions"]``: how many were made). Not used in the completion.
     floor
         ``(level, weight)``: the MILP maximises ``J + weight · mean_p min(σ_p, level)`` over
         the (window, zone) pairs ``p`` with demand instead of J, so that among plans of one θ
@@ -329,90 +336,147 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
     # the rounding gets part of the search: it finds plans early, SCIP's own search of the
     # whole model (its RENS on its own LP) can find better ones later
     share = rounding if narrowed and rounding is not None else 1.0
+    widened = restricted_solved = False
+
+    def search() -> None:
+        """SCIP's search (or its resumption), and the whole model's once the rounding's
+        is done."""
+        nonlocal widened, restricted_solved
+        m.optimize()
+        if not narrowed or widened:
+            return
+        restricted_solved = str(m.getStatus()) == "optimal"
+        if (restricted_solved or (str(m.getStatus()) == "timelimit" and share < 1)) \
+                and (time_limit is None or left() > 0.1 * float(time_limit)):
+            # the whole model, from the rounding's plan
+            widened = True
+            values = []
+            if m.getNSols():
+                best = m.getBestSol()
+                values = [(v, m.getSolVal(best, v)) for v in m.getVars()]
+            m.freeTransform()
+            restore_bounds(m, x, narrowed_bounds)
+            if values:
+                full = m.createSol()
+                for v, value in values:
+                    m.setSolVal(full, v, value)
+                m.addSol(full)
+            else:
+                rm.add_hint()
+            if time_limit is not None:
+                m.setParam("limits/time", left())
+            m.optimize()
+
+    def selection_status() -> str:
+        if watch is not None and watch.error is not None:
+            raise watch.error             # (raised in stop_when, inside SCIP's search)
+        st = str(m.getStatus())
+        if watch is not None and watch.fired and st == "userinterrupt":   # (of the last solve)
+            st = watch.reason
+        if narrowed and not widened and st == "optimal":
+            st = "rounding_optimal"       # optimal over the rounding only
+        return st
+
     if time_limit is not None:
         # the limit is on the whole call: building the model took part of it; SCIP keeps at
         # least a quarter of it, so that a slow build still leaves the search some time
         m.setParam("limits/time", share * max(0.25 * float(time_limit), left()))
-    m.optimize()
-    restricted_solved = narrowed and str(m.getStatus()) == "optimal"
-    widened = False
-    if narrowed and (restricted_solved or (str(m.getStatus()) == "timelimit" and share < 1)) \
-            and (time_limit is None or left() > 0.1 * float(time_limit)):
-        # the whole model, from the rounding's plan
-        widened = True
-        values = []
-        if m.getNSols():
-            best = m.getBestSol()
-            values = [(v, m.getSolVal(best, v)) for v in m.getVars()]
-        m.freeTransform()
-        restore_bounds(m, x, narrowed_bounds)
-        if values:
-            full = m.createSol()
-            for v, value in values:
-                m.setSolVal(full, v, value)
-            m.addSol(full)
-        else:
-            rm.add_hint()
-        if time_limit is not None:
-            m.setParam("limits/time", left())
-        m.optimize()
-    if watch is not None and watch.error is not None:
-        raise watch.error                 # (raised in stop_when, inside SCIP's search)
-    status = str(m.getStatus())
-    if watch is not None and watch.fired and status == "userinterrupt":   # (of the last solve)
-        status = watch.reason
+    search()
+    status = selection_status()
     # SCIP catches SIGINT itself: a Ctrl-C ends its solve, and no KeyboardInterrupt follows,
     # so the caller is told (meta["interrupted"]) and must stop as after one
     user_stop = status == "userinterrupt"
     stop_meta = {"interrupted": True} if user_stop else {}
-    restricted = narrowed and not widened
-    if restricted and status == "optimal":
-        status = "rounding_optimal"       # optimal over the rounding only
     rmeta: dict[str, Any] = {} if rounded is None else {
         "rounding_lp": rounded.lp_value, "rounding_fixed": rounded.fixed,
         "rounding_free": rounded.free, "rounding_changed": len(rounded.bounds),
-        "rounding_s": rounded.lp_s, "rounding_source": rounded.source,
-        "rounding_solved": restricted_solved, "rounding_widened": widened}
+        "rounding_s": rounded.lp_s, "rounding_source": rounded.source}
+
+    def rounding_meta() -> dict[str, Any]:
+        return rmeta if rounded is None else \
+            {**rmeta, "rounding_solved": restricted_solved, "rounding_widened": widened}
+
     if m.getNSols() == 0:
         return RepairResult(status, None, None, time.perf_counter() - t0, S,
-                            meta={**rmeta, **stop_meta})
+                            meta={**rounding_meta(), **stop_meta})
+    if optimistic:
+        # the selection's plan, completed exactly; with stop_above, until one completes above
+        # it: a selection above it can still complete to θ = 0 (its optimistic relay carried
+        # data that no transfer can), and its search then resumes where it stopped
+        best_done: tuple[RepairResult, list[int], float] | None = None
+        completed: list[list[int]] = []
+        while True:
+            sol = m.getBestSol()
+            xv = [int(round(float(m.getSolVal(sol, v)))) for v in x]
+            chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
+            if xv in completed:
+                break                     # (a selection completed before: nothing to add)
+            rest = None
+            if time_limit is not None:
+                rest = float(time_limit) - (time.perf_counter() - t0)
+                if not completed:
+                    rest = max(0.25 * float(time_limit), rest)
+                elif rest < MIN_RESUMED_COMPLETION_S:
+                    break                 # (after a resumed search: no time to complete)
+            if user_stop or status == "stopped":
+                # (after stop_when, e.g. a better plan from elsewhere, the completion only
+                # makes this selection's plan: it gets as little time as after a Ctrl-C)
+                rest = INTERRUPT_COMPLETION_S if rest is None else \
+                    min(rest, INTERRUPT_COMPLETION_S)
+            resumable = status == "reached" and time_limit is not None
+            if resumable and rest is not None:
+                # (a search may follow: the completion gets the time held back for it)
+                rest = min(rest, held)
+            # the relays the optimistic selection did not need: the relay candidates of the
+            # whole pool, so that a spare UAV can still close a multi-hop chain (those of the
+            # chosen sorties are among them, so the completion derives none of its own), but
+            # only those a spare UAV could fly: where the chosen sorties keep a whole class
+            # airborne, no UAV of it is left for a relay (on sf-large with 15 UAVs this left
+            # the completion's presolve to fix all 2290 candidates to 0, in 13 s)
+            spare = spare_relays(cand.relays, chosen, [c_[3] for c_ in cls], inst.n_epochs,
+                                 [c_[1] for c_ in cls])
+            # the selection itself, no relay flown, is the completion's start: SCIP completes
+            # it at once, where on a large pool (sf-large) its own search found only J = 0
+            done = repair(inst, n_uavs, spare, required=[s_ for s_, _ in chosen],
+                          required_classes=[c_ for _, c_ in chosen] if C > 1 else None,
+                          hint=[s_ for s_, _ in chosen],
+                          hint_classes=[c_ for _, c_ in chosen] if C > 1 else None,
+                          time_limit=rest, relay_columns=False, verbose=verbose,
+                          method=method, policy=policy, classes=classes, stall_s=stall_s,
+                          floor=floor)
+            if best_done is None or (done.objective is not None and (
+                    best_done[0].objective is None or done.objective > best_done[0].objective)):
+                best_done = (done, xv, float(m.getSolObjVal(sol)))
+            completed.append(xv)
+            if not resumable or stop_above is None or watch is None or (
+                    done.milp_objective is not None and done.milp_objective > stop_above) \
+                    or left() <= 0.0:
+                break
+            watch.rearm()
+            m.setParam("limits/time", float(m.getSolvingTime()) + max(0.0, left()) *
+                       (share if narrowed and not widened else 1.0))
+            search()
+            status = selection_status()
+            user_stop = status == "userinterrupt"
+            stop_meta = {"interrupted": True} if user_stop else {}
+        assert best_done is not None      # (the first selection is always completed)
+        done, xv, sel_objective = best_done
+        return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
+                            milp_objective=done.milp_objective, bound=None,
+                            meta={**done.meta, **rounding_meta(), **stop_meta,
+                                  "selection_status": status,
+                                  "completion_s": done.wall_time_s,
+                                  "completions": len(completed),
+                                  "selection_objective": sel_objective,
+                                  "paths_used": sum(1 for v in xv if v > 0)})
+    restricted = narrowed and not widened
+    rmeta = rounding_meta()
     sol = m.getBestSol()
 
     def val(v: Any) -> float:
         return float(m.getSolVal(sol, v))
 
     xv = [int(round(val(v))) for v in x]
-    if optimistic:
-        chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
-        rest = None if time_limit is None else \
-            max(0.25 * float(time_limit), float(time_limit) - (time.perf_counter() - t0))
-        if user_stop or status == "stopped":
-            # (after stop_when, e.g. a better plan from elsewhere, the completion only
-            # makes this selection's plan: it gets as little time as after a Ctrl-C)
-            rest = INTERRUPT_COMPLETION_S if rest is None else min(rest, INTERRUPT_COMPLETION_S)
-        # the relays the optimistic selection did not need: the relay candidates of the whole
-        # pool, so that a spare UAV can still close a multi-hop chain (those of the chosen
-        # sorties are among them, so the completion derives none of its own), but only those
-        # a spare UAV could fly: where the chosen sorties keep a whole class airborne, no UAV
-        # of it is left for a relay (on sf-large with 15 UAVs this left the completion's
-        # presolve to fix all 2290 candidates to 0, in 13 s)
-        spare = spare_relays(cand.relays, chosen, [c_[3] for c_ in cls], inst.n_epochs,
-                             [c_[1] for c_ in cls])
-        # the selection itself, no relay flown, is the completion's start: SCIP completes it
-        # at once, where on a large pool (sf-large) its own search found only J = 0 in time
-        done = repair(inst, n_uavs, spare, required=[s_ for s_, _ in chosen],
-                      required_classes=[c_ for _, c_ in chosen] if C > 1 else None,
-                      hint=[s_ for s_, _ in chosen],
-                      hint_classes=[c_ for _, c_ in chosen] if C > 1 else None,
-                      time_limit=rest, relay_columns=False, verbose=verbose,
-                      method=method, policy=policy, classes=classes, stall_s=stall_s,
-                      floor=floor)
-        return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
-                            milp_objective=done.milp_objective, bound=None,
-                            meta={**done.meta, **rmeta, **stop_meta, "selection_status": status,
-                                  "completion_s": done.wall_time_s,
-                                  "selection_objective": float(m.getSolObjVal(sol)),
-                                  "paths_used": sum(1 for v in xv if v > 0)})
     plan = _extract(inst, paths, pcls, cls, xv,
                     {a: int(round(val(v))) for a, v in rm.u.items()},
                     {a: int(round(val(v))) for a, v in rm.stay.items()},

@@ -113,3 +113,9 @@ class StallWatch:
                     self.model.interruptSolve()
 
         model.includeEventhdlr(_Handler(), "uavdecomp_stall", "stop a search that stalls")
+
+    def rearm(self) -> None:
+        """Before a resumed solve (SCIP goes on after an interrupt): not fired, and the stall's
+        clock and the polling start again."""
+        self.fired, self.reason = False, ""
+        self._last = self._polled = time.perf_counter()

@@ -144,7 +144,7 @@ def test_without_window_demand_no_plan_has_theta_zero() -> None:
     assert zero_theta_objective(inst, (0.5, 0.1)) is None  # type: ignore[arg-type]
 
 
-def test_repair_stop_above_completes_the_first_plan_above_it(
+def test_repair_stop_above_completes_the_first_plan_above_it_or_resumes(
         monkeypatch: pytest.MonkeyPatch) -> None:
     # sf-micro with 2 UAVs over its root paths, no hint: the optimistic selection's first plan
     # with θ > 0 ends the search (status "reached"), and the completion, with its usual time,
@@ -163,6 +163,19 @@ def test_repair_stop_above_completes_the_first_plan_above_it(
     rep = check(inst, res.plan)
     assert rep.feasible and rep.objective == pytest.approx(res.objective, abs=1e-9)
     assert res.meta["selection_objective"] > inst.tie_break
+    # stop_above between that selection's objective and its completion's (its optimistic
+    # relay is a little above the exact one): the same search reaches the same selection,
+    # which now completes below stop_above, so the search resumes until a selection
+    # completes above it
+    s1, c1 = res.meta["selection_objective"], res.milp_objective
+    assert c1 is not None and c1 < s1
+    res2 = repair(inst, 2, [c.sortie for c in master.columns], time_limit=60,
+                  relay="optimistic", stop_above=(s1 + c1) / 2)
+    assert res2.meta["completions"] >= 2 and res2.meta["selection_status"] == "reached"
+    assert res2.milp_objective is not None and res2.milp_objective > (s1 + c1) / 2
+    assert res2.plan is not None and res2.objective is not None and res2.objective > c1
+    rep2 = check(inst, res2.plan)
+    assert rep2.feasible and rep2.objective == pytest.approx(res2.objective, abs=1e-9)
 
 
 def test_a_search_stop_when_ends_returns_its_checked_plan(

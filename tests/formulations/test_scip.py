@@ -91,6 +91,20 @@ def test_stop_above_is_judged_on_the_new_plan_itself() -> None:
     assert watch.fired and watch.reason == "reached" and m2.getPrimalbound() == b
 
 
+def test_a_rearmed_watch_stops_the_resumed_search_at_its_next_plan() -> None:
+    # SCIP resumes an interrupted search: rearmed, the watch stops it at its next plan
+    m = _knapsack()
+    m.setParam("limits/nodes", 1000)
+    watch = StallWatch(m, None, stop_above=1.0)
+    m.optimize()
+    first, n_sols = m.getPrimalbound(), m.getNSols()
+    watch.rearm()
+    assert not watch.fired and watch.reason == ""
+    m.optimize()
+    assert watch.fired and watch.reason == "reached" and str(m.getStatus()) == "userinterrupt"
+    assert m.getPrimalbound() > first and m.getNSols() == n_sols + 1
+
+
 def test_stop_above_no_plan_reaches_lets_the_search_go_on() -> None:
     m = _knapsack()
     m.setParam("limits/nodes", 200)
