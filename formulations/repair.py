@@ -183,7 +183,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
            stall_s: float | None = None,
            floor: tuple[float, float] | None = None,
            stop_when: Callable[[float | None], bool] | None = None,
-           stop_above: float | None = None) -> RepairResult:
+           stop_above: float | None = None,
+           on_best: Callable[[float], None] | None = None) -> RepairResult:
     """Select sorties from ``sorties`` and compute exact service and relay (module doc).
 
     Parameters
@@ -279,6 +280,11 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         selection resumes where it stopped, to its next plan above it, and so on until a
         completion is above it or the time is out; the best completed plan is returned
         (``meta["completions"]``: how many were made). Not used in the completion.
+    on_best
+        Called with the MILP objective of each new plan of SCIP's search of the selection
+        (:class:`formulations.scip.StallWatch`); not in the completion. E.g. a child
+        process telling its parent that it still finds plans
+        (:meth:`formulations.background.BackgroundRepair.since_last_plan`).
     floor
         ``(level, weight)``: the MILP maximises ``J + weight · mean_p min(σ_p, level)`` over
         the (window, zone) pairs ``p`` with demand instead of J, so that among plans of one θ
@@ -312,7 +318,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                      hint_classes=hint_classes, floor=floor, time_limit=time_limit, gap=gap,
                      verbose=verbose, stall_s=stall_s,
                      aggressive_heuristics=aggressive_heuristics, params=params,
-                     stop_when=stop_when, stop_above=stop_above)
+                     stop_when=stop_when, stop_above=stop_above, on_best=on_best)
     m, x, watch, hint_x = rm.m, rm.x, rm.watch, rm.hint_x
     rm.add_hint()
     held = 0.0 if not optimistic or time_limit is None else min(10.0, 0.1 * float(time_limit))
@@ -403,28 +409,39 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         # the selection's plan, completed exactly; with stop_above, until one completes above
         # it: a selection above it can still complete to θ = 0 (its optimistic relay carried
         # data that no transfer can), and its search then resumes where it stopped
-        best_done: tuple[RepairResult, list[int], float] | None = None
+        best_done: tuple[RepairResult, list[int], float, str] | None = None
         completed: list[list[int]] = []
+        interrupted = user_stop
+
+        def resumable() -> bool:
+            return status == "reached" and stop_above is not None and watch is not None \
+                and time_limit is not None and not interrupted
+
         while True:
             sol = m.getBestSol()
             xv = [int(round(float(m.getSolVal(sol, v)))) for v in x]
             chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
-            if xv in completed:
-                break                     # (a selection completed before: nothing to add)
             rest = None
             if time_limit is not None:
                 rest = float(time_limit) - (time.perf_counter() - t0)
                 if not completed:
                     rest = max(0.25 * float(time_limit), rest)
-                elif rest < MIN_RESUMED_COMPLETION_S:
-                    break                 # (after a resumed search: no time to complete)
-            if user_stop or status == "stopped":
+            if completed and (xv in completed or (
+                    rest is not None and rest < MIN_RESUMED_COMPLETION_S)):
+                # a selection completed before (a new incumbent can keep x and change only
+                # the other variables), or no time to complete one after a resumed search
+                if xv in completed and resumable() and left() > 0.0:
+                    status = _resume(m, watch, left() * (
+                        share if narrowed and not widened else 1.0), search, selection_status)
+                    interrupted = interrupted or status == "userinterrupt"
+                    continue
+                break
+            if interrupted or status == "stopped":
                 # (after stop_when, e.g. a better plan from elsewhere, the completion only
                 # makes this selection's plan: it gets as little time as after a Ctrl-C)
                 rest = INTERRUPT_COMPLETION_S if rest is None else \
                     min(rest, INTERRUPT_COMPLETION_S)
-            resumable = status == "reached" and time_limit is not None
-            if resumable and rest is not None:
+            if resumable() and rest is not None:
                 # (a search may follow: the completion gets the time held back for it)
                 rest = min(rest, held)
             # the relays the optimistic selection did not need: the relay candidates of the
@@ -433,38 +450,43 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             # only those a spare UAV could fly: where the chosen sorties keep a whole class
             # airborne, no UAV of it is left for a relay (on sf-large with 15 UAVs this left
             # the completion's presolve to fix all 2290 candidates to 0, in 13 s)
-            spare = spare_relays(cand.relays, chosen, [c_[3] for c_ in cls], inst.n_epochs,
-                                 [c_[1] for c_ in cls])
-            # the selection itself, no relay flown, is the completion's start: SCIP completes
-            # it at once, where on a large pool (sf-large) its own search found only J = 0
-            done = repair(inst, n_uavs, spare, required=[s_ for s_, _ in chosen],
-                          required_classes=[c_ for _, c_ in chosen] if C > 1 else None,
-                          hint=[s_ for s_, _ in chosen],
-                          hint_classes=[c_ for _, c_ in chosen] if C > 1 else None,
-                          time_limit=rest, relay_columns=False, verbose=verbose,
-                          method=method, policy=policy, classes=classes, stall_s=stall_s,
-                          floor=floor)
+            try:
+                spare = spare_relays(cand.relays, chosen, [c_[3] for c_ in cls],
+                                     inst.n_epochs, [c_[1] for c_ in cls])
+                # the selection itself, no relay flown, is the completion's start: SCIP
+                # completes it at once, where on a large pool (sf-large) its own search found
+                # only J = 0
+                done = repair(inst, n_uavs, spare, required=[s_ for s_, _ in chosen],
+                              required_classes=[c_ for _, c_ in chosen] if C > 1 else None,
+                              hint=[s_ for s_, _ in chosen],
+                              hint_classes=[c_ for _, c_ in chosen] if C > 1 else None,
+                              time_limit=rest, relay_columns=False, verbose=verbose,
+                              method=method, policy=policy, classes=classes,
+                              stall_s=stall_s, floor=floor)
+            except KeyboardInterrupt:
+                if best_done is None:
+                    raise
+                interrupted = True        # (between SCIP's calls: the best completion so far)
+                break
             if best_done is None or (done.objective is not None and (
                     best_done[0].objective is None or done.objective > best_done[0].objective)):
-                best_done = (done, xv, float(m.getSolObjVal(sol)))
+                best_done = (done, xv, float(m.getSolObjVal(sol)), status)
             completed.append(xv)
-            if not resumable or stop_above is None or watch is None or (
-                    done.milp_objective is not None and done.milp_objective > stop_above) \
-                    or left() <= 0.0:
+            # a Ctrl-C (or the caller's interrupt) that SCIP caught in the completion ends it
+            interrupted = interrupted or bool(done.meta.get("interrupted"))
+            if not resumable() or stop_above is None or left() <= 0.0 or (
+                    done.milp_objective is not None and done.milp_objective > stop_above):
                 break
-            watch.rearm()
-            m.setParam("limits/time", float(m.getSolvingTime()) + max(0.0, left()) *
-                       (share if narrowed and not widened else 1.0))
-            search()
-            status = selection_status()
-            user_stop = status == "userinterrupt"
-            stop_meta = {"interrupted": True} if user_stop else {}
+            status = _resume(m, watch, left() * (share if narrowed and not widened else 1.0),
+                             search, selection_status)
+            interrupted = interrupted or status == "userinterrupt"
         assert best_done is not None      # (the first selection is always completed)
-        done, xv, sel_objective = best_done
+        done, xv, sel_objective, sel_status = best_done
         return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,
                             milp_objective=done.milp_objective, bound=None,
-                            meta={**done.meta, **rounding_meta(), **stop_meta,
-                                  "selection_status": status,
+                            meta={**done.meta, **rounding_meta(),
+                                  **({"interrupted": True} if interrupted else {}),
+                                  "selection_status": sel_status,
                                   "completion_s": done.wall_time_s,
                                   "completions": len(completed),
                                   "selection_objective": sel_objective,
@@ -496,6 +518,16 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                          milp_objective=float(m.getSolObjVal(sol)), bound=bound,
                          meta={**rmeta, **stop_meta,
                                "paths_used": sum(1 for v in xv if v > 0)})
+
+
+def _resume(m: Any, watch: Any, seconds: float, search: Callable[[], None],
+            status_of: Callable[[], str]) -> str:
+    """Resume SCIP's interrupted search of ``m`` for ``seconds`` more (SCIP goes on where it
+    stopped; its solving time counts on), the watch rearmed; the search's status."""
+    watch.rearm()
+    m.setParam("limits/time", float(m.getSolvingTime()) + max(0.0, seconds))
+    search()
+    return status_of()
 
 
 def _extract(inst: Instance, paths: list[Sortie], pcls: list[int],

@@ -147,8 +147,8 @@ def test_without_window_demand_no_plan_has_theta_zero() -> None:
 def test_repair_stop_above_completes_the_first_plan_above_it_or_resumes(
         monkeypatch: pytest.MonkeyPatch) -> None:
     # sf-micro with 2 UAVs over its root paths, no hint: the optimistic selection's first plan
-    # with θ > 0 ends the search (status "reached"), and the completion, with its usual time,
-    # returns it checked
+    # with θ > 0 ends the search (status "reached"), and the completion (with the time held
+    # back for it) returns it checked
     import formulations.repair as repair_module
     from formulations.repair_model import ZERO_OBJECTIVE_TOL
 
@@ -173,7 +173,8 @@ def test_repair_stop_above_completes_the_first_plan_above_it_or_resumes(
                   relay="optimistic", stop_above=(s1 + c1) / 2)
     assert res2.meta["completions"] >= 2 and res2.meta["selection_status"] == "reached"
     assert res2.milp_objective is not None and res2.milp_objective > (s1 + c1) / 2
-    assert res2.plan is not None and res2.objective is not None and res2.objective > c1
+    assert res2.plan is not None and res2.objective is not None and res.objective is not None
+    assert res2.objective > res.objective
     rep2 = check(inst, res2.plan)
     assert rep2.feasible and rep2.objective == pytest.approx(res2.objective, abs=1e-9)
 
