@@ -304,7 +304,9 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
             stall: float | None = None,
             restarts: Sequence[tuple[Plan, float]] = (),
             on_improve: Callable[[Plan, float], None] | None = None,
-            order: str = "index") -> tuple[Plan, float, dict[str, Any]]:
+            order: str = "index",
+            arrivals: Callable[[], tuple[Plan, float] | None] | None = None
+            ) -> tuple[Plan, float, dict[str, Any]]:
     """Fix-and-reprice every UAV of ``plan`` in turn (module doc).
 
     Parameters
@@ -377,13 +379,19 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
         The order a single pass frees the UAVs in (:func:`uav_order`), fixed at the start of
         each pass from the plan it starts from. ``index`` here; :func:`decomp.solve.solve`
         passes ``SolveParams.lns_order``, ``fewest_dependents`` by default.
+    arrivals
+        Asked before each step (not within a pipelined pass) for a checked plan and its J
+        found elsewhere meanwhile (e.g. by a concurrent integer master still searching), or
+        None: one above the best J seen becomes the current plan, and the single passes
+        start again from it.
 
     Returns
     -------
     tuple
         The best plan, its J and counts: ``tried`` (steps: single UAVs or pairs re-optimised),
         ``improved`` (of them, those that raised the best J), with ``restarts``
-        ``restarted`` (the start plans taken after local optima) and, with ``lift`` or
+        ``restarted`` (the start plans taken after local optima), with ``arrivals``
+        ``adopted`` (the plans taken from it) and, with ``lift`` or
         ``zero_level``, ``lifted``
         (those that moved the current plan without raising the best J); ``interrupted``
         (True) when Ctrl-C ended the search: the plan is then the best one found before.
@@ -402,7 +410,7 @@ def improve(cg: ColumnGeneration, plan: Plan, objective: float,
                   max_inner=max_inner, remaining=remaining, step=first_step, launch=launch,
                   pairs=pairs, lift=lift, near=near, ahead=ahead, zero_level=zero_level,
                   stall=stall, with_restarts=bool(restarts), on_improve=on_improve,
-                  order=order)
+                  order=order, arrivals=arrivals)
     others = list(restarts)
     try:
         while run.search() and others and not deadline() and not run.short_of_time():
@@ -442,12 +450,14 @@ class _Passes:
     with_restarts: bool
     on_improve: Callable[[Plan, float], None] | None = None
     order: str = "index"
+    arrivals: Callable[[], tuple[Plan, float] | None] | None = None
     # "single": one free UAV per step; "lift": the same, with moves on a plateau; "pairs"
     stage: str = "single"
     tried: int = 0
     improved: int = 0
     lifted: int = 0
     restarted: int = 0
+    adopted: int = 0
     best_plan: Plan = field(init=False)
     best: float = field(init=False)
 
@@ -458,6 +468,8 @@ class _Passes:
         out = {"tried": self.tried, "improved": self.improved}
         if self.with_restarts:
             out["restarted"] = self.restarted
+        if self.arrivals is not None:
+            out["adopted"] = self.adopted
         if self.lift is None and self.zero_level is None:
             return out
         return {**out, "lifted": self.lifted}
@@ -588,10 +600,25 @@ class _Passes:
         self.step = time.perf_counter() - t_step
         return gains
 
+    def adopt(self) -> bool:
+        """Whether a plan from ``arrivals`` above the best J seen became the current one
+        (the single passes then start again from it)."""
+        got = None if self.arrivals is None else self.arrivals()
+        if got is None or got[1] <= self.best + 1e-12:
+            return False
+        self.plan, self.current = got
+        self.best_plan, self.best = got
+        self.stage = "single"
+        self.adopted += 1
+        log.info("fix-and-reprice: from here on from a plan found elsewhere (J %.6f)", got[1])
+        return True
+
     def search(self) -> bool:
         """The passes (module doc), until the deadline (False) or a local optimum (True)."""
         passes = cycles = 0
         while True:
+            if self.adopt():
+                passes = cycles = 0
             lifting = self.lift is not None and self.stage == "lift"
             if self.stage == "single" and self.ahead is not None and not self.on_zero():
                 gain, best_gain, stopped = self.pipelined_pass()
@@ -602,15 +629,22 @@ class _Passes:
                     if self.stage == "pairs" else \
                     [(d,) for d in uav_order(self.inst, self.plan, self.order)]
                 gain = best_gain = 0.0
+                adopted = False
                 for group in groups:
                     if self.deadline() or self.short_of_time():
                         return False
+                    if self.adopt():
+                        adopted = True
+                        break
                     gains = self.one_step(group, lifting)
                     if gains is None:
                         continue          # (past the deadline the loop ends at the next step)
                     gain, best_gain = gain + gains[0], best_gain + gains[1]
                     if self.stage == "pairs" and self.moved(gain):
                         break             # a pair moved the plan: single UAVs again
+                if adopted:
+                    passes = cycles = 0
+                    continue
             passes += 1
             if self.stage == "pairs":
                 cycles += 1

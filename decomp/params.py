@@ -355,6 +355,21 @@ class SolveParams:
         at 300 s, 0.0839 against 0.0915 (one run each). The concurrent master's search is
         cut short and the second core then idles (docs/benchmarks.md, "A concurrent master
         from θ = 0" and "The concurrent master's first completed plan with θ > 0").
+    concurrent_into_lns
+        When fix-and-reprice starts before the concurrent integer master's time is up (the
+        tree's share goes to it, or a tree stopped early), that master is asked for its plan
+        so far; unless at most this many of fix-and-reprice's steps (``lns_step_share`` of
+        the time limit, at most ``lns_repair_s``) are left of its time and it found its
+        latest plan at most :data:`decomp.solve.INTO_LNS_QUIET_STEPS` steps ago (or has
+        none yet): then it searches on beside fix-and-reprice, which is asked before each
+        step whether it has ended with a better plan, and then goes on from that plan
+        (:func:`decomp.lns.improve` ``arrivals``; when fix-and-reprice ends first, the solve
+        waits for the master's end, then asks). None: always asked. Not with
+        ``lns_second_search`` or ``lns_pipeline`` (they use the second core). At 30 s on
+        sf-small with 9 UAVs, asking at once lost 0.076 of J at the median (0.5250 in 8 runs
+        against 0.6006 in 12 of the code before); with this rule 0.5965 (12 runs), and 0.1076
+        with 3 UAVs where asking at once gave 0.1216 (8 runs each; docs/benchmarks.md,
+        "Fix-and-reprice after the tree's share at 30 s").
     integer_twin
         With ``concurrent`` on and no concurrent integer master started (too many root paths,
         ``concurrent_max_paths``), a second search of the in-process integer master's own
@@ -436,6 +451,7 @@ class SolveParams:
     concurrent: bool = True
     concurrent_max_paths: int | None = 250
     concurrent_first_theta: bool = False
+    concurrent_into_lns: float | None = 3.0
     integer_twin: bool = True
     pricing_threads: int | None = None
     log_every_s: float = 1.0
@@ -459,6 +475,8 @@ class SolveParams:
             raise ValueError("heuristic_labels must be >= 1 or None")
         if self.max_active is not None and self.max_active < 1:
             raise ValueError("max_active must be >= 1 or None")
+        if self.concurrent_into_lns is not None and not self.concurrent_into_lns >= 0:
+            raise ValueError("concurrent_into_lns must be >= 0 or None")
         if self.integer_rounding is not None and not 0 < self.integer_rounding <= 1:
             raise ValueError("integer_rounding must be None or in (0, 1]")
         if self.integer_rounding_free is not None and self.integer_rounding_free < 0:

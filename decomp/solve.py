@@ -77,9 +77,16 @@ TWIN_GRACE_S = 3.0
 
 #: A tree left out beside the concurrent integer master gives its share to fix-and-reprice
 #: when that share holds this many of its small integer masters (``lns_repair_s`` each, or
-#: ``lns_step_share`` of the time limit when that is less; with the default shares the
-#: second never decides it, since bp_share < 3 × lns_step_share).
-LNS_MIN_UAVS = 3
+#: ``lns_step_share`` of the time limit when that is less: with the default shares always
+#: then, since bp_share > 2 × lns_step_share). With 3, 30 s and 60 s solves gave the share to
+#: the in-process integer master, which found nothing on sf-small (docs/benchmarks.md,
+#: "Fix-and-reprice after the tree's share at 30 s").
+LNS_MIN_UAVS = 2
+
+#: The concurrent master searches on beside fix-and-reprice
+#: (:attr:`SolveParams.concurrent_into_lns`) only when its latest plan is at most this many
+#: of fix-and-reprice's steps old.
+INTO_LNS_QUIET_STEPS = 1.0
 
 #: SCIP parameters of fix-and-reprice's second search of each integer master (another seed).
 LNS_SECOND_PARAMS: dict[str, Any] = {"randomization/randomseedshift": 1}
@@ -215,6 +222,8 @@ class _Solve:
         self.scip_params: dict[str, Any] = {}
         self.bg_params: dict[str, Any] = dict(CONCURRENT_PARAMS)
         self.bg: BackgroundRepair | None = None
+        self.bg_end: float | None = None      # the concurrent master's end (s into the solve)
+        self.bg_into_lns = False              # it searches on beside fix-and-reprice
         self.twins = 0                          # integer masters' twins run
         self.dres = DiveResult()
         self.skip_bp = self.bp_to_lns = False
@@ -445,10 +454,11 @@ class _Solve:
             first = self.first_theta()
             self.bg = BackgroundRepair(self.inst, self.n, root_cand + start_sorties,
                                        hint=start_sorties, hint_classes=start_cls,
-                                       time_limit=bg_limit, stop_above=first,
+                                       time_limit=bg_limit, stop_above=first, progress=True,
                                        **{**self.int_kwargs, "verbose": False,
                                           "params": self.bg_params})
             self.children.add(self.bg)
+            self.bg_end = self.elapsed() + bg_limit
             log.info("concurrent integer master: %d root paths in another process, %.0f s%s",
                      len(root_cand), bg_limit,
                      "" if first is None else ", until its first plan with θ > 0")
@@ -503,12 +513,59 @@ class _Solve:
         closed = self.closed()
         if (self.bp_to_lns or (tree is not None and tree.stopped_by in ("pace", "progress"))) \
                 and not closed:
+            if self.into_lns():
+                self.bg_into_lns = True
+                log.info("concurrent integer master: searches on beside fix-and-reprice "
+                         "(%.1f s left)", (self.bg_end or 0.0) - self.elapsed())
+                self.take_background(0.0, poll=True)
+                return
             self.bg.interrupt()        # its plan so far: fix-and-reprice needs it now
         try:
             self.take_background(0.0 if closed else None if tl is None else
                                  max(0.0, tl - p.min_integer_s - self.elapsed()))
         except KeyboardInterrupt:
             self.interrupted = True
+
+    def into_lns(self) -> bool:
+        """Whether the concurrent master, not ended, searches on beside fix-and-reprice
+        (:attr:`SolveParams.concurrent_into_lns`) instead of being asked for its plan."""
+        p, bg = self.p, self.bg
+        if p.concurrent_into_lns is None or bg is None or bg.collected or bg.done() or \
+                self.bg_end is None or p.lns_rounds == 0 or p.lns_second_search or \
+                p.lns_pipeline:
+            return False
+        if self.bg_end - self.elapsed() > p.concurrent_into_lns * self.step_s:
+            return False
+        # one that has stopped finding plans hands on its plan now (sf-small with 3 UAVs,
+        # where fix-and-reprice needs the time); one still finding them searches on (9 UAVs),
+        # and so does one without a plan yet (it would hand on nothing)
+        quiet = bg.since_last_plan()
+        return quiet is None or quiet <= INTO_LNS_QUIET_STEPS * self.step_s
+
+    def end_into_lns(self) -> None:
+        """A concurrent master left searching beside fix-and-reprice and not collected when
+        that ended (a local optimum, or a last step past the master's end): its plan is
+        waited for until the master's end, then asked for, not thrown away."""
+        bg, tl = self.bg, self.time_limit
+        if not self.bg_into_lns or bg is None or bg.collected or self.interrupted or tl is None:
+            return
+        try:
+            end = min(self.bg_end or 0.0, tl - self.p.min_integer_s)
+            self.take_background(max(0.0, end - self.elapsed()))
+            if not bg.collected:
+                bg.interrupt()
+                self.take_background(max(0.0, min(TWIN_GRACE_S, tl - self.elapsed())))
+        except KeyboardInterrupt:
+            self.interrupted = True
+
+    def arrival(self) -> tuple[Plan, float] | None:
+        """Fix-and-reprice's ``arrivals``: the concurrent master's plan, once it has ended,
+        when it is the incumbent (it beat fix-and-reprice's best so far)."""
+        r = self.take_background(0.0, poll=True)
+        if r is None or self.source != "concurrent-integer-master" or \
+                self.best_plan is None or self.best_rep is None:
+            return None
+        return self.best_plan, self.best_rep.objective
 
     # ---------------------------------------------------------------- 3. dive
     def dive(self) -> None:
@@ -1028,7 +1085,8 @@ class _Solve:
                 near=p.lns_near, ahead=Ahead if pipe else None,
                 zero_level=None if p.lns_zero_level is None or bound is None or bound <= 0
                 else p.lns_zero_level * bound, stall=p.lns_stall, restarts=restarts,
-                on_improve=improved, order=p.lns_order)
+                on_improve=improved, order=p.lns_order,
+                arrivals=self.arrival if self.bg_into_lns else None)
             self.interrupted = bool(info.pop("interrupted", False))
             if again:
                 info["restarted"] = info.get("restarted", 0) + 1
@@ -1096,6 +1154,7 @@ class _Solve:
                        "lns_tried": info["tried"], "lns_improved": info["improved"],
                        "lns_lifted": info.get("lifted", 0),
                        "lns_restarted": info.get("restarted", 0),
+                       "lns_adopted": info.get("adopted", 0),
                        **({} if tree is None else {
                            "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
                            "bp_unresolved": tree.unresolved, "bp_complete": tree.complete,
@@ -1168,6 +1227,7 @@ def solve(inst: Instance, uavs: int | None = None, *, policy: str = "flexible",
     run.branch()
     run.end_concurrent()
     run.reprice()
+    run.end_into_lns()
     run.resume_tree()
     if run.reprice(again=True):
         run.resume_tree()      # what the restarts leave goes to the tree again

@@ -44,6 +44,9 @@ class BackgroundRepair:
     grace_s
         Seconds allowed beyond ``time_limit`` for the child to start, build its model and
         write the result before :meth:`result` gives up on it.
+    progress
+        The child tells when its search finds a plan (:meth:`since_last_plan`; a file it
+        touches at each new incumbent of the selection, through ``repair(on_best=…)``).
 
     Notes
     -----
@@ -52,9 +55,10 @@ class BackgroundRepair:
     """
 
     def __init__(self, inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
-                 grace_s: float = 10.0, **kwargs: Any) -> None:
+                 grace_s: float = 10.0, progress: bool = False, **kwargs: Any) -> None:
         self._dir = tempfile.TemporaryDirectory(prefix="uavdecomp-bg-")
         self._out = Path(self._dir.name) / "result.pkl"
+        self._progress = Path(self._dir.name) / "progress"
         request = Path(self._dir.name) / "request.pkl"
         with request.open("wb") as f:
             pickle.dump((inst, int(n_uavs), list(sorties), kwargs), f)
@@ -64,7 +68,8 @@ class BackgroundRepair:
         # stderr to a file, not a pipe: a full pipe would block the child
         self._err = (Path(self._dir.name) / "stderr.txt").open("wb")
         self._proc: subprocess.Popen[bytes] | None = subprocess.Popen(
-            [sys.executable, "-m", "formulations.background", str(request), str(self._out)],
+            [sys.executable, "-m", "formulations.background", str(request), str(self._out),
+             *([str(self._progress)] if progress else [])],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self._err)
         #: Whether the result was collected (or the child cancelled): nothing more to wait for.
         self.collected = False
@@ -78,6 +83,17 @@ class BackgroundRepair:
     def done(self) -> bool:
         """Whether the child has finished (its result can be collected without waiting)."""
         return self._proc is None or self._proc.poll() is not None
+
+    def since_last_plan(self) -> float | None:
+        """Seconds since the child's search found its latest plan (the selection's, under
+        the optimistic relay); None before its first one, once it is collected, or without
+        ``progress``."""
+        if self.collected:
+            return None
+        try:
+            return max(0.0, time.time() - self._progress.stat().st_mtime)
+        except OSError:
+            return None
 
     def result(self, timeout: float | None = 0.0) -> RepairResult | None:
         """The child's result, waiting at most ``timeout`` seconds (None: until it ends or
@@ -160,6 +176,17 @@ def _main(argv: Sequence[str]) -> int:
     request, out = Path(argv[0]), Path(argv[1])
     with request.open("rb") as f:
         inst, n_uavs, sorties, kwargs = pickle.load(f)
+    if len(argv) > 2:
+        progress = Path(argv[2])
+
+        def found(objective: float) -> None:
+            # (its time is what the parent reads: BackgroundRepair.since_last_plan)
+            try:
+                progress.write_text(f"{objective!r}\n")
+            except OSError:
+                pass                      # (progress only: the search goes on)
+
+        kwargs = {**kwargs, "on_best": found}
     try:
         outcome: tuple[str, Any] = ("ok", repair(inst, n_uavs, sorties, **kwargs))
     except KeyboardInterrupt:            # Ctrl-C before SCIP took over its signal
@@ -167,8 +194,8 @@ def _main(argv: Sequence[str]) -> int:
     except Exception as exc:   # reported to the caller, who goes on without this plan
         outcome = ("error", f"{type(exc).__name__}: {exc}")
     tmp = out.with_suffix(".part")
-    with tmp.open("wb") as f:
-        pickle.dump(outcome, f)
+    with tmp.open("wb") as g:
+        pickle.dump(outcome, g)
     tmp.replace(out)                      # the caller never reads half a result
     return 0
 

@@ -215,7 +215,8 @@ def build_model(inst: Instance, n_uavs: int, cls: list[Class], cand: Candidates,
                 stall_s: float | None, aggressive_heuristics: bool,
                 params: dict[str, Any] | None,
                 stop_when: Callable[[float | None], bool] | None = None,
-                stop_above: float | None = None) -> RepairModel:
+                stop_above: float | None = None,
+                on_best: Callable[[float], None] | None = None) -> RepairModel:
     """The repair MILP over ``cand`` (module doc), with the hint's ``x`` recorded (not yet
     given to SCIP: :meth:`RepairModel.add_hint`)."""
     from pyscipopt import Model
@@ -226,9 +227,10 @@ def build_model(inst: Instance, n_uavs: int, cls: list[Class], cand: Candidates,
     # clock starts at the first plan that cannot have θ = 0 (on sf-small with 3 UAVs at 30 s
     # the concurrent master held J = 0.00025 for its 3 s stall and stopped; now its first plan
     # with θ > 0, J = 0.058, reaches the solve 16-21 s into it)
-    watch = None if stall_s is None and stop_when is None and stop_above is None else \
+    watch = None if stall_s is None and stop_when is None and stop_above is None and \
+        on_best is None else \
         StallWatch(m, stall_s, stop_when, stall_above=theta_zero_threshold(inst, floor),
-                   stop_above=stop_above)
+                   stop_above=stop_above, on_best=on_best)
     if aggressive_heuristics:
         from pyscipopt import SCIP_PARAMSETTING
         m.setHeuristics(SCIP_PARAMSETTING.AGGRESSIVE)

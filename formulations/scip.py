@@ -47,6 +47,9 @@ class StallWatch:
     without a plan): e.g. whether a better plan has arrived from elsewhere.
     With ``stop_above`` it also interrupts the search at its first plan whose objective is
     above it (reason ``reached``): e.g. the first plan with θ > 0 when the caller has none.
+    ``on_best`` is called with the objective of each new incumbent (e.g. to tell another
+    process that the search still finds plans); an exception it raises stops the search and
+    is kept in :attr:`error`, as one of ``stop_when``.
     :attr:`fired` tells whether it interrupted the last solve (SCIP's status is then
     ``userinterrupt``, as on Ctrl-C) and :attr:`reason` why: ``stalled``, ``stopped`` or
     ``reached``.
@@ -57,7 +60,8 @@ class StallWatch:
     def __init__(self, model: Any, stall_s: float | None,
                  stop_when: Callable[[float | None], bool] | None = None,
                  stall_above: float | None = None,
-                 stop_above: float | None = None) -> None:
+                 stop_above: float | None = None,
+                 on_best: Callable[[float], None] | None = None) -> None:
         from pyscipopt import SCIP_EVENTTYPE, Eventhdlr
 
         events = SCIP_EVENTTYPE.BESTSOLFOUND | SCIP_EVENTTYPE.LPSOLVED | \
@@ -68,6 +72,7 @@ class StallWatch:
         self.stop_when = stop_when
         self.stall_above = stall_above
         self.stop_above = stop_above
+        self.on_best = on_best
         self.fired = False
         self.reason = ""
         self.error: BaseException | None = None
@@ -90,8 +95,15 @@ class StallWatch:
                     watch._last = now
                     # (the new plan's own objective: at this event SCIP 10 has not yet
                     # updated its primal bound, which is the previous plan's)
-                    if watch.stop_above is not None and float(self.model.getSolObjVal(
-                            self.model.getBestSol())) > watch.stop_above:
+                    new = float(self.model.getSolObjVal(self.model.getBestSol()))
+                    if watch.on_best is not None:
+                        try:
+                            watch.on_best(new)
+                        except BaseException as e:  # noqa: BLE001  (SCIP would swallow it)
+                            watch.error, watch.fired, watch.reason = e, True, "stopped"
+                            self.model.interruptSolve()
+                            return
+                    if watch.stop_above is not None and new > watch.stop_above:
                         watch.fired, watch.reason = True, "reached"
                         self.model.interruptSolve()
                     return

@@ -604,3 +604,47 @@ def test_a_local_optimum_starts_again_from_the_next_plan(monkeypatch: pytest.Mon
     plan, j, info = improve(cg, split, SPLIT_J, solve_paths,  # type: ignore[arg-type]
                             deadline=lambda: False)
     assert plan is split and info == {"tried": 3, "improved": 0}
+
+
+def test_a_better_plan_from_elsewhere_becomes_the_current_one(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # tiny-delivery, 2 UAVs, from the split-cover plan, where no step finds anything. The
+    # optimum arrives from elsewhere (the third time arrivals is asked: before UAV 1's step
+    # of the first pass); the passes start again from it (two singles and the pair, which
+    # find nothing) and it is the result. A plan from elsewhere below the best is ignored.
+    import decomp.lns as lns
+
+    inst = instances.parse(instance_doc("tiny-delivery"))
+    opt = plan_from_dict(plan_doc("tiny-delivery", 2, inst.content_hash), inst)
+    idle = dataclasses.replace(opt, uavs=(opt.uavs[0], dataclasses.replace(
+        opt.uavs[1], sorties=())), service=())
+    split = _split_cover(inst)
+    j_opt, j_idle = check(inst, opt).objective, check(inst, idle).objective
+    starts: list[Plan] = []
+
+    def request(cg_: Any, plan: Plan, free: tuple[int, ...], *a: Any) -> Any:
+        starts.append(plan)
+        return ([plan], [], [], [], [])
+
+    def solve_paths(cands: list[Any], *a: Any) -> tuple[Plan | None, float | None]:
+        return (None, None)
+
+    asked = 0
+
+    def arrivals() -> tuple[Plan, float] | None:
+        nonlocal asked
+        asked += 1
+        return (opt, j_opt) if asked == 3 else None
+
+    monkeypatch.setattr(lns, "_request", request)
+    cg = types.SimpleNamespace(inst=inst)
+    plan, j, info = improve(cg, split, SPLIT_J, solve_paths,  # type: ignore[arg-type]
+                            deadline=lambda: False, arrivals=arrivals)
+    assert plan is opt and j == j_opt
+    assert starts == [split, opt, opt, opt]
+    assert info == {"tried": 4, "improved": 0, "adopted": 1}
+    starts.clear()
+    plan, j, info = improve(cg, split, SPLIT_J, solve_paths,  # type: ignore[arg-type]
+                            deadline=lambda: False, arrivals=lambda: (idle, j_idle))
+    assert plan is split and j == SPLIT_J and starts == [split] * 3
+    assert info == {"tried": 3, "improved": 0, "adopted": 0}

@@ -8,6 +8,7 @@ import logging
 import math
 import os
 import re
+import time
 from typing import Any
 
 import pytest
@@ -128,17 +129,20 @@ def test_a_tree_too_slow_for_its_share_is_left_out() -> None:
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
 def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and_reprice(
         ) -> None:
-    # tiny-relay with 2 UAVs, the tree left out: its share (0.25 · 60 s) holds three of
-    # fix-and-reprice's 5 s integer masters, so it goes there when the concurrent master runs,
-    # and to the integer master when it does not, or when the share is smaller (30 s);
+    # tiny-relay with 2 UAVs, the tree left out: its share (0.25 · 60 s) holds two of
+    # fix-and-reprice's 5 s integer masters (LNS_MIN_UAVS), so it goes there when the
+    # concurrent master runs, and to the integer master when it does not, or when the share is
+    # smaller (30 s: 7.5 s, with steps of 5 s; of 3 s, a tenth of the limit, it holds two);
     # without the concurrent master it stays the integer master's at long limits too (210 s)
     inst = instances.parse(instance_doc("tiny-relay"))
     optimum = TINY["tiny-relay"][1][2][2]
     params = dataclasses.replace(FAST, bp_min_nodes=10**9)
-    for time_limit, concurrent, to_lns in [(60, True, 1), (60, False, 0), (30, True, 0),
-                                           (210, False, 0), (210, True, 1)]:
+    for time_limit, concurrent, step_share, to_lns in [
+            (60, True, 0.1, 1), (60, False, 0.1, 0), (30, True, None, 0), (30, True, 0.1, 1),
+            (210, False, 0.1, 0), (210, True, 0.1, 1)]:
         res = solve(inst, 2, time_limit=time_limit,
-                    params=dataclasses.replace(params, concurrent=concurrent))
+                    params=dataclasses.replace(params, concurrent=concurrent,
+                                               lns_step_share=step_share))
         _valid(res, inst, optimum)
         assert res.objective == pytest.approx(optimum, abs=1e-6)
         assert res.counts["bp_skipped"] == 1 and res.counts["bp_to_lns"] == to_lns
@@ -1165,6 +1169,78 @@ def test_the_solve_prices_on_one_thread_while_the_concurrent_master_runs(
     assert started and res.counts["dive_steps"] > 0
     assert {t for t, running in calls if not running} == {2}
     assert {t for t, running in calls if running} == {1}
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
+@pytest.mark.parametrize(("into_lns", "age", "poll"), [
+    (100.0, "fresh", True), (100.0, "none", True), (100.0, "fresh", False),
+    (None, "fresh", False), (100.0, "old", False)])
+def test_a_concurrent_master_near_its_end_searches_on_beside_fix_and_reprice(
+        monkeypatch: pytest.MonkeyPatch, into_lns: float | None, age: str,
+        poll: bool) -> None:
+    # tiny-relay with 2 UAVs, the tree left out (its share goes to fix-and-reprice), the
+    # in-process integer masters finding nothing (the start plan, θ = 0, is the incumbent);
+    # the concurrent master is held "running" until fix-and-reprice has started. Within
+    # concurrent_into_lns steps of its end, with its latest plan just found ("fresh") or none
+    # yet ("none"), it is not asked for its plan: fix-and-reprice is given ``arrivals``,
+    # which answers with the master's plan once it has ended (here the optimum 0.25025), and
+    # adopting it makes it the result; when fix-and-reprice ends without asking (poll off),
+    # the solve still waits for that plan. With None, or with its latest plan older than
+    # INTO_LNS_QUIET_STEPS steps ("old"), it is asked at once and fix-and-reprice gets no
+    # ``arrivals`` (this fake master holds its plan back then: nothing is asserted of J)
+    from formulations.background import BackgroundRepair
+
+    released = [False]
+    interrupted: list[bool] = []
+
+    class Late(BackgroundRepair):
+        def done(self) -> bool:
+            return self.collected or (released[0] and super().done())
+
+        def result(self, timeout: float | None = 0.0) -> Any:
+            return super().result(None) if released[0] else None
+
+        def interrupt(self) -> None:
+            interrupted.append(True)
+            super().interrupt()
+
+        def since_last_plan(self) -> float | None:
+            return {"fresh": 0.0, "old": 1e6, "none": None}[age]
+
+    real = SOLVE_MODULE.repair
+    inst = instances.parse(instance_doc("tiny-relay"))
+    optimum = TINY["tiny-relay"][1][2][2]
+    got: list[Any] = []
+
+    def nothing(*a: Any, **kw: Any) -> Any:
+        return dataclasses.replace(real(*a, **kw), plan=None, objective=None)
+
+    def reprice(cg: Any, start: Any, start_j: float, *a: Any, **kw: Any) -> Any:
+        arrivals = kw.get("arrivals")
+        got.append(arrivals)
+        released[0] = True
+        if arrivals is None or not poll:
+            return start, start_j, {"tried": 0, "improved": 0}
+        t0 = time.perf_counter()
+        while (came := arrivals()) is None and time.perf_counter() - t0 < 30:
+            time.sleep(0.05)
+        assert came is not None
+        return came[0], came[1], {"tried": 0, "improved": 0, "adopted": 1}
+
+    monkeypatch.setattr(SOLVE_MODULE, "BackgroundRepair", Late)
+    monkeypatch.setattr(SOLVE_MODULE, "repair", nothing)
+    monkeypatch.setattr(SOLVE_MODULE, "improve", reprice)
+    params = dataclasses.replace(FAST, bp_min_nodes=10**9, concurrent_into_lns=into_lns)
+    res = solve(inst, 2, time_limit=60, params=params)
+    assert res.counts["bp_to_lns"] == 1 and len(got) == 1
+    if into_lns is None or age == "old":
+        assert got == [None] and interrupted == [True]
+        return
+    assert got[0] is not None and interrupted == []
+    _valid(res, inst, optimum)
+    assert res.objective == pytest.approx(optimum, abs=1e-6)
+    assert res.source == "concurrent-integer-master"
+    assert res.counts["lns_adopted"] == int(poll)
 
 
 def test_fix_and_reprice_improvements_become_the_incumbent_as_they_come(

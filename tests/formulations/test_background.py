@@ -38,6 +38,31 @@ def test_background_master_returns_the_hand_optimum(name: str, uavs: int) -> Non
     assert bg.result() is None          # a result is handed out once
 
 
+def test_the_child_tells_when_it_found_its_latest_plan() -> None:
+    # before its first plan (here: while its interpreter starts) and once collected, None;
+    # after its search found plans, the seconds since the latest one, which grow
+    inst = instances.parse(instance_doc("tiny-relay"))
+    master = lp_bound(inst, 2).master
+    assert master is not None
+    bg = BackgroundRepair(inst, 2, [c.sortie for c in master.columns], time_limit=20,
+                          relay="optimistic", progress=True)
+    assert bg.since_last_plan() is None
+    t0 = time.perf_counter()
+    while not bg.done() and time.perf_counter() - t0 < 30:
+        time.sleep(0.05)
+    first = bg.since_last_plan()
+    assert first is not None and 0.0 <= first < 30
+    time.sleep(0.2)
+    second = bg.since_last_plan()
+    assert second is not None and second >= first + 0.1
+    assert bg.result(timeout=None) is not None and bg.since_last_plan() is None
+    # without progress the child says nothing
+    quiet = BackgroundRepair(inst, 2, [c.sortie for c in master.columns], time_limit=20,
+                             relay="optimistic")
+    assert quiet.result(timeout=None) is not None
+    assert quiet.since_last_plan() is None
+
+
 def test_background_failure_is_reported_not_raised() -> None:
     # repair refuses the rounding share 0: the child reports the ValueError, the caller goes on
     inst = instances.parse(instance_doc("tiny-hover"))

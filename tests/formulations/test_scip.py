@@ -102,7 +102,27 @@ def test_a_rearmed_watch_stops_the_resumed_search_at_its_next_plan() -> None:
     assert not watch.fired and watch.reason == ""
     m.optimize()
     assert watch.fired and watch.reason == "reached" and str(m.getStatus()) == "userinterrupt"
-    assert m.getPrimalbound() > first and m.getNSols() == n_sols + 1
+    assert m.getPrimalbound() > first and m.getNSols() > n_sols
+
+
+def test_on_best_hears_every_new_plan_and_an_error_stops_the_search() -> None:
+    m = _knapsack()
+    m.setParam("limits/nodes", 200)
+    heard: list[float] = []
+    StallWatch(m, None, on_best=heard.append)
+    m.optimize()
+    # (SCIP also stores plans that are not new incumbents: getNSols counts those too)
+    assert len(heard) >= 2 and all(a < b for a, b in zip(heard, heard[1:]))
+    assert heard[-1] == m.getPrimalbound()
+    m2 = _knapsack()
+
+    def failing(objective: float) -> None:
+        raise OSError("disk full")
+
+    watch = StallWatch(m2, None, on_best=failing)
+    m2.optimize()
+    assert watch.fired and isinstance(watch.error, OSError)
+    assert str(m2.getStatus()) == "userinterrupt" and m2.getNNodes() <= 1
 
 
 def test_stop_above_no_plan_reaches_lets_the_search_go_on() -> None:
