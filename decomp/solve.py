@@ -545,16 +545,22 @@ class _Solve:
     def end_into_lns(self) -> None:
         """A concurrent master left searching beside fix-and-reprice and not collected when
         that ended (a local optimum, or a last step past the master's end): its plan is
-        waited for until the master's end, then asked for, not thrown away."""
+        waited for, not thrown away. Until ``min_integer_s`` before the limit when no tree
+        would resume (the master ends by itself, its completion can take it past its
+        nominal end); else until a second after that end (it started up to a second later),
+        and then it is asked for its plan, with the time to the limit to hand it on."""
         bg, tl = self.bg, self.time_limit
-        if not self.bg_into_lns or bg is None or bg.collected or self.interrupted or tl is None:
+        if not self.bg_into_lns or bg is None or bg.collected or self.interrupted or \
+                tl is None or self.closed():
             return
         try:
-            end = min(self.bg_end or 0.0, tl - self.p.min_integer_s)
+            end = tl - self.p.min_integer_s
+            if self.tree_resumes():
+                end = min(end, (self.bg_end or 0.0) + 1.0)
             self.take_background(max(0.0, end - self.elapsed()))
             if not bg.collected:
                 bg.interrupt()
-                self.take_background(max(0.0, min(TWIN_GRACE_S, tl - self.elapsed())))
+                self.take_background(max(0.0, tl - self.elapsed()))
         except KeyboardInterrupt:
             self.interrupted = True
 

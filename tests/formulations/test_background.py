@@ -59,8 +59,11 @@ def test_the_child_tells_when_it_found_its_latest_plan() -> None:
     # without progress the child says nothing
     quiet = BackgroundRepair(inst, 2, [c.sortie for c in master.columns], time_limit=20,
                              relay="optimistic")
+    t0 = time.perf_counter()
+    while not quiet.done() and time.perf_counter() - t0 < 30:
+        time.sleep(0.05)
+    assert quiet.done() and quiet.since_last_plan() is None     # (before it is collected)
     assert quiet.result(timeout=None) is not None
-    assert quiet.since_last_plan() is None
 
 
 def test_background_failure_is_reported_not_raised() -> None:
