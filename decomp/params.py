@@ -365,11 +365,14 @@ class SolveParams:
         step whether it has ended with a better plan, and then goes on from that plan
         (:func:`decomp.lns.improve` ``arrivals``; when fix-and-reprice ends first, the solve
         waits for the master's end, then asks). None: always asked. Not with
-        ``lns_second_search`` or ``lns_pipeline`` (they use the second core). At 30 s on
-        sf-small with 9 UAVs, asking at once lost 0.076 of J at the median (0.5250 in 8 runs
-        against 0.6006 in 12 of the code before); with this rule 0.5965 (12 runs), and 0.1076
-        with 3 UAVs where asking at once gave 0.1216 (8 runs each; docs/benchmarks.md,
-        "Fix-and-reprice after the tree's share at 30 s").
+        ``lns_second_search`` or ``lns_pipeline`` (they use the second core). With the
+        defaults it acts from about 120 s (where the left-out tree's share goes to
+        fix-and-reprice) or after a tree stopped early. Measured at 30 s with
+        ``LNS_MIN_UAVS = 2`` on sf-small with 9 UAVs: asking at once lost 0.076 of J at the
+        median (0.5250 in 8 runs against 0.6006 in 16 of the defaults); with this rule 0.5919
+        (16 runs), and with 3 UAVs 0.1056 (12; 0.1056 in 20 of the defaults) where asking at
+        once gave 0.1216 (8; docs/benchmarks.md, "Fix-and-reprice after the tree's share at
+        30 s").
     integer_twin
         With ``concurrent`` on and no concurrent integer master started (too many root paths,
         ``concurrent_max_paths``), a second search of the in-process integer master's own

@@ -77,11 +77,11 @@ TWIN_GRACE_S = 3.0
 
 #: A tree left out beside the concurrent integer master gives its share to fix-and-reprice
 #: when that share holds this many of its small integer masters (``lns_repair_s`` each, or
-#: ``lns_step_share`` of the time limit when that is less: with the default shares always
-#: then, since bp_share > 2 × lns_step_share). With 3, 30 s and 60 s solves gave the share to
-#: the in-process integer master, which found nothing on sf-small (docs/benchmarks.md,
-#: "Fix-and-reprice after the tree's share at 30 s").
-LNS_MIN_UAVS = 2
+#: ``lns_step_share`` of the time limit when that is less; with the default shares the
+#: second never decides it, since bp_share < 3 × lns_step_share). With 2, 30 s and 60 s
+#: solves too give it to fix-and-reprice: on sf-small at 30 s that was level in 12–16 runs
+#: of each (docs/benchmarks.md, "Fix-and-reprice after the tree's share at 30 s").
+LNS_MIN_UAVS = 3
 
 #: The concurrent master searches on beside fix-and-reprice
 #: (:attr:`SolveParams.concurrent_into_lns`) only when its latest plan is at most this many

@@ -129,17 +129,17 @@ def test_a_tree_too_slow_for_its_share_is_left_out() -> None:
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
 def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and_reprice(
         ) -> None:
-    # tiny-relay with 2 UAVs, the tree left out: its share (0.25 · 60 s) holds two of
+    # tiny-relay with 2 UAVs, the tree left out: its share (0.25 · 60 s) holds three of
     # fix-and-reprice's 5 s integer masters (LNS_MIN_UAVS), so it goes there when the
     # concurrent master runs, and to the integer master when it does not, or when the share is
-    # smaller (30 s: 7.5 s, with steps of 5 s; of 3 s, a tenth of the limit, it holds two);
-    # without the concurrent master it stays the integer master's at long limits too (210 s)
+    # smaller (30 s: 7.5 s, with steps of 5 s or of 3 s, a tenth of the limit); without the
+    # concurrent master it stays the integer master's at long limits too (210 s)
     inst = instances.parse(instance_doc("tiny-relay"))
     optimum = TINY["tiny-relay"][1][2][2]
     params = dataclasses.replace(FAST, bp_min_nodes=10**9)
     for time_limit, concurrent, step_share, to_lns in [
-            (60, True, 0.1, 1), (60, False, 0.1, 0), (30, True, None, 0), (30, True, 0.1, 1),
-            (210, False, 0.1, 0), (210, True, 0.1, 1)]:
+            (60, True, None, 1), (60, False, None, 0), (30, True, None, 0), (30, True, 0.1, 0),
+            (210, False, None, 0), (210, True, None, 1)]:
         res = solve(inst, 2, time_limit=time_limit,
                     params=dataclasses.replace(params, concurrent=concurrent,
                                                lns_step_share=step_share))
