@@ -417,6 +417,15 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             return status == "reached" and stop_above is not None and watch is not None \
                 and time_limit is not None and not interrupted
 
+        def resume() -> str:
+            # SCIP goes on where it stopped, its solving time counting on; the status
+            assert watch is not None
+            watch.rearm()
+            m.setParam("limits/time", float(m.getSolvingTime()) + max(0.0, left()) *
+                       (share if narrowed and not widened else 1.0))
+            search()
+            return selection_status()
+
         while True:
             sol = m.getBestSol()
             xv = [int(round(float(m.getSolVal(sol, v)))) for v in x]
@@ -431,8 +440,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                 # a selection completed before (a new incumbent can keep x and change only
                 # the other variables), or no time to complete one after a resumed search
                 if xv in completed and resumable() and left() > 0.0:
-                    status = _resume(m, watch, left() * (
-                        share if narrowed and not widened else 1.0), search, selection_status)
+                    status = resume()
                     interrupted = interrupted or status == "userinterrupt"
                     continue
                 break
@@ -477,8 +485,7 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             if not resumable() or stop_above is None or left() <= 0.0 or (
                     done.milp_objective is not None and done.milp_objective > stop_above):
                 break
-            status = _resume(m, watch, left() * (share if narrowed and not widened else 1.0),
-                             search, selection_status)
+            status = resume()
             interrupted = interrupted or status == "userinterrupt"
         assert best_done is not None      # (the first selection is always completed)
         done, xv, sel_objective, sel_status = best_done
@@ -492,7 +499,6 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                                   "selection_objective": sel_objective,
                                   "paths_used": sum(1 for v in xv if v > 0)})
     restricted = narrowed and not widened
-    rmeta = rounding_meta()
     sol = m.getBestSol()
 
     def val(v: Any) -> float:
@@ -516,18 +522,8 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
         bound = None
     return RepairResult(status, J, plan, time.perf_counter() - t0, S,
                          milp_objective=float(m.getSolObjVal(sol)), bound=bound,
-                         meta={**rmeta, **stop_meta,
+                         meta={**rounding_meta(), **stop_meta,
                                "paths_used": sum(1 for v in xv if v > 0)})
-
-
-def _resume(m: Any, watch: Any, seconds: float, search: Callable[[], None],
-            status_of: Callable[[], str]) -> str:
-    """Resume SCIP's interrupted search of ``m`` for ``seconds`` more (SCIP goes on where it
-    stopped; its solving time counts on), the watch rearmed; the search's status."""
-    watch.rearm()
-    m.setParam("limits/time", float(m.getSolvingTime()) + max(0.0, seconds))
-    search()
-    return status_of()
 
 
 def _extract(inst: Instance, paths: list[Sortie], pcls: list[int],

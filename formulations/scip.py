@@ -95,6 +95,8 @@ class StallWatch:
                     watch._last = now
                     # (the new plan's own objective: at this event SCIP 10 has not yet
                     # updated its primal bound, which is the previous plan's)
+                    if watch.on_best is None and watch.stop_above is None:
+                        return
                     new = float(self.model.getSolObjVal(self.model.getBestSol()))
                     if watch.on_best is not None:
                         try:
