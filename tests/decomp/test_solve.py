@@ -381,7 +381,7 @@ def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
     # the gap in its share, it stops at its first check (three nodes and a tenth of its
     # share); asked for nothing (0), it runs on past that (no node limit: as above)
     def run(progress: float, **kw: Any) -> Result:
-        return solve(sf_micro, 2, time_limit=20,
+        return solve(sf_micro, 2, time_limit=12,
                      params=dataclasses.replace(FAST, dive=False, bp_min_nodes=None,
                                                 bp_min_progress=progress, bp_resume=False,
                                                 bp_node_limit=None, **kw))
@@ -399,17 +399,20 @@ def test_a_tree_whose_bound_falls_too_slowly_stops_for_fix_and_reprice(
 
 
 def test_a_stopped_tree_resumes_when_fix_and_reprice_is_done(
-        sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture) -> None:
-    # the paced tree above, with 30 s: fix-and-reprice (two single UAVs and the pair, 3 s
-    # masters: a tenth of the limit) ends with more than RESUME_MIN_S left, and the tree goes
-    # on from its open nodes: more nodes than when it stopped and a tree bound no higher (a
-    # tree started again at the root would be back at the root's bound), still above the
-    # optimum. The tree's two summary lines give the nodes and the bounds before and after
+        sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture,
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # the paced tree above, with 18 s: fix-and-reprice (two single UAVs and the pair, 1.8 s
+    # masters: a tenth of the limit) ends with more than RESUME_MIN_S (4 s here; about 10 s
+    # were left on 2026-12-25, and the resumed tree went from 3 nodes to 63) left, and the
+    # tree goes on from its open nodes: more nodes than when it stopped and a tree bound no
+    # higher (a tree started again at the root would be back at the root's bound), still
+    # above the optimum. The tree's two summary lines give the nodes and the bounds before and after
+    monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_S", 4.0)
     params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_node_limit=None)
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
-        res = solve(sf_micro, 2, time_limit=30, params=params)
+        res = solve(sf_micro, 2, time_limit=18, params=params)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
-    assert res.counts["bp_paced"] == 1 and res.timings["total"] < 30.5
+    assert res.counts["bp_paced"] == 1 and res.timings["total"] < 18.5
     assert res.counts["bp_resumed"] == 1
     found = _tree_lines(caplog)
     assert len(found) == 2
@@ -427,13 +430,13 @@ def test_a_tree_that_used_its_share_resumes_when_fix_and_reprice_is_done(
         sf_micro: instances.Instance, caplog: pytest.LogCaptureFixture,
         monkeypatch: pytest.MonkeyPatch) -> None:
     # a tree neither paced nor judged on progress runs to the end of its share (a tenth of
-    # the 24 s, after the LP's, the dive's and the integer master's: 14.4 s); one pass of
-    # fix-and-reprice over the two UAVs (1 s masters) ends with time for more than
-    # RESUME_MIN_NODES nodes (one here) at the tree's pace (about 0.1-0.4 s a node) left of
-    # the 7.6 s, though less than RESUME_MIN_S (made huge here), and the tree goes on to
-    # half a second before the limit (before, only a paced or stalled tree did: on sf-micro
-    # with 2 UAVs at 60 s, 11 s were left idle; then a tree resumed only with RESUME_MIN_S,
-    # 10 s, left, and stopped min_integer_s before the limit: 11.6 s were idle)
+    # the 16 s, after the LP's, the dive's and the integer master's: 5-8 s of tree on
+    # 2026-12-25); one pass of fix-and-reprice over the two UAVs (1 s masters) ends with time
+    # for more than RESUME_MIN_NODES nodes (one here) at the tree's pace (about 0.1-0.4 s a
+    # node) left (about 5 s), though less than RESUME_MIN_S (made huge here), and the tree
+    # goes on to half a second before the limit (before, only a paced or stalled tree did:
+    # on sf-micro with 2 UAVs at 60 s, 11 s were left idle; then a tree resumed only with
+    # RESUME_MIN_S, 10 s, left, and stopped min_integer_s before the limit: 11.6 s were idle)
     # (restarts of fix-and-reprice wait: without bp_min_progress, until the tree ends)
     monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_S", 1e9)
     monkeypatch.setattr(SOLVE_MODULE, "RESUME_MIN_NODES", 1)
@@ -441,9 +444,9 @@ def test_a_tree_that_used_its_share_resumes_when_fix_and_reprice_is_done(
                                  bp_min_progress=None, bp_share=0.1, lns_rounds=1,
                                  lns_pairs=False, lns_repair_s=1.0)
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
-        res = solve(sf_micro, 2, time_limit=24, params=params)
+        res = solve(sf_micro, 2, time_limit=16, params=params)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
-    assert res.counts["bp_resumed"] == 1 and 23.0 < res.timings["total"] < 24.5
+    assert res.counts["bp_resumed"] == 1 and 15.0 < res.timings["total"] < 16.5
     assert res.counts["bp_paced"] == 0 and res.counts["bp_stalled"] == 0
     found = _tree_lines(caplog)
     assert [line[3] for line in found] == ["time_limit", "time_limit"]
@@ -460,7 +463,7 @@ def test_a_tree_does_not_resume_for_fewer_nodes_than_worth_it(
     params = dataclasses.replace(FAST, bp_node_limit=None, bp_min_nodes=None,
                                  bp_min_progress=None, bp_share=0.1, lns_rounds=1,
                                  lns_pairs=False, lns_repair_s=1.0)
-    res = solve(sf_micro, 2, time_limit=24, params=params)
+    res = solve(sf_micro, 2, time_limit=16, params=params)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["bp_resumed"] == 0 and res.counts["bp_nodes"] > 0
 
@@ -485,10 +488,10 @@ def test_restarts_wait_for_the_resumed_tree_until_its_bound_falls_too_slowly(
                                  bp_min_progress=1e9, bp_share=0.1, lns_rounds=1,
                                  lns_pairs=False, lns_repair_s=1.0, lns_restarts=3)
     with caplog.at_level(logging.INFO, logger="uavdecomp"):
-        res = solve(sf_micro, 2, time_limit=24, params=params)
+        res = solve(sf_micro, 2, time_limit=16, params=params)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["bp_resumed"] == 1 and res.counts["bp_stalled"] == 1
-    assert res.timings["total"] < 24.5
+    assert res.timings["total"] < 16.5
     assert _tree_lines(caplog)[1][3] == "progress"         # the resumed tree
     assert len(calls) == 2 and calls[0][1] == []          # the first search waited
     (first_j, _), (second_j, rest) = calls
