@@ -322,7 +322,7 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
     monkeypatch.setattr(SOLVE_MODULE, "improve", improve)
     params = dataclasses.replace(FAST, dive=False, bp_min_nodes=10**6, bp_resume=False,
                                  lns_lift=0.05, lns_near=10, lns_order="most_dependents")
-    res = solve(sf_micro, 2, time_limit=20, params=params)
+    res = solve(sf_micro, 2, time_limit=12, params=params)
     _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
     assert res.counts["lns_tried"] == len(calls) >= 1
     assert searches and all(kw["order"] == "most_dependents" for kw in searches)
@@ -335,7 +335,7 @@ def test_fix_and_reprice_options_reach_its_integer_masters(
         monkeypatch.setattr(SOLVE_MODULE, "BackgroundRepair",
                             _recording(SOLVE_MODULE.BackgroundRepair, children))
         calls.clear()
-        res = solve(sf_micro, 2, time_limit=20,
+        res = solve(sf_micro, 2, time_limit=12,
                     params=dataclasses.replace(params, lns_pipeline=True))
         _valid(res, sf_micro, SF_MICRO_OPTIMUM[2])
         assert children and res.counts["lns_tried"] == len(calls) + len(children)
