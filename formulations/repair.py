@@ -119,7 +119,9 @@ class RepairResult:
         (``rounding_source``: ``lp``, ``fallback`` or ``none``), whether the rounding was solved
         and whether the whole model was searched after it; ``interrupted`` (True) when a
         Ctrl-C ended SCIP's search: SCIP catches SIGINT, so no KeyboardInterrupt follows and
-        the caller must stop as after one (the plan is the best found before it).
+        the caller must stop as after one (the plan is the best found before it); also when,
+        under the optimistic relay, a KeyboardInterrupt came after a first completion (the
+        best completion is then returned, not the exception).
     """
 
     status: str
@@ -426,39 +428,39 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             search()
             return selection_status()
 
-        while True:
-            sol = m.getBestSol()
-            xv = [int(round(float(m.getSolVal(sol, v)))) for v in x]
-            chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
-            rest = None
-            if time_limit is not None:
-                rest = float(time_limit) - (time.perf_counter() - t0)
-                if not completed:
-                    rest = max(0.25 * float(time_limit), rest)
-            if completed and (xv in completed or (
-                    rest is not None and rest < MIN_RESUMED_COMPLETION_S)):
-                # a selection completed before (a new incumbent can keep x and change only
-                # the other variables), or no time to complete one after a resumed search
-                if xv in completed and resumable() and left() > 0.0:
-                    status = resume()
-                    interrupted = interrupted or status == "userinterrupt"
-                    continue
-                break
-            if interrupted or status == "stopped":
-                # (after stop_when, e.g. a better plan from elsewhere, the completion only
-                # makes this selection's plan: it gets as little time as after a Ctrl-C)
-                rest = INTERRUPT_COMPLETION_S if rest is None else \
-                    min(rest, INTERRUPT_COMPLETION_S)
-            if resumable() and rest is not None:
-                # (a search may follow: the completion gets the time held back for it)
-                rest = min(rest, held)
-            # the relays the optimistic selection did not need: the relay candidates of the
-            # whole pool, so that a spare UAV can still close a multi-hop chain (those of the
-            # chosen sorties are among them, so the completion derives none of its own), but
-            # only those a spare UAV could fly: where the chosen sorties keep a whole class
-            # airborne, no UAV of it is left for a relay (on sf-large with 15 UAVs this left
-            # the completion's presolve to fix all 2290 candidates to 0, in 13 s)
-            try:
+        try:
+            while True:
+                sol = m.getBestSol()
+                xv = [int(round(float(m.getSolVal(sol, v)))) for v in x]
+                chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
+                rest = None
+                if time_limit is not None:
+                    rest = float(time_limit) - (time.perf_counter() - t0)
+                    if not completed:
+                        rest = max(0.25 * float(time_limit), rest)
+                if completed and (xv in completed or (
+                        rest is not None and rest < MIN_RESUMED_COMPLETION_S)):
+                    # a selection completed before (a new incumbent can keep x and change only
+                    # the other variables), or no time to complete one after a resumed search
+                    if xv in completed and resumable() and left() > 0.0:
+                        status = resume()
+                        interrupted = interrupted or status == "userinterrupt"
+                        continue
+                    break
+                if interrupted or status == "stopped":
+                    # (after stop_when, e.g. a better plan from elsewhere, the completion only
+                    # makes this selection's plan: it gets as little time as after a Ctrl-C)
+                    rest = INTERRUPT_COMPLETION_S if rest is None else \
+                        min(rest, INTERRUPT_COMPLETION_S)
+                if resumable() and rest is not None:
+                    # (a search may follow: the completion gets the time held back for it)
+                    rest = min(rest, held)
+                # the relays the optimistic selection did not need: the relay candidates of the
+                # whole pool, so that a spare UAV can still close a multi-hop chain (those of the
+                # chosen sorties are among them, so the completion derives none of its own), but
+                # only those a spare UAV could fly: where the chosen sorties keep a whole class
+                # airborne, no UAV of it is left for a relay (on sf-large with 15 UAVs this left
+                # the completion's presolve to fix all 2290 candidates to 0, in 13 s)
                 spare = spare_relays(cand.relays, chosen, [c_[3] for c_ in cls],
                                      inst.n_epochs, [c_[1] for c_ in cls])
                 # the selection itself, no relay flown, is the completion's start: SCIP
@@ -471,22 +473,23 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                               time_limit=rest, relay_columns=False, verbose=verbose,
                               method=method, policy=policy, classes=classes,
                               stall_s=stall_s, floor=floor)
-            except KeyboardInterrupt:
-                if best_done is None:
-                    raise
-                interrupted = True        # (between SCIP's calls: the best completion so far)
-                break
-            if best_done is None or (done.objective is not None and (
-                    best_done[0].objective is None or done.objective > best_done[0].objective)):
-                best_done = (done, xv, float(m.getSolObjVal(sol)), status)
-            completed.append(xv)
-            # a Ctrl-C (or the caller's interrupt) that SCIP caught in the completion ends it
-            interrupted = interrupted or bool(done.meta.get("interrupted"))
-            if not resumable() or stop_above is None or left() <= 0.0 or (
-                    done.milp_objective is not None and done.milp_objective > stop_above):
-                break
-            status = resume()
-            interrupted = interrupted or status == "userinterrupt"
+                if best_done is None or (done.objective is not None and (
+                        best_done[0].objective is None or done.objective > best_done[0].objective)):
+                    best_done = (done, xv, float(m.getSolObjVal(sol)), status)
+                completed.append(xv)
+                # a Ctrl-C (or the caller's interrupt) that SCIP caught in the completion ends it
+                interrupted = interrupted or bool(done.meta.get("interrupted"))
+                if not resumable() or stop_above is None or left() <= 0.0 or (
+                        done.milp_objective is not None and done.milp_objective > stop_above):
+                    break
+                status = resume()
+                interrupted = interrupted or status == "userinterrupt"
+        except KeyboardInterrupt:
+            # (in Python, outside SCIP's calls, which catch SIGINT themselves: in a completion
+            # or in the loop around them) the best completion so far, once there is one
+            if best_done is None:
+                raise
+            interrupted = True
         assert best_done is not None      # (the first selection is always completed)
         done, xv, sel_objective, sel_status = best_done
         return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,

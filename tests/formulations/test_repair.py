@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 import types
+from typing import Any
 
 import numpy as np
 import pytest
@@ -177,6 +178,19 @@ def test_repair_stop_above_completes_the_first_plan_above_it_or_resumes(
     assert res2.objective > res.objective
     rep2 = check(inst, res2.plan)
     assert rep2.feasible and rep2.objective == pytest.approx(res2.objective, abs=1e-9)
+    # a Ctrl-C in Python as the search resumes (SCIP catches SIGINT only inside its calls):
+    # the first completion is returned, checked, and the result says it was interrupted
+    import formulations.scip as scip
+
+    def interrupt(self: Any) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(scip.StallWatch, "rearm", interrupt)
+    res3 = repair(inst, 2, [c.sortie for c in master.columns], time_limit=60,
+                  relay="optimistic", stop_above=(s1 + c1) / 2)
+    assert res3.meta["interrupted"] is True and res3.meta["completions"] == 1
+    assert res3.plan is not None and res3.objective == pytest.approx(res.objective, abs=1e-9)
+    assert check(inst, res3.plan).feasible
 
 
 def test_a_search_stop_when_ends_returns_its_checked_plan(
