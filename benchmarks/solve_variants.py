@@ -175,6 +175,10 @@ def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
             "phases_s": round(phases[-1].time_s, 2) if phases else "",
             "lns_tried": res.counts.get("lns_tried", 0),
             "lns_improved": res.counts.get("lns_improved", 0),
+            # the concurrent master left searching beside fix-and-reprice, and its plans
+            # that fix-and-reprice went on from
+            "into_lns": res.counts.get("concurrent_into_lns", 0),
+            "lns_adopted": res.counts.get("lns_adopted", 0),
             "bp_nodes": res.counts.get("bp_nodes", 0),
             "bp_complete": int(bool(res.counts.get("bp_complete", 0))),
             # where the time went (s; 0 for a phase that did not run)

@@ -82,18 +82,19 @@ class Result:
         (``SolveParams.integer_twin``), ``total``: all but ``compile``).
     counts
         Sizes: ``columns`` in the pool, ``paths`` of the integer master, ``dive_steps``,
-        ``dive_rounds``, ``bp_skipped`` (1 when the tree was left out), ``bp_to_lns`` (1 when
-        its share went to fix-and-reprice), ``concurrent`` (1 when a concurrent integer master
-        ran), ``twin`` (1 when the integer master's twin ran), ``lns_tried``,
-        ``lns_improved`` and ``lns_lifted`` (fix-and-reprice's steps, single UAVs or pairs,
-        those that raised the J of the plan their search started from, and those that moved
-        the plan on a plateau of θ without raising J: ``SolveParams.lns_lift``),
-        ``lns_restarted`` (its starts again from other plans after local optima:
-        ``SolveParams.lns_restarts``), and the tree's ``bp_nodes``, ``bp_open``,
-        ``bp_unresolved``, ``bp_complete``, ``bp_paced`` (1 when it stopped for its pace),
-        ``bp_stalled`` (1 when it stopped because its bound fell too slowly, in its share or
-        resumed, with fix-and-reprice's restarts waiting) and
-        ``bp_resumed`` (1 when it went on after fix-and-reprice, in the time left).
+        ``dive_rounds``, ``bp_skipped`` (1 when the tree was left out), ``bp_to_lns`` (1 when its
+        share went to fix-and-reprice), ``concurrent`` (1 when a concurrent integer master ran),
+        ``twin`` (1 when the integer master's twin ran), ``lns_tried``, ``lns_improved`` and
+        ``lns_lifted`` (fix-and-reprice's steps, single UAVs or pairs, those that raised the J of
+        the plan their search started from, and those that moved the plan on a plateau of θ without
+        raising J: ``SolveParams.lns_lift``), ``lns_restarted`` (its starts again from other plans
+        after local optima: ``SolveParams.lns_restarts``), ``lns_adopted`` (its steps that went on
+        from a better plan of the concurrent master), ``concurrent_into_lns`` (1 when that master
+        searched on beside fix-and-reprice: ``SolveParams.concurrent_into_lns``), and the tree's
+        ``bp_nodes``, ``bp_open``, ``bp_unresolved``, ``bp_complete``, ``bp_paced`` (1 when it
+        stopped for its pace), ``bp_stalled`` (1 when it stopped because its bound fell too slowly,
+        in its share or resumed, with fix-and-reprice's restarts waiting) and ``bp_resumed`` (1 when
+        it went on after fix-and-reprice, in the time left).
     message
         A note for the user (what stopped, what was skipped).
     incumbents

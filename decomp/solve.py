@@ -1161,6 +1161,7 @@ class _Solve:
                        "lns_lifted": info.get("lifted", 0),
                        "lns_restarted": info.get("restarted", 0),
                        "lns_adopted": info.get("adopted", 0),
+                       "concurrent_into_lns": int(self.bg_into_lns),
                        **({} if tree is None else {
                            "bp_nodes": tree.nodes, "bp_open": tree.open_nodes,
                            "bp_unresolved": tree.unresolved, "bp_complete": tree.complete,

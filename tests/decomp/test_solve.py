@@ -1238,8 +1238,10 @@ def test_a_concurrent_master_near_its_end_searches_on_beside_fix_and_reprice(
     assert res.counts["bp_to_lns"] == 1 and len(got) == 1
     if into_lns is None or age == "old":
         assert got == [None] and interrupted == [True]
+        assert res.counts["concurrent_into_lns"] == 0
         return
     assert got[0] is not None and interrupted == []
+    assert res.counts["concurrent_into_lns"] == 1
     _valid(res, inst, optimum)
     assert res.objective == pytest.approx(optimum, abs=1e-6)
     assert res.source == "concurrent-integer-master"
