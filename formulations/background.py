@@ -16,6 +16,7 @@ ordinary :class:`~formulations.repair.RepairResult`, to be checked like any othe
 
 from __future__ import annotations
 
+import os
 import pickle
 import signal
 import subprocess
@@ -30,6 +31,9 @@ from instances import Instance
 
 from .plan import Sortie
 from .repair import RepairResult, repair
+
+#: The environment variable that gives the child its parent's process id.
+PARENT_ENV = "UAVDECOMP_BACKGROUND_PARENT"
 
 
 class BackgroundRepair:
@@ -51,7 +55,9 @@ class BackgroundRepair:
     Notes
     -----
     Ctrl-C reaches the child too (it is in the caller's process group): SCIP stops and the child
-    still writes its best plan, which :meth:`result` then returns.
+    still writes its best plan, which :meth:`result` then returns. On Linux the child also ends
+    when the caller dies without collecting it (killed, or its terminal closed): its search
+    would otherwise run on, to its time limit or without one, on a core no one reads.
     """
 
     def __init__(self, inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
@@ -70,7 +76,10 @@ class BackgroundRepair:
         self._proc: subprocess.Popen[bytes] | None = subprocess.Popen(
             [sys.executable, "-m", "formulations.background", str(request), str(self._out),
              *([str(self._progress)] if progress else [])],
-            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self._err)
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self._err,
+            env={**os.environ, PARENT_ENV: str(os.getpid())})
+        #: The child's process id.
+        self.pid = self._proc.pid
         #: Whether the result was collected (or the child cancelled): nothing more to wait for.
         self.collected = False
         #: Why no result came (None while it runs or after a result).
@@ -93,6 +102,17 @@ class BackgroundRepair:
         try:
             return max(0.0, time.time() - self._progress.stat().st_mtime)
         except OSError:
+            return None
+
+    def latest_objective(self) -> float | None:
+        """The MILP objective of the child's latest plan (the selection's, under the
+        optimistic relay: its exact completion may score less); None as for
+        :meth:`since_last_plan`."""
+        if self.collected:
+            return None
+        try:
+            return float(self._progress.read_text())
+        except (OSError, ValueError):             # (none yet, or caught mid-write)
             return None
 
     def result(self, timeout: float | None = 0.0) -> RepairResult | None:
@@ -169,7 +189,28 @@ class BackgroundRepair:
         self.cancel()
 
 
+def _die_with_parent() -> None:
+    """End this process when its parent does (Linux: ``PR_SET_PDEATHSIG``; elsewhere
+    nothing)."""
+    parent = os.environ.get(PARENT_ENV)
+    if not sys.platform.startswith("linux") or parent is None:
+        return
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        # PR_SET_PDEATHSIG (1); the signal comes when the thread that started this process
+        # ends, which for a solve is the one that collects its children before it returns
+        if libc.prctl(1, int(signal.SIGKILL), 0, 0, 0) != 0:   # pragma: no cover
+            return
+    except (OSError, AttributeError):                           # pragma: no cover - no prctl
+        return
+    if os.getppid() != int(parent):       # (it died before the call: no signal will come)
+        os._exit(1)
+
+
 def _main(argv: Sequence[str]) -> int:
+    _die_with_parent()
     # interrupt() is a SIGINT from the parent: honour it even where the parent started with
     # SIGINT ignored (nohup, a background job of a shell), which the child would inherit
     signal.signal(signal.SIGINT, signal.default_int_handler)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -46,7 +47,7 @@ def test_the_child_tells_when_it_found_its_latest_plan() -> None:
     assert master is not None
     bg = BackgroundRepair(inst, 2, [c.sortie for c in master.columns], time_limit=20,
                           relay="optimistic", progress=True)
-    assert bg.since_last_plan() is None
+    assert bg.since_last_plan() is None and bg.latest_objective() is None
     t0 = time.perf_counter()
     while not bg.done() and time.perf_counter() - t0 < 30:
         time.sleep(0.05)
@@ -55,7 +56,14 @@ def test_the_child_tells_when_it_found_its_latest_plan() -> None:
     time.sleep(0.2)
     second = bg.since_last_plan()
     assert second is not None and second >= first + 0.1
-    assert bg.result(timeout=None) is not None and bg.since_last_plan() is None
+    # the latest plan's MILP objective: the selection's (optimistic relay), at least the
+    # exact completion's, the hand optimum here
+    latest = bg.latest_objective()
+    res = bg.result(timeout=None)
+    assert res is not None and res.milp_objective is not None and latest is not None
+    assert latest >= res.milp_objective - 1e-9
+    assert res.objective == pytest.approx(TINY["tiny-relay"][1][2][2], abs=1e-6)
+    assert bg.since_last_plan() is None and bg.latest_objective() is None
     # without progress the child says nothing
     quiet = BackgroundRepair(inst, 2, [c.sortie for c in master.columns], time_limit=20,
                              relay="optimistic")
@@ -63,6 +71,7 @@ def test_the_child_tells_when_it_found_its_latest_plan() -> None:
     while not quiet.done() and time.perf_counter() - t0 < 30:
         time.sleep(0.05)
     assert quiet.done() and quiet.since_last_plan() is None     # (before it is collected)
+    assert quiet.latest_objective() is None
     assert quiet.result(timeout=None) is not None
 
 
@@ -154,3 +163,55 @@ def test_ctrl_c_reaches_the_child_and_ends_it_cleanly() -> None:
         assert bg.interrupted and "interrupted" in (bg.error or "")
     else:
         assert res.status == "userinterrupt"
+
+
+_PARENT = """
+import time
+import instances
+from decomp.lp_bound import lp_bound
+from formulations.background import BackgroundRepair
+inst = instances.load("sf-micro")
+pool = [c.sortie for c in lp_bound(inst, 3, time_limit=60).master.columns]
+bg = BackgroundRepair(inst, 3, pool, time_limit=60, relay="optimistic", progress=True)
+while bg.since_last_plan() is None and not bg.done():
+    time.sleep(0.05)
+print(bg.pid, flush=True)
+time.sleep(120)
+"""
+
+
+def _running(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state not in ("Z", "X")             # (a zombie has ended; no one may reap it)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_the_child_ends_when_its_parent_is_killed() -> None:
+    # sf-micro with 3 UAVs over its root pool: the optimistic selection would run to its 60 s
+    # limit (test_repair's Ctrl-C test); once it has a plan, its parent is killed (SIGKILL:
+    # no cleanup of its own), and the child ends within seconds instead of searching on
+    import os
+    import signal
+    import subprocess
+
+    parent = subprocess.Popen([sys.executable, "-c", _PARENT], stdout=subprocess.PIPE,
+                              text=True)
+    child = None
+    try:
+        assert parent.stdout is not None
+        child = int(parent.stdout.readline())
+        assert _running(child)
+        parent.kill()
+        parent.wait(timeout=10)
+        t0 = time.perf_counter()
+        while _running(child) and time.perf_counter() - t0 < 10:
+            time.sleep(0.05)
+        assert not _running(child)
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+        if child is not None and _running(child):
+            os.kill(child, signal.SIGKILL)
