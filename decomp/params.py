@@ -197,7 +197,8 @@ class SolveParams:
         At 300 s on sf-large with 15 UAVs it solved 1 node (docs/benchmarks.md; None: always
         run it). Beside the concurrent integer master, a tree left out gives its share to
         fix-and-reprice instead, when that share holds :data:`decomp.solve.LNS_MIN_UAVS` of
-        its integer masters; without one, the integer master keeps it (at 300 s on sf-large,
+        its integer masters (2 with 2 or 3 UAVs: :func:`decomp.solve.lns_min_steps`); without
+        one, the integer master keeps it (at 300 s on sf-large,
         J 0.4268 against 0.3806 with 15 UAVs and 0.2504 against 0.2286 with 10 under
         ``concurrent=False``, medians; docs/benchmarks.md). A tree that runs stops, too, once
         its measured pace (checked between nodes after a tenth of its share and three nodes,
@@ -364,15 +365,18 @@ class SolveParams:
         none yet): then it searches on beside fix-and-reprice, which is asked before each
         step whether it has ended with a better plan, and then goes on from that plan
         (:func:`decomp.lns.improve` ``arrivals``; when fix-and-reprice ends first, the solve
-        waits for the master's end, then asks). None: always asked. Not with
-        ``lns_second_search`` or ``lns_pipeline`` (they use the second core). With the
-        defaults it acts from about 120 s (where the left-out tree's share goes to
-        fix-and-reprice) or after a tree stopped early. Measured at 30 s with
+        waits for the master's end, then asks). But a master whose latest plan cannot have
+        θ = 0 (:meth:`~formulations.background.BackgroundRepair.latest_objective`) is asked at
+        once while the solve's best plan has θ = 0: fix-and-reprice would only wait for it.
+        None: always asked. Not with ``lns_second_search`` or ``lns_pipeline`` (they use the
+        second core). With the defaults it acts only after a tree stopped early, while the
+        concurrent master is near its end and still finding plans (at 120 s on sf-small that
+        master had ended long before fix-and-reprice started). Measured at 30 s with
         ``LNS_MIN_UAVS = 2`` on sf-small with 9 UAVs: asking at once lost 0.076 of J at the
         median (0.5250 in 8 runs against 0.6006 in 16 of the defaults); with this rule 0.5919
-        (16 runs), and with 3 UAVs 0.1056 (12; 0.1056 in 20 of the defaults) where asking at
-        once gave 0.1216 (8; docs/benchmarks.md, "Fix-and-reprice after the tree's share at
-        30 s").
+        (16 runs). With 3 UAVs, asking at once for the master's plan with θ > 0 raised the
+        median from 0.1056 to 0.1093 in 12 runs each (docs/benchmarks.md, "The concurrent
+        master's plan with θ > 0 handed on at once").
     integer_twin
         With ``concurrent`` on and no concurrent integer master started (too many root paths,
         ``concurrent_max_paths``), a second search of the in-process integer master's own

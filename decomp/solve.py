@@ -80,8 +80,20 @@ TWIN_GRACE_S = 3.0
 #: ``lns_step_share`` of the time limit when that is less; with the default shares the
 #: second never decides it, since bp_share < 3 × lns_step_share). With 2, 30 s and 60 s
 #: solves too give it to fix-and-reprice: on sf-small at 30 s that was level in 12–16 runs
-#: of each (docs/benchmarks.md, "Fix-and-reprice after the tree's share at 30 s").
+#: of each with 3 and 9 UAVs (docs/benchmarks.md, "Fix-and-reprice after the tree's share
+#: at 30 s"); with 3 UAVs it is 2 since, beside a rule that asks the concurrent master for
+#: its plan with θ > 0 at once (:func:`lns_min_steps`).
 LNS_MIN_UAVS = 3
+
+
+def lns_min_steps(n_uavs: int) -> int:
+    """The steps of fix-and-reprice that a left-out tree's share must hold to go to it:
+    :data:`LNS_MIN_UAVS`, and 2 with 2 or 3 UAVs (all UAVs but one, at least two), so at
+    30 s and 60 s too: with 3 UAVs on sf-small the in-process integer master that the share
+    went to found nothing, and fix-and-reprice with it raised the median J at 30 s from
+    0.1056 to 0.1093 (docs/benchmarks.md, "The concurrent master's plan with θ > 0 handed on
+    at once")."""
+    return max(2, min(LNS_MIN_UAVS, int(n_uavs) - 1))
 
 #: The concurrent master searches on beside fix-and-reprice
 #: (:attr:`SolveParams.concurrent_into_lns`) only when its latest plan is at most this many
@@ -536,6 +548,14 @@ class _Solve:
             return False
         if self.bg_end - self.elapsed() > p.concurrent_into_lns * self.step_s:
             return False
+        # one with a plan that cannot have θ = 0 hands it on now when the solve's best has
+        # θ = 0: fix-and-reprice from a plan with θ = 0 would wait for it (sf-small with 3
+        # UAVs: its 0.0579 came just before fix-and-reprice started)
+        rep, latest = self.best_rep, bg.latest_objective()
+        threshold = theta_zero_threshold(self.inst, self.int_kwargs.get("floor"))
+        if rep is not None and rep.theta <= ZERO_THETA and latest is not None and \
+                threshold is not None and latest > threshold:
+            return False
         # one that has stopped finding plans hands on its plan now (sf-small with 3 UAVs,
         # where fix-and-reprice needs the time); one still finding them searches on (9 UAVs),
         # and so does one without a plan yet (it would hand on nothing)
@@ -619,7 +639,7 @@ class _Solve:
         # 300 s its 45 s found a plan above the start plan in 3 of 11 runs, 110 s in 4 of 4,
         # and J was 0.4268 against 0.3806 at the median of four runs; docs/benchmarks.md)
         self.bp_to_lns = self.skip_bp and p.lns_rounds > 0 and self.bg is not None and \
-            p.bp_share * tl >= LNS_MIN_UAVS * self.step_s
+            p.bp_share * tl >= lns_min_steps(self.n) * self.step_s
         if self.skip_bp:
             log.info("branch-and-price left out: about %.0f nodes in its share (fewer than "
                      "%d); %s gets its time", expected, p.bp_min_nodes,

@@ -129,16 +129,17 @@ def test_a_tree_too_slow_for_its_share_is_left_out() -> None:
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
 def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and_reprice(
         ) -> None:
-    # tiny-relay with 2 UAVs, the tree left out: its share (0.25 · 60 s) holds three of
-    # fix-and-reprice's 5 s integer masters (LNS_MIN_UAVS), so it goes there when the
-    # concurrent master runs, and to the integer master when it does not, or when the share is
-    # smaller (30 s: 7.5 s, with steps of 5 s or of 3 s, a tenth of the limit); without the
-    # concurrent master it stays the integer master's at long limits too (210 s)
+    # tiny-relay with 2 UAVs, the tree left out: its share (0.25 · 60 s) holds two of
+    # fix-and-reprice's 5 s integer masters (lns_min_steps: 2 with 2 or 3 UAVs), so it goes
+    # there when the concurrent master runs, and to the integer master when it does not, or
+    # when the share is smaller (30 s: 7.5 s, with steps of 5 s); with steps of 3 s, a tenth
+    # of the limit, the 7.5 s hold two again; without the concurrent master it stays the
+    # integer master's at long limits too (210 s)
     inst = instances.parse(instance_doc("tiny-relay"))
     optimum = TINY["tiny-relay"][1][2][2]
     params = dataclasses.replace(FAST, bp_min_nodes=10**9)
     for time_limit, concurrent, step_share, to_lns in [
-            (60, True, None, 1), (60, False, None, 0), (30, True, None, 0), (30, True, 0.1, 0),
+            (60, True, None, 1), (60, False, None, 0), (30, True, None, 0), (30, True, 0.1, 1),
             (210, False, None, 0), (210, True, None, 1)]:
         res = solve(inst, 2, time_limit=time_limit,
                     params=dataclasses.replace(params, concurrent=concurrent,
@@ -147,6 +148,7 @@ def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and
         assert res.objective == pytest.approx(optimum, abs=1e-6)
         assert res.counts["bp_skipped"] == 1 and res.counts["bp_to_lns"] == to_lns
         assert res.counts["concurrent"] == int(concurrent)
+    assert [SOLVE_MODULE.lns_min_steps(n) for n in (1, 2, 3, 4, 9, 15)] == [2, 2, 2, 3, 3, 3]
 
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
@@ -1177,7 +1179,7 @@ def test_the_solve_prices_on_one_thread_while_the_concurrent_master_runs(
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
 @pytest.mark.parametrize(("into_lns", "age", "poll"), [
     (100.0, "fresh", True), (100.0, "none", True), (100.0, "fresh", False),
-    (None, "fresh", False), (100.0, "old", False)])
+    (None, "fresh", False), (100.0, "old", False), (100.0, "theta", False)])
 def test_a_concurrent_master_near_its_end_searches_on_beside_fix_and_reprice(
         monkeypatch: pytest.MonkeyPatch, into_lns: float | None, age: str,
         poll: bool) -> None:
@@ -1189,8 +1191,10 @@ def test_a_concurrent_master_near_its_end_searches_on_beside_fix_and_reprice(
     # which answers with the master's plan once it has ended (here the optimum 0.25025), and
     # adopting it makes it the result; when fix-and-reprice ends without asking (poll off),
     # the solve still waits for that plan. With None, or with its latest plan older than
-    # INTO_LNS_QUIET_STEPS steps ("old"), it is asked at once and fix-and-reprice gets no
-    # ``arrivals`` (this fake master holds its plan back then: nothing is asserted of J)
+    # INTO_LNS_QUIET_STEPS steps ("old"), or with a fresh plan that cannot have θ = 0 while
+    # the incumbent has θ = 0 ("theta"), it is asked at once and fix-and-reprice gets no
+    # ``arrivals`` (this fake master holds its plan back then: nothing is asserted of J).
+    # (The fake's latest plans other than "theta" score 0: θ = 0.)
     from formulations.background import BackgroundRepair
 
     released = [False]
@@ -1208,7 +1212,10 @@ def test_a_concurrent_master_near_its_end_searches_on_beside_fix_and_reprice(
             super().interrupt()
 
         def since_last_plan(self) -> float | None:
-            return {"fresh": 0.0, "old": 1e6, "none": None}[age]
+            return {"fresh": 0.0, "old": 1e6, "none": None, "theta": 0.0}[age]
+
+        def latest_objective(self) -> float | None:
+            return {"fresh": 0.0, "old": 0.0, "none": None, "theta": 0.25}[age]
 
     real = SOLVE_MODULE.repair
     inst = instances.parse(instance_doc("tiny-relay"))
@@ -1236,7 +1243,7 @@ def test_a_concurrent_master_near_its_end_searches_on_beside_fix_and_reprice(
     params = dataclasses.replace(FAST, bp_min_nodes=10**9, concurrent_into_lns=into_lns)
     res = solve(inst, 2, time_limit=60, params=params)
     assert res.counts["bp_to_lns"] == 1 and len(got) == 1
-    if into_lns is None or age == "old":
+    if into_lns is None or age in ("old", "theta"):
         assert got == [None] and interrupted == [True]
         assert res.counts["concurrent_into_lns"] == 0
         return
