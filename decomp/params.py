@@ -197,7 +197,7 @@ class SolveParams:
         At 300 s on sf-large with 15 UAVs it solved 1 node (docs/benchmarks.md; None: always
         run it). Beside the concurrent integer master, a tree left out gives its share to
         fix-and-reprice instead, when that share holds :data:`decomp.solve.LNS_MIN_UAVS` of
-        its integer masters (2 with 2 or 3 UAVs: :func:`decomp.solve.lns_min_steps`); without
+        its integer masters (2 with at most 3 UAVs: :func:`decomp.solve.lns_min_steps`); without
         one, the integer master keeps it (at 300 s on sf-large,
         J 0.4268 against 0.3806 with 15 UAVs and 0.2504 against 0.2286 with 10 under
         ``concurrent=False``, medians; docs/benchmarks.md). A tree that runs stops, too, once
@@ -365,9 +365,10 @@ class SolveParams:
         none yet): then it searches on beside fix-and-reprice, which is asked before each
         step whether it has ended with a better plan, and then goes on from that plan
         (:func:`decomp.lns.improve` ``arrivals``; when fix-and-reprice ends first, the solve
-        waits for the master's end, then asks). But a master whose latest plan cannot have
-        θ = 0 (:meth:`~formulations.background.BackgroundRepair.latest_objective`) is asked at
-        once while the solve's best plan has θ = 0: fix-and-reprice would only wait for it.
+        waits for the master's end, then asks). But a master whose latest selection cannot
+        have θ = 0 (:meth:`~formulations.background.BackgroundRepair.latest_objective`; its
+        exact completion may still fall back to θ = 0) is asked at once while the solve's
+        best plan has θ = 0: fix-and-reprice would only wait for it.
         None: always asked. Not with ``lns_second_search`` or ``lns_pipeline`` (they use the
         second core). With the defaults it acts only after a tree stopped early, while the
         concurrent master is near its end and still finding plans (at 120 s on sf-small that

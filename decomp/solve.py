@@ -86,14 +86,20 @@ TWIN_GRACE_S = 3.0
 LNS_MIN_UAVS = 3
 
 
+#: In a fleet of at most :data:`SMALL_FLEET_UAVS` UAVs the share needs only this many steps
+#: (:func:`lns_min_steps`).
+SMALL_FLEET_STEPS = 2
+SMALL_FLEET_UAVS = 3
+
+
 def lns_min_steps(n_uavs: int) -> int:
     """The steps of fix-and-reprice that a left-out tree's share must hold to go to it:
-    :data:`LNS_MIN_UAVS`, and 2 with 2 or 3 UAVs (all UAVs but one, at least two), so at
-    30 s and 60 s too: with 3 UAVs on sf-small the in-process integer master that the share
-    went to found nothing, and fix-and-reprice with it raised the median J at 30 s from
-    0.1056 to 0.1093 (docs/benchmarks.md, "The concurrent master's plan with θ > 0 handed on
-    at once")."""
-    return max(2, min(LNS_MIN_UAVS, int(n_uavs) - 1))
+    :data:`LNS_MIN_UAVS`, and :data:`SMALL_FLEET_STEPS` (2) with at most
+    :data:`SMALL_FLEET_UAVS` (3) UAVs, so at 30 s and 60 s too: with 3 UAVs on sf-small the
+    in-process integer master that the share went to found nothing, and fix-and-reprice
+    with it raised the median J at 30 s from 0.1056 to 0.1093 (docs/benchmarks.md, "The
+    concurrent master's plan with θ > 0 handed on at once")."""
+    return SMALL_FLEET_STEPS if int(n_uavs) <= SMALL_FLEET_UAVS else LNS_MIN_UAVS
 
 #: The concurrent master searches on beside fix-and-reprice
 #: (:attr:`SolveParams.concurrent_into_lns`) only when its latest plan is at most this many
@@ -548,9 +554,10 @@ class _Solve:
             return False
         if self.bg_end - self.elapsed() > p.concurrent_into_lns * self.step_s:
             return False
-        # one with a plan that cannot have θ = 0 hands it on now when the solve's best has
-        # θ = 0: fix-and-reprice from a plan with θ = 0 would wait for it (sf-small with 3
-        # UAVs: its 0.0579 came just before fix-and-reprice started)
+        # one with a plan that cannot have θ = 0 (its selection's objective: the exact
+        # completion may still fall back) hands it on now when the solve's best has θ = 0:
+        # fix-and-reprice from a plan with θ = 0 would wait for it (sf-small with 3 UAVs:
+        # its 0.0579 came just before fix-and-reprice started)
         rep, latest = self.best_rep, bg.latest_objective()
         threshold = theta_zero_threshold(self.inst, self.int_kwargs.get("floor"))
         if rep is not None and rep.theta <= ZERO_THETA and latest is not None and \

@@ -111,8 +111,9 @@ class BackgroundRepair:
         if self.collected:
             return None
         try:
-            return float(self._progress.read_text())
-        except (OSError, ValueError):             # (none yet, or caught mid-write)
+            text = self._progress.read_text()
+            return float(text) if text.endswith("\n") else None
+        except (OSError, ValueError):             # (none yet)
             return None
 
     def result(self, timeout: float | None = 0.0) -> RepairResult | None:
@@ -205,8 +206,12 @@ def _die_with_parent() -> None:
             return
     except (OSError, AttributeError):                           # pragma: no cover - no prctl
         return
-    if os.getppid() != int(parent):       # (it died before the call: no signal will come)
+    try:
+        os.kill(int(parent), 0)
+    except ProcessLookupError:            # (it died before the call: no signal will come)
         os._exit(1)
+    except (OSError, ValueError):         # pragma: no cover - not ours to signal: alive
+        pass
 
 
 def _main(argv: Sequence[str]) -> int:
@@ -221,9 +226,12 @@ def _main(argv: Sequence[str]) -> int:
         progress = Path(argv[2])
 
         def found(objective: float) -> None:
-            # (its time is what the parent reads: BackgroundRepair.since_last_plan)
+            # (its time is what the parent reads: BackgroundRepair.since_last_plan; written
+            # whole and then moved, so that the parent never reads half an objective)
             try:
-                progress.write_text(f"{objective!r}\n")
+                part = progress.with_suffix(".part")
+                part.write_text(f"{objective!r}\n")
+                part.replace(progress)
             except OSError:
                 pass                      # (progress only: the search goes on)
 

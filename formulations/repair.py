@@ -428,11 +428,35 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
             search()
             return selection_status()
 
+        def selected(sol: Any) -> list[int]:
+            return [int(round(float(m.getSolVal(sol, v)))) for v in x]
+
+        def complete(xv: list[int], rest: float | None) -> RepairResult:
+            """The exact completion of the selection ``xv`` in ``rest`` seconds."""
+            chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
+            # the relays the optimistic selection did not need: the relay candidates of the
+            # whole pool, so that a spare UAV can still close a multi-hop chain (those of the
+            # chosen sorties are among them, so the completion derives none of its own), but
+            # only those a spare UAV could fly: where the chosen sorties keep a whole class
+            # airborne, no UAV of it is left for a relay (on sf-large with 15 UAVs this left
+            # the completion's presolve to fix all 2290 candidates to 0, in 13 s)
+            spare = spare_relays(cand.relays, chosen, [c_[3] for c_ in cls],
+                                 inst.n_epochs, [c_[1] for c_ in cls])
+            # the selection itself, no relay flown, is the completion's start: SCIP
+            # completes it at once, where on a large pool (sf-large) its own search found
+            # only J = 0
+            return repair(inst, n_uavs, spare, required=[s_ for s_, _ in chosen],
+                          required_classes=[c_ for _, c_ in chosen] if C > 1 else None,
+                          hint=[s_ for s_, _ in chosen],
+                          hint_classes=[c_ for _, c_ in chosen] if C > 1 else None,
+                          time_limit=rest, relay_columns=False, verbose=verbose,
+                          method=method, policy=policy, classes=classes,
+                          stall_s=stall_s, floor=floor)
+
         try:
             while True:
                 sol = m.getBestSol()
-                xv = [int(round(float(m.getSolVal(sol, v)))) for v in x]
-                chosen = [(paths[i], pcls[i]) for i in range(S) for _ in range(xv[i])]
+                xv = selected(sol)
                 rest = None
                 if time_limit is not None:
                     rest = float(time_limit) - (time.perf_counter() - t0)
@@ -455,28 +479,11 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                 if resumable() and rest is not None:
                     # (a search may follow: the completion gets the time held back for it)
                     rest = min(rest, held)
-                # the relays the optimistic selection did not need: the relay candidates of the
-                # whole pool, so that a spare UAV can still close a multi-hop chain (those of the
-                # chosen sorties are among them, so the completion derives none of its own), but
-                # only those a spare UAV could fly: where the chosen sorties keep a whole class
-                # airborne, no UAV of it is left for a relay (on sf-large with 15 UAVs this left
-                # the completion's presolve to fix all 2290 candidates to 0, in 13 s)
-                spare = spare_relays(cand.relays, chosen, [c_[3] for c_ in cls],
-                                     inst.n_epochs, [c_[1] for c_ in cls])
-                # the selection itself, no relay flown, is the completion's start: SCIP
-                # completes it at once, where on a large pool (sf-large) its own search found
-                # only J = 0
-                done = repair(inst, n_uavs, spare, required=[s_ for s_, _ in chosen],
-                              required_classes=[c_ for _, c_ in chosen] if C > 1 else None,
-                              hint=[s_ for s_, _ in chosen],
-                              hint_classes=[c_ for _, c_ in chosen] if C > 1 else None,
-                              time_limit=rest, relay_columns=False, verbose=verbose,
-                              method=method, policy=policy, classes=classes,
-                              stall_s=stall_s, floor=floor)
+                done = complete(xv, rest)
+                completed.append(xv)
                 if best_done is None or (done.objective is not None and (
                         best_done[0].objective is None or done.objective > best_done[0].objective)):
                     best_done = (done, xv, float(m.getSolObjVal(sol)), status)
-                completed.append(xv)
                 # a Ctrl-C (or the caller's interrupt) that SCIP caught in the completion ends it
                 interrupted = interrupted or bool(done.meta.get("interrupted"))
                 if not resumable() or stop_above is None or left() <= 0.0 or (
@@ -486,10 +493,16 @@ def repair(inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                 interrupted = interrupted or status == "userinterrupt"
         except KeyboardInterrupt:
             # (in Python, outside SCIP's calls, which catch SIGINT themselves: in a completion
-            # or in the loop around them) the best completion so far, once there is one
-            if best_done is None:
-                raise
+            # or in the loop around them) the best completion so far; before the first one
+            # (e.g. while its model is built) the selection is still completed, with as
+            # little time as after a Ctrl-C that SCIP caught (a second Ctrl-C ends the call)
             interrupted = True
+            if best_done is None:
+                sol = m.getBestSol()
+                xv = selected(sol)
+                done = complete(xv, INTERRUPT_COMPLETION_S)
+                completed.append(xv)
+                best_done = (done, xv, float(m.getSolObjVal(sol)), status)
         assert best_done is not None      # (the first selection is always completed)
         done, xv, sel_objective, sel_status = best_done
         return RepairResult(done.status, done.objective, done.plan, time.perf_counter() - t0, S,

@@ -128,9 +128,9 @@ def test_a_tree_too_slow_for_its_share_is_left_out() -> None:
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")
 def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and_reprice(
-        ) -> None:
+        monkeypatch: pytest.MonkeyPatch) -> None:
     # tiny-relay with 2 UAVs, the tree left out: its share (0.25 · 60 s) holds two of
-    # fix-and-reprice's 5 s integer masters (lns_min_steps: 2 with 2 or 3 UAVs), so it goes
+    # fix-and-reprice's 5 s integer masters (lns_min_steps: 2 with at most 3 UAVs), so it goes
     # there when the concurrent master runs, and to the integer master when it does not, or
     # when the share is smaller (30 s: 7.5 s, with steps of 5 s); with steps of 3 s, a tenth
     # of the limit, the 7.5 s hold two again; without the concurrent master it stays the
@@ -149,6 +149,8 @@ def test_a_tree_left_out_beside_the_concurrent_master_gives_its_share_to_fix_and
         assert res.counts["bp_skipped"] == 1 and res.counts["bp_to_lns"] == to_lns
         assert res.counts["concurrent"] == int(concurrent)
     assert [SOLVE_MODULE.lns_min_steps(n) for n in (1, 2, 3, 4, 9, 15)] == [2, 2, 2, 3, 3, 3]
+    monkeypatch.setattr(SOLVE_MODULE, "SMALL_FLEET_STEPS", 3)      # (the rule before)
+    assert SOLVE_MODULE.lns_min_steps(3) == 3
 
 
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="the concurrent master needs two cores")

@@ -175,7 +175,7 @@ pool = [c.sortie for c in lp_bound(inst, 3, time_limit=60).master.columns]
 bg = BackgroundRepair(inst, 3, pool, time_limit=60, relay="optimistic", progress=True)
 while bg.since_last_plan() is None and not bg.done():
     time.sleep(0.05)
-print(bg.pid, flush=True)
+print(bg.pid, bg._dir.name, flush=True)
 time.sleep(120)
 """
 
@@ -194,15 +194,17 @@ def test_the_child_ends_when_its_parent_is_killed() -> None:
     # limit (test_repair's Ctrl-C test); once it has a plan, its parent is killed (SIGKILL:
     # no cleanup of its own), and the child ends within seconds instead of searching on
     import os
+    import shutil
     import signal
     import subprocess
 
     parent = subprocess.Popen([sys.executable, "-c", _PARENT], stdout=subprocess.PIPE,
                               text=True)
-    child = None
+    child, folder = None, None
     try:
         assert parent.stdout is not None
-        child = int(parent.stdout.readline())
+        pid, folder = parent.stdout.readline().split()
+        child = int(pid)
         assert _running(child)
         parent.kill()
         parent.wait(timeout=10)
@@ -215,3 +217,5 @@ def test_the_child_ends_when_its_parent_is_killed() -> None:
             parent.kill()
         if child is not None and _running(child):
             os.kill(child, signal.SIGKILL)
+        if folder is not None:                 # (the killed parent could not remove it)
+            shutil.rmtree(folder, ignore_errors=True)

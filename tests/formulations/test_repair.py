@@ -219,6 +219,38 @@ def test_a_search_stop_when_ends_returns_its_checked_plan(
     assert res.objective == pytest.approx(TINY["tiny-relay2"][1][2][2], abs=1e-9)
 
 
+def test_a_ctrl_c_before_the_first_completion_still_completes_the_selection(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # tiny-relay2 with 2 UAVs under the optimistic relay: a KeyboardInterrupt as the first
+    # exact completion starts (in Python, where SCIP does not catch it: building its model)
+    # no longer loses the selection's plan: it is completed again with
+    # INTERRUPT_COMPLETION_S, checked, and the result says it was interrupted
+    import formulations.repair as repair_module
+
+    inst = instances.parse(instance_doc("tiny-relay2"))
+    pool = lp_bound(inst, 2, time_limit=15).master
+    assert pool is not None
+    real = repair_module.repair
+    limits: list[float | None] = []
+
+    def once(*a: Any, **kw: Any) -> Any:
+        if "required" in kw:              # (the completion)
+            limits.append(kw["time_limit"])
+            if len(limits) == 1:
+                raise KeyboardInterrupt
+        return real(*a, **kw)
+
+    monkeypatch.setattr(repair_module, "repair", once)
+    res = real(inst, 2, [c.sortie for c in pool.columns], time_limit=15, relay="optimistic")
+    assert len(limits) == 2 and limits[1] == repair_module.INTERRUPT_COMPLETION_S
+    assert limits[0] is not None and limits[0] > limits[1]         # (the time left: ~15 s)
+    assert res.meta["interrupted"] is True and res.meta["completions"] == 1
+    assert res.plan is not None
+    rep = check(inst, res.plan)
+    assert rep.feasible and rep.objective == pytest.approx(res.objective, abs=1e-9)
+    assert res.objective == pytest.approx(TINY["tiny-relay2"][1][2][2], abs=1e-9)
+
+
 def test_an_error_in_stop_when_is_raised_by_repair(monkeypatch: pytest.MonkeyPatch) -> None:
     import formulations.scip as scip
 
