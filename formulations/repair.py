@@ -120,8 +120,9 @@ class RepairResult:
         and whether the whole model was searched after it; ``interrupted`` (True) when a
         Ctrl-C ended SCIP's search: SCIP catches SIGINT, so no KeyboardInterrupt follows and
         the caller must stop as after one (the plan is the best found before it); also when,
-        under the optimistic relay, a KeyboardInterrupt came after a first completion (the
-        best completion is then returned, not the exception).
+        under the optimistic relay, a KeyboardInterrupt came in Python around the exact
+        completions (the best completion is then returned, not the exception; before the
+        first one, the selection is completed in ``INTERRUPT_COMPLETION_S``).
     """
 
     status: str
