@@ -46,7 +46,7 @@ import instances
 from decomp.params import parse_params
 from decomp.pricing.fast import warm_up
 from decomp.result import Result
-from decomp.solve import SolveParams, solve
+from decomp.solve import POLICIES, SolveParams, solve
 from formulations.check import check
 
 
@@ -150,13 +150,13 @@ def check_result(inst: instances.Instance, res: Result, spec: str) -> None:
 def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
         kwargs: dict[str, Any], round_: int,
         consts: dict[str, int | float] | None = None,
-        stats: Path | None = None) -> dict[str, object]:
+        stats: Path | None = None, policy: str = "flexible") -> dict[str, object]:
     """One solve of the variant (``consts``: :mod:`decomp.solve`'s constants for it); its
     row. With ``stats``, the solve's per-iteration statistics go to
     ``stats/<variant>-r<round>.csv`` (:meth:`Result.to_csv`)."""
     t = time.perf_counter()
     with constants(consts or {}):
-        res = solve(inst, n, time_limit=time_limit if time_limit > 0 else None,
+        res = solve(inst, n, policy=policy, time_limit=time_limit if time_limit > 0 else None,
                     params=SolveParams(**kwargs))
     wall = time.perf_counter() - t
     check_result(inst, res, spec)
@@ -165,7 +165,8 @@ def run(inst: instances.Instance, n: int, time_limit: float, spec: str,
     # the best plan of the phases before fix-and-reprice (it starts from it; a tree resumed
     # after it may add one): how much of J is fix-and-reprice's
     phases = [i for i in res.incumbents if i.source != "fix-and-reprice"]
-    return {"instance": inst.name, "uavs": n, "time_limit_s": time_limit, "variant": spec,
+    return {"instance": inst.name, "uavs": n, "policy": policy, "time_limit_s": time_limit,
+            "variant": spec,
             "round": round_, "status": res.status,
             "J": "" if res.objective is None else round(res.objective, 6),
             "bound": "" if res.bound is None else round(res.bound, 6),
@@ -192,6 +193,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--instance", required=True)
     ap.add_argument("--uavs", type=int, required=True)
+    ap.add_argument("--policy", default="flexible", choices=POLICIES,
+                    help="the equipment policy of every solve (default: flexible)")
     ap.add_argument("--time", type=float, required=True,
                     help="each solve's time limit (s); 0: none")
     ap.add_argument("--variant", action="append", required=True)
@@ -215,7 +218,7 @@ def main(argv: list[str] | None = None) -> int:
     js = alternating_rounds(
         [spec for spec, _, _ in variants], a.repeat,
         lambda spec, r: run(inst, a.uavs, a.time, spec, split[spec][0], r, split[spec][1],
-                            a.stats),
+                            a.stats, a.policy),
         a.out)
     for spec, values in js.items():
         if values:

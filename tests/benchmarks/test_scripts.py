@@ -226,7 +226,9 @@ def test_a_solve_writes_its_statistics_under_the_variants_file_name(tmp_path: Pa
     assert solve_variants.stats_name(" lns_order=fewest_dependents, RESUME_MIN_S=2.5") == \
         "lns_order=fewest_dependents__RESUME_MIN_S=2.5"
     inst = instances.load("sf-micro")
-    row = solve_variants.run(inst, 2, 8.0, "lns_rounds=0", {"lns_rounds": 0}, 1, None, tmp_path)
+    row = solve_variants.run(inst, 2, 8.0, "lns_rounds=0", {"lns_rounds": 0}, 1, None, tmp_path,
+                             policy="full")
+    assert row["policy"] == "full" and row["J"] != ""
     (path,) = tmp_path.iterdir()
     assert path.name == "lns_rounds=0-r1.csv"
     with path.open() as f:
