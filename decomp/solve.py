@@ -485,9 +485,15 @@ class _Solve:
         """The concurrent master's ``stop_above`` (:attr:`SolveParams.concurrent_first_theta`):
         the most a plan with θ = 0 can score, while the best plan has θ = 0; else None, and
         None without a time limit (its plan is then taken after the tree only)."""
+        if not self.p.concurrent_first_theta or self.time_limit is None:
+            return None
+        return self.zero_threshold()
+
+    def zero_threshold(self) -> float | None:
+        """While the best plan has θ = 0, the most a θ = 0 plan can score in the concurrent
+        master's MILP (an objective above it cannot be one); else None."""
         rep = self.best_rep
-        if not self.p.concurrent_first_theta or self.time_limit is None or rep is None \
-                or rep.theta > ZERO_THETA:
+        if rep is None or rep.theta > ZERO_THETA:
             return None
         return theta_zero_threshold(self.inst, self.int_kwargs.get("floor"))
 
@@ -558,10 +564,8 @@ class _Solve:
         # completion may still fall back) hands it on now when the solve's best has θ = 0:
         # fix-and-reprice from a plan with θ = 0 would wait for it (sf-small with 3 UAVs:
         # its 0.0579 came just before fix-and-reprice started)
-        rep, latest = self.best_rep, bg.latest_objective()
-        threshold = theta_zero_threshold(self.inst, self.int_kwargs.get("floor"))
-        if rep is not None and rep.theta <= ZERO_THETA and latest is not None and \
-                threshold is not None and latest > threshold:
+        threshold, latest = self.zero_threshold(), bg.latest_objective()
+        if threshold is not None and latest is not None and latest > threshold:
             return False
         # one that has stopped finding plans hands on its plan now (sf-small with 3 UAVs,
         # where fix-and-reprice needs the time); one still finding them searches on (9 UAVs),

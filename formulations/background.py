@@ -49,8 +49,9 @@ class BackgroundRepair:
         Seconds allowed beyond ``time_limit`` for the child to start, build its model and
         write the result before :meth:`result` gives up on it.
     progress
-        The child tells when its search finds a plan (:meth:`since_last_plan`; a file it
-        touches at each new incumbent of the selection, through ``repair(on_best=…)``).
+        The child tells when its search finds a plan and its objective
+        (:meth:`since_last_plan`, :meth:`latest_objective`; a file it writes at each new
+        incumbent of the selection, through ``repair(on_best=…)``).
 
     Notes
     -----
