@@ -16,9 +16,13 @@ ordinary :class:`~formulations.repair.RepairResult`, to be checked like any othe
 
 from __future__ import annotations
 
+import logging
 import os
 import pickle
+import shutil
 import signal
+import socket
+import stat
 import subprocess
 import sys
 import tempfile
@@ -34,6 +38,14 @@ from .repair import RepairResult, repair
 
 #: The environment variable that gives the child its parent's process id.
 PARENT_ENV = "UAVDECOMP_BACKGROUND_PARENT"
+
+#: The prefix of a child's temporary folder, and the file in it that names the process ids of
+#: its parent and (once started) of the child, and what they are numbered in (for
+#: :func:`remove_stale_folders`).
+FOLDER_PREFIX = "uavdecomp-bg-"
+PIDS_FILE = "pids"
+
+log = logging.getLogger("uavdecomp")
 
 
 class BackgroundRepair:
@@ -58,12 +70,20 @@ class BackgroundRepair:
     Ctrl-C reaches the child too (it is in the caller's process group): SCIP stops and the child
     still writes its best plan, which :meth:`result` then returns. On Linux the child also ends
     when the caller dies without collecting it (killed, or its terminal closed): its search
-    would otherwise run on, to its time limit or without one, on a core no one reads.
+    would otherwise run on, to its time limit or without one, on a core no one reads. The
+    temporary folder of a caller killed that way cannot be removed by it; a later
+    :class:`BackgroundRepair` of the same user, host and temporary folder removes it
+    (:func:`remove_stale_folders`).
     """
 
     def __init__(self, inst: Instance, n_uavs: int, sorties: Sequence[Sortie], *,
                  grace_s: float = 10.0, progress: bool = False, **kwargs: Any) -> None:
-        self._dir = tempfile.TemporaryDirectory(prefix="uavdecomp-bg-")
+        try:
+            remove_stale_folders()
+        except Exception as exc:  # housekeeping only: never a reason for a solve to fail
+            log.debug("stale background folders not swept: %s", exc)
+        self._dir = tempfile.TemporaryDirectory(prefix=FOLDER_PREFIX)
+        self._write_pids()                # (the parent's alone until the child has started)
         self._out = Path(self._dir.name) / "result.pkl"
         self._progress = Path(self._dir.name) / "progress"
         request = Path(self._dir.name) / "request.pkl"
@@ -81,6 +101,7 @@ class BackgroundRepair:
             env={**os.environ, PARENT_ENV: str(os.getpid())})
         #: The child's process id.
         self.pid = self._proc.pid
+        self._write_pids(self.pid)
         #: Whether the result was collected (or the child cancelled): nothing more to wait for.
         self.collected = False
         #: Why no result came (None while it runs or after a result).
@@ -89,6 +110,18 @@ class BackgroundRepair:
         self.interrupted = False
         #: Wall seconds from the start to the collected result.
         self.wall_s: float | None = None
+
+    def _write_pids(self, child: int | None = None) -> None:
+        """Name this process (and the child) in the folder, for :func:`remove_stale_folders`
+        (written whole and moved into place: a sweep reads all of it or nothing)."""
+        try:
+            pids = Path(self._dir.name) / PIDS_FILE
+            part = pids.with_suffix(".part")
+            ids = f"{os.getpid()}" + ("" if child is None else f" {child}")
+            part.write_text(f"{ids} {_id_space()}\n")
+            part.replace(pids)
+        except OSError as exc:            # (housekeeping only; the folder is then kept)
+            log.debug("no %s written: %s", PIDS_FILE, exc)
 
     def done(self) -> bool:
         """Whether the child has finished (its result can be collected without waiting)."""
@@ -191,6 +224,93 @@ class BackgroundRepair:
         self.cancel()
 
 
+def _id_space() -> str:
+    """What the process ids written here are numbered in: the host and, on Linux, the pid
+    namespace (ids written on another host or in another container that shares the
+    temporary folder mean nothing here)."""
+    try:
+        space = os.readlink("/proc/self/ns/pid")
+    except OSError:
+        space = "-"
+    return f"{socket.gethostname()}/{space}".replace(" ", "_")
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` may still run: it exists and (where ``/proc`` tells) is not
+    a zombie; another user's process counts as alive (POSIX only)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (OSError, OverflowError):      # (not ours to signal, or no such id: keep)
+        return True
+    try:
+        state = Path(f"/proc/{pid}/stat").read_bytes().rsplit(b")", 1)[1].split()[0]
+    except (OSError, IndexError):         # (no /proc: kill's answer stands)
+        return True
+    return state not in (b"Z", b"X")
+
+
+def _pids_of(folder: Path) -> tuple[list[int], str] | None:
+    """The ids and their space that ``folder``'s :data:`PIDS_FILE` names; None unless the
+    folder is a private directory of this user holding such a regular file."""
+    try:
+        st = folder.lstat()
+        if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid() or st.st_mode & 0o077:
+            return None
+        f = folder / PIDS_FILE
+        if not stat.S_ISREG(f.lstat().st_mode):
+            return None
+        with f.open("rb") as g:
+            *ids, space = g.read(256).decode().split()
+        return [int(i) for i in ids], space
+    except (OSError, ValueError):         # (ValueError: UnicodeDecodeError among them)
+        return None
+
+
+def remove_stale_folders(root: str | Path | None = None) -> list[Path]:
+    """Remove the temporary folders of :class:`BackgroundRepair` children whose parent and
+    child have both ended without removing them (a caller killed with SIGKILL).
+
+    Parameters
+    ----------
+    root
+        Where the folders are (default: :func:`tempfile.gettempdir`).
+
+    Returns
+    -------
+    list of Path
+        The folders removed (none but on POSIX systems). A folder is removed only when it
+        is a private directory of this user whose :data:`PIDS_FILE` was written on this
+        host in this pid namespace and names processes that have all ended (a zombie
+        counts as ended only where ``/proc`` says so). A folder without that file (being
+        set up, or not made by this module) is kept, and so is one whose process id an
+        unrelated process has taken since: the rule errs on the side of leaving a folder
+        behind.
+    """
+    removed: list[Path] = []
+    if os.name != "posix":                # (os.kill(pid, 0) is no existence test there)
+        return removed
+    here = _id_space()
+    try:
+        folders = sorted(Path(root or tempfile.gettempdir()).glob(FOLDER_PREFIX + "*"))
+    except OSError:                                  # pragma: no cover - unreadable root
+        return removed
+    for folder in folders:
+        named = _pids_of(folder)
+        if named is None:
+            continue
+        pids, space = named
+        if space != here or not 1 <= len(pids) <= 2 or min(pids) <= 0 or \
+                any(_alive(p) for p in pids):
+            continue
+        shutil.rmtree(folder, ignore_errors=True)
+        if not folder.exists():
+            removed.append(folder)
+            log.debug("removed %s, left behind by a background integer master", folder)
+    return removed
+
+
 def _die_with_parent() -> None:
     """End this process when its parent does (Linux: ``PR_SET_PDEATHSIG``; elsewhere
     nothing)."""
@@ -254,4 +374,4 @@ if __name__ == "__main__":  # pragma: no cover - run as a child process
     sys.exit(_main(sys.argv[1:]))
 
 
-__all__ = ["BackgroundRepair"]
+__all__ = ["BackgroundRepair", "remove_stale_folders"]

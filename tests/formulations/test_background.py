@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import pickle
 import sys
 import time
@@ -12,7 +13,13 @@ import pytest
 
 import instances
 from decomp.lp_bound import lp_bound
-from formulations.background import BackgroundRepair
+from formulations.background import (
+    PIDS_FILE,
+    BackgroundRepair,
+    _alive,
+    _id_space,
+    remove_stale_folders,
+)
 from formulations.check import check
 from formulations.repair import repair
 from tests.tiny import TINY, instance_doc
@@ -84,16 +91,26 @@ def test_background_failure_is_reported_not_raised() -> None:
     assert bg.error is not None and "ValueError" in bg.error and "rounding must be" in bg.error
 
 
-def test_a_running_child_is_polled_then_cancelled() -> None:
+def test_a_running_child_is_polled_then_cancelled(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     # the child needs at least its interpreter's start (imports of numpy, SCIP, HiGHS), so a
     # poll right after the launch finds it running; cancel kills it, nothing is collected later
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))   # (its sweep: this folder only)
     inst = instances.load("sf-small")
     bg = BackgroundRepair(inst, 3, [], time_limit=30)
     t0 = time.perf_counter()
     assert bg.result(timeout=0.0) is None and not bg.collected
+    # its folder names both processes, and a sweep keeps it while they run
+    folder = Path(bg._dir.name)
+    assert folder.parent == tmp_path
+    parent, child, space = (folder / PIDS_FILE).read_text().split()
+    assert (int(parent), int(child), space) == (os.getpid(), bg.pid, _id_space())
+    assert folder not in remove_stale_folders(folder.parent) and folder.exists()
     bg.cancel()
     assert bg.collected and bg.done() and bg.result(timeout=None) is None
-    assert time.perf_counter() - t0 < 5.0
+    assert time.perf_counter() - t0 < 5.0 and not folder.exists()
 
 
 def test_the_child_reports_an_interrupt_before_scip(
@@ -180,42 +197,91 @@ time.sleep(120)
 """
 
 
-def _running(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except (OSError, IndexError):
-        return False
-    return state not in ("Z", "X")             # (a zombie has ended; no one may reap it)
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
-def test_the_child_ends_when_its_parent_is_killed() -> None:
+def test_the_child_ends_when_its_parent_is_killed(tmp_path: Path) -> None:
     # sf-micro with 3 UAVs over its root pool: the optimistic selection would run to its 60 s
     # limit (test_repair's Ctrl-C test); once it has a plan, its parent is killed (SIGKILL:
     # no cleanup of its own), and the child ends within seconds instead of searching on
-    import os
     import shutil
     import signal
     import subprocess
 
     parent = subprocess.Popen([sys.executable, "-c", _PARENT], stdout=subprocess.PIPE,
-                              text=True)
+                              text=True, env={**os.environ, "TMPDIR": str(tmp_path)})
     child, folder = None, None
     try:
         assert parent.stdout is not None
         pid, folder = parent.stdout.readline().split()
         child = int(pid)
-        assert _running(child)
+        assert _alive(child)
         parent.kill()
         parent.wait(timeout=10)
         t0 = time.perf_counter()
-        while _running(child) and time.perf_counter() - t0 < 10:
+        while _alive(child) and time.perf_counter() - t0 < 10:
             time.sleep(0.05)
-        assert not _running(child)
+        assert not _alive(child)
+        # the folder the killed parent left is removed by the next start's sweep, and only it
+        assert Path(folder).parent == tmp_path
+        assert remove_stale_folders(tmp_path) == [Path(folder)] and not Path(folder).exists()
+        folder = None
     finally:
         if parent.poll() is None:
             parent.kill()
-        if child is not None and _running(child):
+        if child is not None and _alive(child):
             os.kill(child, signal.SIGKILL)
-        if folder is not None:                 # (the killed parent could not remove it)
+        if folder is not None:                 # (a failed assertion above: not removed)
             shutil.rmtree(folder, ignore_errors=True)
+
+
+def _ended_pid() -> int:
+    import subprocess
+
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    proc.wait()                                  # (reaped: the id names no process now)
+    return proc.pid
+
+
+def test_stale_folders_are_removed_only_when_their_processes_ended(tmp_path: Path) -> None:
+    dead, dead2, me, space = _ended_pid(), _ended_pid(), os.getpid(), _id_space()
+    pids = {"stale": f"{dead} {dead2} {space}",
+            "stale-before-the-child": f"{dead} {space}",
+            "parent-alive": f"{me} {dead} {space}",
+            "child-alive": f"{dead} {me} {space}",
+            "alive-before-the-child": f"{me} {space}",
+            "no-space": f"{dead} {dead2}",
+            "not-pids": "not pids",
+            "other-host": f"{dead} {dead2} elsewhere/pid:[1]",
+            "not-private": f"{dead} {dead2} {space}",
+            "no-pids": None}
+    folders = {name: tmp_path / f"uavdecomp-bg-{name}" for name in pids}
+    for name, folder in folders.items():
+        folder.mkdir(mode=0o700)
+        (folder / "request.pkl").write_bytes(b"x")
+        if pids[name] is not None:
+            (folder / PIDS_FILE).write_text(pids[name] + "\n")
+    folders["not-private"].chmod(0o755)
+    linked = tmp_path / "uavdecomp-bg-linked"            # (pids a link: not read)
+    linked.mkdir(mode=0o700)
+    (linked / PIDS_FILE).symlink_to(folders["stale"] / PIDS_FILE)
+    not_ours = tmp_path / "something-else"
+    not_ours.mkdir(mode=0o700)
+    (not_ours / PIDS_FILE).write_text(f"{dead} {dead2} {space}\n")
+    stale = [folders["stale"], folders["stale-before-the-child"]]
+    assert remove_stale_folders(tmp_path) == sorted(stale)
+    assert not any(f.exists() for f in stale)
+    assert all(f.exists() for f in folders.values() if f not in stale)
+    assert linked.exists() and not_ours.exists()
+    assert remove_stale_folders(tmp_path) == []
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc tells zombies")
+def test_a_zombie_has_ended() -> None:
+    import subprocess
+
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    try:
+        os.waitid(os.P_PID, proc.pid, os.WEXITED | os.WNOWAIT)   # (ended, not reaped)
+        assert not _alive(proc.pid)
+    finally:
+        proc.wait()
+    assert not _alive(proc.pid) and _alive(os.getpid())
