@@ -257,8 +257,9 @@ def test_stale_folders_are_removed_only_when_their_processes_ended(tmp_path: Pat
     for name, folder in folders.items():
         folder.mkdir(mode=0o700)
         (folder / "request.pkl").write_bytes(b"x")
-        if pids[name] is not None:
-            (folder / PIDS_FILE).write_text(pids[name] + "\n")
+        text = pids[name]
+        if text is not None:
+            (folder / PIDS_FILE).write_text(text + "\n")
     folders["not-private"].chmod(0o755)
     linked = tmp_path / "uavdecomp-bg-linked"            # (pids a link: not read)
     linked.mkdir(mode=0o700)
