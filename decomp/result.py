@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -10,6 +11,7 @@ from formulations.check import CheckReport
 from formulations.plan import Plan
 
 from .generation import Iteration
+from .stop import relative_gap
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -148,11 +150,27 @@ class Result:
             raise ValueError("the last incumbent must be the result's plan (its J and source)")
 
     def stats_frame(self) -> pd.DataFrame:
-        """The per-iteration statistics as a table (one row per iteration)."""
+        """The per-iteration statistics as a table (one row per iteration).
+
+        The columns are the fields of :class:`~decomp.generation.Iteration` and, as in the
+        progress line, ``best_objective`` (the incumbent's J when the iteration ended, from
+        :attr:`incumbents`; empty before the first plan) and ``gap`` (the relative gap
+        between ``upper_bound`` and it; empty without either).
+        """
         import pandas as pd
 
         cols = list(Iteration.__dataclass_fields__)
-        return pd.DataFrame([asdict(it) for it in self.iterations], columns=cols)
+        frame = pd.DataFrame([asdict(it) for it in self.iterations], columns=cols)
+        times = [inc.time_s for inc in self.incumbents]
+        best: list[float | None] = []
+        for it in self.iterations:
+            k = bisect.bisect_right(times, it.time_s)
+            best.append(self.incumbents[k - 1].objective if k else None)
+        frame["best_objective"] = pd.Series(best, dtype="float64")
+        frame["gap"] = pd.Series(
+            [None if b is None or it.upper_bound is None else relative_gap(it.upper_bound, b)
+             for it, b in zip(self.iterations, best, strict=True)], dtype="float64")
+        return frame
 
     def to_csv(self, path: str | Path) -> None:
         """Write :meth:`stats_frame` as CSV."""

@@ -816,6 +816,28 @@ def test_stopping_criterion_and_statistics_table(tmp_path: Any) -> None:
     frame = res.stats_frame()
     assert list(frame["iteration"]) == list(range(1, len(res.iterations) + 1))
     assert (tmp_path / "stats.csv").read_text().splitlines()[0].startswith("iteration,phase")
+    # the incumbent's J and the gap of each iteration, as the progress line has them: a
+    # start plan comes before the first iteration; a row has an incumbent's J exactly when
+    # the row ended after the incumbent was taken (J rises strictly)
+    import pandas as pd
+
+    assert list(frame.columns[-2:]) == ["best_objective", "gap"]
+    best = list(frame["best_objective"])
+    assert not pd.isna(best[0]) and best == sorted(best)
+    assert set(best) <= {inc.objective for inc in res.incumbents}
+    for inc in res.incumbents:
+        after = frame["time_s"] >= inc.time_s
+        assert (frame["best_objective"][after] >= inc.objective).all()
+        assert (frame["best_objective"][~after] < inc.objective).all()
+    for row in frame.itertuples():
+        if pd.isna(row.upper_bound):
+            assert pd.isna(row.gap)
+        else:
+            assert row.gap == pytest.approx((row.upper_bound - row.best_objective)
+                                            / row.upper_bound, abs=1e-12)
+    back = pd.read_csv(tmp_path / "stats.csv")
+    pd.testing.assert_frame_equal(back[["best_objective", "gap"]],
+                                  frame[["best_objective", "gap"]], check_exact=False)
 
 
 @pytest.mark.parametrize(("kw", "field"), [({"uavs": 0}, "uavs"), ({"policy": "odd"}, "policy"),
