@@ -6,6 +6,7 @@ import pytest
 
 import instances
 from decomp.lp_bound import lp_bound
+from decomp.solve import SolveParams, solve
 from tests.formulations.optima import SF_MICRO_HASH, SF_MICRO_OPTIMUM
 from tests.tiny import TINY, instance_doc
 
@@ -40,6 +41,33 @@ def test_unservable_delivery_is_infeasible() -> None:
     doc["fleet"]["battery"] = 50.0  # the pack alone needs 56.25 Wh
     res = lp_bound(instances.parse(doc), 1)
     assert res.status == "infeasible" and res.uncovered == [0]
+
+
+@pytest.mark.parametrize(("battery", "J"), [
+    (68.74, 0.0),                  # just below the threshold of the paid return leg
+    (68.75, 1 / 3 + 0.001 * 0.4),  # exactly at it
+    (51.5625, None),               # the literal reading's threshold (free return): infeasible
+])
+def test_a_delivery_just_reachable_before_the_return(battery: float, J: float | None) -> None:
+    # tiny-delivery with 1 UAV, as tests/formulations/test_compact_resolutions.py derives it
+    # by hand (MODEL 3.6): the pack is due at B in epoch 2, so the route D A B A D is forced;
+    # with the radio too its four legs need 4 · 17.1875 = 68.75 Wh, the pack alone 56.25. A
+    # pricing that let the leg into the depot go free would price the radio sortie at 51.5625
+    # Wh and 68.74 Wh and give a bound of 1/3 where the optimum is 0 (below 56.25 Wh, no
+    # plan at all)
+    doc = instance_doc("tiny-delivery")
+    doc["fleet"]["battery"] = battery
+    res = lp_bound(instances.parse(doc), 1)
+    if J is None:
+        assert res.status == "infeasible" and res.uncovered == [0]
+        return
+    assert res.status == "converged" and res.upper_bound is not None
+    assert res.upper_bound == pytest.approx(J, abs=1e-6)
+    # and the whole solve proves that optimum with a checked plan
+    r = solve(instances.parse(doc), 1, params=SolveParams(integer_time_limit=20,
+                                                          bp_node_limit=10))
+    assert r.status == "optimal" and r.objective == pytest.approx(J, abs=1e-6)
+    assert r.report is not None and r.report.feasible
 
 
 @pytest.mark.parametrize("uavs", sorted(SF_MICRO_OPTIMUM))
