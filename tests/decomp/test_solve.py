@@ -920,12 +920,16 @@ def test_fixed_classes_on_tiny_relay(classes: str, optimum: float) -> None:
         c.name for c, k in parse_classes(classes, 2) for _ in range(k))
 
 
-def test_sf_micro_fixed_thirds() -> None:
+@pytest.mark.parametrize(("uavs", "classes"), [
+    (2, {"radio", "radio+camera"}), (3, {"radio", "camera", "radio+camera"})])
+def test_sf_micro_fixed_thirds(uavs: int, classes: set[str]) -> None:
+    # the default classes (formulations.policy.default_classes) have the equipment of
+    # tests/formulations/optima.py's SF_MICRO_FIXED_CLASSES_BY_N, under other names
     inst = instances.load("sf-micro")
-    res = solve(inst, 3, policy="fixed", params=FAST)
-    _valid(res, inst, SF_MICRO_FIXED_OPTIMUM[3])
+    res = solve(inst, uavs, policy="fixed", params=FAST)
+    _valid(res, inst, SF_MICRO_FIXED_OPTIMUM[uavs])
     assert res.plan is not None
-    assert {u.uav_class for u in res.plan.uavs} == {"radio", "camera", "radio+camera"}
+    assert {u.uav_class for u in res.plan.uavs} == classes
 
 
 def test_fixed_policy_starts_from_the_heuristic_on_its_radio_camera_class() -> None:

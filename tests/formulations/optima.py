@@ -43,10 +43,26 @@ SF_MICRO_FIXED_CLASSES: list[tuple[UavClass, int]] = [
     (UavClass("both", ("radio", "camera")), 1),
 ]
 
-#: Fixed policy with :data:`SF_MICRO_FIXED_CLASSES`, by fleet size. Produced by
-#: ``solve_compact(instances.load("sf-micro"), 3, policy="fixed",
-#: classes=SF_MICRO_FIXED_CLASSES)`` (default settings): proven optimal in 11 s wall, 9 nodes.
+#: The paper's ``fixed`` rule for 2 UAVs (:func:`formulations.policy.default_classes`: the
+#: two UAVs left over after no whole third go to radio+camera, then to radio): one radio-only
+#: and one radio+camera UAV.
+SF_MICRO_FIXED2_CLASSES: list[tuple[UavClass, int]] = [
+    (UavClass("radio", ("radio",)), 1),
+    (UavClass("both", ("radio", "camera")), 1),
+]
+
+#: The fixed classes by fleet size.
+SF_MICRO_FIXED_CLASSES_BY_N: dict[int, list[tuple[UavClass, int]]] = {
+    2: SF_MICRO_FIXED2_CLASSES,
+    3: SF_MICRO_FIXED_CLASSES,
+}
+
+#: Fixed policy with :data:`SF_MICRO_FIXED_CLASSES_BY_N`, by fleet size. Produced by
+#: ``solve_compact(instances.load("sf-micro"), n, policy="fixed",
+#: classes=SF_MICRO_FIXED_CLASSES_BY_N[n])`` (default settings): proven optimal in 11 s wall,
+#: 9 nodes (n = 3), and in 4.4 s wall, beside another solve (n = 2, 2026-12-25).
 SF_MICRO_FIXED_OPTIMUM: dict[int, float] = {
+    2: 0.24557014861818377,
     3: 0.3078086416522931,
 }
 

@@ -1,7 +1,7 @@
 """Slow ground truths of the compact MILP on the bundled sf-micro (run with ``-m slow``).
 
-Recomputes the stored optima of :mod:`tests.formulations.optima` (flexible and full with 2 and
-3 UAVs, fixed thirds with 3 UAVs) and checks every plan with the referee. About 2.5 minutes in
+Recomputes the stored optima of :mod:`tests.formulations.optima` (flexible, full and fixed
+with 2 and 3 UAVs) and checks every plan with the referee. About 2.5 minutes in
 all on the project's 2-core machine. Note next to the fixed numbers: sf-micro has
 s(monitoring) = 2 > 0, so the camera-only UAV cannot offload its video (MODEL 3.12) and does no
 monitoring.
@@ -18,7 +18,7 @@ from formulations.check import check
 from formulations.compact import CompactResult, solve_compact
 from instances import Instance
 from tests.formulations.optima import (
-    SF_MICRO_FIXED_CLASSES,
+    SF_MICRO_FIXED_CLASSES_BY_N,
     SF_MICRO_FIXED_OPTIMUM,
     SF_MICRO_FULL_OPTIMUM,
     SF_MICRO_HASH,
@@ -42,7 +42,7 @@ def flexible(n: int) -> CompactResult:
 
 @cache
 def fixed(n: int) -> CompactResult:
-    return solve_compact(micro(), n, policy="fixed", classes=SF_MICRO_FIXED_CLASSES)
+    return solve_compact(micro(), n, policy="fixed", classes=SF_MICRO_FIXED_CLASSES_BY_N[n])
 
 
 def assert_optimal_and_checked(res: CompactResult, J: float) -> None:
@@ -63,11 +63,13 @@ def test_sf_micro_flexible_optimum(n: int) -> None:
 
 
 @pytest.mark.slow
-def test_sf_micro_fixed_optimum() -> None:
-    res = fixed(3)
-    assert_optimal_and_checked(res, SF_MICRO_FIXED_OPTIMUM[3])
+@pytest.mark.parametrize("n", sorted(SF_MICRO_FIXED_OPTIMUM))
+def test_sf_micro_fixed_optimum(n: int) -> None:
+    res = fixed(n)
+    assert_optimal_and_checked(res, SF_MICRO_FIXED_OPTIMUM[n])
     assert res.plan is not None
-    assert {u.uav_class for u in res.plan.uavs} == {"radio", "camera", "both"}
+    assert {u.uav_class for u in res.plan.uavs} == \
+        {c.name for c, _ in SF_MICRO_FIXED_CLASSES_BY_N[n]}
 
 
 @pytest.mark.slow
