@@ -18,7 +18,7 @@ from decomp.lns import LIFT_WEIGHT
 from decomp.pricing.labeling import price
 from decomp.result import Incumbent, Result
 from decomp.solve import SolveParams, solve
-from decomp.stop import MaxIterations
+from decomp.stop import MaxIterations, relative_gap
 from formulations.check import check
 from formulations.heuristic import heuristic
 from formulations.plan import UavClass
@@ -833,8 +833,9 @@ def test_stopping_criterion_and_statistics_table(tmp_path: Any) -> None:
         if pd.isna(row.upper_bound):
             assert pd.isna(row.gap)
         else:
+            assert row.gap == relative_gap(row.upper_bound, row.best_objective)
             assert row.gap == pytest.approx((row.upper_bound - row.best_objective)
-                                            / row.upper_bound, abs=1e-12)
+                                            / row.upper_bound, abs=1e-9)   # (an open gap)
     back = pd.read_csv(tmp_path / "stats.csv")
     pd.testing.assert_frame_equal(back[["best_objective", "gap"]],
                                   frame[["best_objective", "gap"]], check_exact=False)
@@ -922,7 +923,7 @@ def test_fixed_classes_on_tiny_relay(classes: str, optimum: float) -> None:
 
 @pytest.mark.parametrize(("uavs", "classes"), [
     (2, {"radio", "radio+camera"}), (3, {"radio", "camera", "radio+camera"})])
-def test_sf_micro_fixed_thirds(uavs: int, classes: set[str]) -> None:
+def test_sf_micro_fixed_policy(uavs: int, classes: set[str]) -> None:
     # the default classes (formulations.policy.default_classes) have the equipment of
     # tests/formulations/optima.py's SF_MICRO_FIXED_CLASSES_BY_N, under other names
     inst = instances.load("sf-micro")
