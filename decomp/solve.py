@@ -81,8 +81,8 @@ TWIN_GRACE_S = 3.0
 #: second never decides it, since bp_share < 3 × lns_step_share). With 2, 30 s and 60 s
 #: solves too give it to fix-and-reprice: on sf-small at 30 s that was level in 12–16 runs
 #: of each with 3 and 9 UAVs (docs/benchmarks.md, "Fix-and-reprice after the tree's share
-#: at 30 s"); with 3 UAVs it is 2 since, beside a rule that asks the concurrent master for
-#: its plan with θ > 0 at once (:func:`lns_min_steps`).
+#: at 30 s"). With at most 3 UAVs it is 2, together with the rule that asks the concurrent
+#: master for its plan with θ > 0 at once (:func:`lns_min_steps`).
 LNS_MIN_UAVS = 3
 
 
@@ -100,6 +100,7 @@ def lns_min_steps(n_uavs: int) -> int:
     with it raised the median J at 30 s from 0.1056 to 0.1093 (docs/benchmarks.md, "The
     concurrent master's plan with θ > 0 handed on at once")."""
     return SMALL_FLEET_STEPS if int(n_uavs) <= SMALL_FLEET_UAVS else LNS_MIN_UAVS
+
 
 #: The concurrent master searches on beside fix-and-reprice
 #: (:attr:`SolveParams.concurrent_into_lns`) only when its latest plan is at most this many

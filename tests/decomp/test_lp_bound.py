@@ -57,15 +57,15 @@ def test_a_delivery_just_reachable_before_the_return(battery: float, J: float | 
     # plan at all)
     doc = instance_doc("tiny-delivery")
     doc["fleet"]["battery"] = battery
-    res = lp_bound(instances.parse(doc), 1)
+    inst = instances.parse(doc)
+    res = lp_bound(inst, 1)
     if J is None:
         assert res.status == "infeasible" and res.uncovered == [0]
         return
     assert res.status == "converged" and res.upper_bound is not None
     assert res.upper_bound == pytest.approx(J, abs=1e-6)
     # and the whole solve proves that optimum with a checked plan
-    r = solve(instances.parse(doc), 1, params=SolveParams(integer_time_limit=20,
-                                                          bp_node_limit=10))
+    r = solve(inst, 1, params=SolveParams(integer_time_limit=20, bp_node_limit=10))
     assert r.status == "optimal" and r.objective == pytest.approx(J, abs=1e-6)
     assert r.report is not None and r.report.feasible
 
